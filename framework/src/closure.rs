@@ -1,0 +1,379 @@
+//! Shortest paths between terminals: the shared input of every tree strategy.
+//!
+//! ## References
+//! - E. W. Dijkstra, "A note on two problems in connexion with graphs", 1959.
+//! - A. Osanlou et al., "Optimal Solving of Constrained Path-Planning Problems with Graph
+//!   Convolutional Networks and Optimized Tree Search", IROS 2019 (the terminal closure
+//!   as the edge costs of the mandatory search tree).
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use rayon::prelude::*;
+
+use crate::graph::{Graph, NodeId};
+
+/// Reusable Dijkstra buffers: one allocation per worker, not per search or per node.
+///
+/// Distances are reset through a list of touched nodes, so a search that stops early
+/// costs only what it touched.
+#[derive(Debug, Clone)]
+pub struct Dijkstra {
+    dist: Vec<f64>,
+    pred: Vec<NodeId>,
+    settled: Vec<bool>,
+    is_target: Vec<bool>,
+    touched: Vec<NodeId>,
+    heap: BinaryHeap<Reverse<(u64, NodeId)>>,
+}
+
+/// Marks "no predecessor".
+pub const NO_NODE: NodeId = NodeId::MAX;
+
+impl Dijkstra {
+    /// Buffers for graphs of `n` nodes.
+    pub fn new(n: usize) -> Self {
+        Dijkstra {
+            dist: vec![f64::INFINITY; n],
+            pred: vec![NO_NODE; n],
+            settled: vec![false; n],
+            is_target: vec![false; n],
+            touched: Vec::new(),
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    fn reset(&mut self, n: usize) {
+        if self.dist.len() != n {
+            *self = Dijkstra::new(n);
+            return;
+        }
+        for &u in &self.touched {
+            self.dist[u as usize] = f64::INFINITY;
+            self.pred[u as usize] = NO_NODE;
+            self.settled[u as usize] = false;
+        }
+        self.touched.clear();
+        self.heap.clear();
+    }
+
+    /// Runs Dijkstra from `source` until every node of `targets` is settled (or the
+    /// reachable part is exhausted). With `targets` empty, settles everything reachable.
+    ///
+    /// Heap keys are the IEEE bit patterns of the distances: for finite values ≥ 0 they
+    /// order exactly as the numbers do, and integer comparison is cheaper.
+    ///
+    /// # Complexity
+    /// O((V + E) log V) in the worst case, usually far less with early termination.
+    pub fn run(&mut self, g: &Graph, source: NodeId, targets: &[NodeId]) {
+        self.reset(g.node_count());
+        // Count distinct targets; `is_target` is cleared again before returning.
+        let mut targets_left = 0usize;
+        for &t in targets {
+            if !std::mem::replace(&mut self.is_target[t as usize], true) {
+                targets_left += 1;
+            }
+        }
+        let stop_early = targets_left > 0;
+        self.dist[source as usize] = 0.0;
+        self.touched.push(source);
+        self.heap.push(Reverse((0.0f64.to_bits(), source)));
+        while let Some(Reverse((key, u))) = self.heap.pop() {
+            let ui = u as usize;
+            if self.settled[ui] {
+                continue;
+            }
+            let du = f64::from_bits(key);
+            self.settled[ui] = true;
+            if stop_early && self.is_target[ui] {
+                targets_left -= 1;
+                if targets_left == 0 {
+                    break;
+                }
+            }
+            for (&v, &c) in g.neighbors(u).iter().zip(g.costs(u)) {
+                let vi = v as usize;
+                let nd = du + c;
+                if nd < self.dist[vi] {
+                    if self.dist[vi].is_infinite() {
+                        self.touched.push(v);
+                    }
+                    self.dist[vi] = nd;
+                    self.pred[vi] = u;
+                    self.heap.push(Reverse((nd.to_bits(), v)));
+                }
+            }
+        }
+        for &t in targets {
+            self.is_target[t as usize] = false;
+        }
+    }
+
+    /// Distance from the last source to `v` (∞ when not reached).
+    pub fn dist(&self, v: NodeId) -> f64 {
+        self.dist[v as usize]
+    }
+
+    /// The path from the last source to `v`, both included, or `None` when unreached.
+    pub fn path_to(&self, v: NodeId) -> Option<Vec<NodeId>> {
+        if self.dist[v as usize].is_infinite() {
+            return None;
+        }
+        let mut path = vec![v];
+        let mut u = v;
+        while self.pred[u as usize] != NO_NODE {
+            u = self.pred[u as usize];
+            path.push(u);
+        }
+        path.reverse();
+        Some(path)
+    }
+}
+
+/// Costs and shortest paths between the terminals of an instance.
+///
+/// Terminal indices: `0` is the start, `1..=k` the mandatory nodes in instance order,
+/// `k + 1` the destination (a separate index even when start = dest).
+#[derive(Debug, Clone)]
+pub struct Closure {
+    terminals: Vec<NodeId>,
+    cost: Vec<f64>,
+    path_nodes: Vec<NodeId>,
+    path_range: Vec<(u32, u32)>,
+    symmetric: bool,
+}
+
+impl Closure {
+    /// Computes the closure of `terminals` on `g`: one Dijkstra per terminal, in
+    /// parallel across terminals (rayon), each stopping once every terminal is settled.
+    ///
+    /// # Complexity
+    /// O(t · (V + E) log V) work for t terminals, spread over the rayon pool.
+    pub fn compute(g: &Graph, terminals: &[NodeId]) -> Closure {
+        let t = terminals.len();
+        let n = g.node_count();
+        let rows: Vec<(Vec<f64>, Vec<Option<Vec<NodeId>>>)> = terminals
+            .par_iter()
+            .enumerate()
+            .map_init(
+                || Dijkstra::new(n),
+                |dij, (i, &s)| {
+                    // The row of a terminal equal to an earlier one (start = dest) is
+                    // recomputed; it is cheap and keeps the code simple.
+                    dij.run(g, s, terminals);
+                    let mut costs = Vec::with_capacity(t);
+                    let mut paths = Vec::with_capacity(t);
+                    for (j, &v) in terminals.iter().enumerate() {
+                        if i == j {
+                            costs.push(0.0);
+                            paths.push(Some(vec![s]));
+                        } else {
+                            costs.push(dij.dist(v));
+                            paths.push(dij.path_to(v));
+                        }
+                    }
+                    (costs, paths)
+                },
+            )
+            .collect();
+        let mut cost = Vec::with_capacity(t * t);
+        let mut path_nodes = Vec::new();
+        let mut path_range = Vec::with_capacity(t * t);
+        for (costs, paths) in rows {
+            cost.extend_from_slice(&costs);
+            for p in paths {
+                let begin = path_nodes.len() as u32;
+                if let Some(p) = p {
+                    path_nodes.extend_from_slice(&p);
+                }
+                path_range.push((begin, path_nodes.len() as u32));
+            }
+        }
+        let symmetric = (0..t).all(|i| {
+            (0..i).all(|j| {
+                let (a, b) = (cost[i * t + j], cost[j * t + i]);
+                a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+            })
+        });
+        Closure {
+            terminals: terminals.to_vec(),
+            cost,
+            path_nodes,
+            path_range,
+            symmetric,
+        }
+    }
+
+    /// Builds a closure directly from a cost matrix, each path being the direct arc.
+    /// Used by tests and by strategies that work on abstract matrices.
+    pub fn from_matrix(terminals: Vec<NodeId>, cost: Vec<f64>) -> Closure {
+        let t = terminals.len();
+        assert_eq!(cost.len(), t * t, "cost matrix must be t x t");
+        let mut path_nodes = Vec::new();
+        let mut path_range = Vec::new();
+        for i in 0..t {
+            for j in 0..t {
+                let begin = path_nodes.len() as u32;
+                if cost[i * t + j].is_finite() {
+                    path_nodes.push(terminals[i]);
+                    if i != j {
+                        path_nodes.push(terminals[j]);
+                    }
+                }
+                path_range.push((begin, path_nodes.len() as u32));
+            }
+        }
+        let symmetric = (0..t).all(|i| (0..i).all(|j| cost[i * t + j] == cost[j * t + i]));
+        Closure {
+            terminals,
+            cost,
+            path_nodes,
+            path_range,
+            symmetric,
+        }
+    }
+
+    /// Number of terminals (k + 2).
+    pub fn len(&self) -> usize {
+        self.terminals.len()
+    }
+
+    /// Always false: a closure holds at least start and dest.
+    pub fn is_empty(&self) -> bool {
+        self.terminals.is_empty()
+    }
+
+    /// Number of mandatory terminals k.
+    pub fn mandatory_count(&self) -> usize {
+        self.terminals.len().saturating_sub(2)
+    }
+
+    /// Terminal index of the destination.
+    pub fn dest_index(&self) -> usize {
+        self.terminals.len() - 1
+    }
+
+    /// The graph node of terminal `i`.
+    pub fn node(&self, i: usize) -> NodeId {
+        self.terminals[i]
+    }
+
+    /// All terminal nodes, by terminal index.
+    pub fn terminals(&self) -> &[NodeId] {
+        &self.terminals
+    }
+
+    /// Shortest-path cost from terminal `i` to terminal `j` (∞ when unreachable).
+    #[inline]
+    pub fn cost(&self, i: usize, j: usize) -> f64 {
+        self.cost[i * self.terminals.len() + j]
+    }
+
+    /// The row-major t × t cost matrix.
+    pub fn matrix(&self) -> &[f64] {
+        &self.cost
+    }
+
+    /// True when cost(i, j) = cost(j, i) for all terminals.
+    pub fn is_symmetric(&self) -> bool {
+        self.symmetric
+    }
+
+    /// The shortest path from terminal `i` to terminal `j`, both included (empty when
+    /// unreachable).
+    pub fn path(&self, i: usize, j: usize) -> &[NodeId] {
+        let (a, b) = self.path_range[i * self.terminals.len() + j];
+        &self.path_nodes[a as usize..b as usize]
+    }
+
+    /// Cost of visiting the mandatory terminals in `order` (indices in `1..=k`) from
+    /// start to dest.
+    pub fn order_cost(&self, order: &[usize]) -> f64 {
+        let mut prev = 0;
+        let mut total = 0.0;
+        for &i in order {
+            total += self.cost(prev, i);
+            prev = i;
+        }
+        total + self.cost(prev, self.dest_index())
+    }
+
+    /// The full walk on the graph for a terminal order (start, `order`, dest),
+    /// or `None` when a leg is unreachable.
+    pub fn expand(&self, order: &[usize]) -> Option<Vec<NodeId>> {
+        let mut walk = vec![self.terminals[0]];
+        let mut prev = 0;
+        for &i in order.iter().chain(std::iter::once(&self.dest_index())) {
+            let p = self.path(prev, i);
+            if p.is_empty() {
+                return None;
+            }
+            walk.extend_from_slice(&p[1..]);
+            prev = i;
+        }
+        Some(walk)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GraphBuilder;
+
+    fn line() -> Graph {
+        // 0 - 1 - 2 - 3, plus a shortcut 0 - 3 that is dearer.
+        let mut b = GraphBuilder::new(5, false);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        b.add_edge(2, 3, 1.0).unwrap();
+        b.add_edge(0, 3, 10.0).unwrap();
+        b.build()
+    }
+
+    #[test]
+    fn closure_costs_and_paths() {
+        let g = line();
+        let c = Closure::compute(&g, &[0, 2, 3]);
+        assert_eq!(c.cost(0, 2), 3.0);
+        assert_eq!(c.path(0, 2), &[0, 1, 2, 3]);
+        assert_eq!(c.cost(1, 0), 2.0);
+        assert!(c.is_symmetric());
+        assert_eq!(c.order_cost(&[1]), 3.0);
+        assert_eq!(c.expand(&[1]).unwrap(), vec![0, 1, 2, 3]);
+    }
+
+    #[test]
+    fn unreachable_terminals_are_infinite() {
+        let g = line();
+        let c = Closure::compute(&g, &[0, 4, 3]);
+        assert!(c.cost(0, 1).is_infinite());
+        assert!(c.path(0, 1).is_empty());
+        assert!(c.expand(&[1]).is_none());
+    }
+
+    #[test]
+    fn start_equal_dest_and_duplicate_targets() {
+        let g = line();
+        let c = Closure::compute(&g, &[2, 0, 2]);
+        assert_eq!(c.cost(0, 2), 0.0);
+        assert_eq!(c.order_cost(&[1]), 4.0);
+        let mut d = Dijkstra::new(g.node_count());
+        d.run(&g, 0, &[3, 3]);
+        assert_eq!(d.dist(3), 3.0);
+        d.run(&g, 3, &[]);
+        assert_eq!(d.dist(0), 3.0);
+        assert!(d.dist(4).is_infinite());
+    }
+
+    #[test]
+    fn directed_closure_is_asymmetric() {
+        let mut b = GraphBuilder::new(3, true);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        b.add_edge(2, 0, 5.0).unwrap();
+        let c = Closure::compute(&b.build(), &[0, 1, 2]);
+        assert_eq!(c.cost(0, 2), 2.0);
+        assert_eq!(c.cost(2, 1), 6.0);
+        assert!(!c.is_symmetric());
+    }
+}

@@ -1,0 +1,202 @@
+//! The `Constraint` plugin kind: a requirement on the path.
+
+use std::fmt::Debug;
+
+use dyn_clone::DynClone;
+
+use crate::error::Result;
+use crate::graph::{Graph, NodeId};
+
+/// What a strategy must be able to do to honour a constraint, as a small bit set.
+///
+/// The pipeline refuses to run a strategy on an instance holding a constraint whose
+/// [`Constraint::requires`] is not within the strategy's
+/// [`SearchStrategy::capabilities`](crate::SearchStrategy::capabilities), with an
+/// [`Error::Unsupported`](crate::Error::Unsupported) that names both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Capabilities(u32);
+
+impl Capabilities {
+    /// Nothing beyond the graph: restrictions are applied by the pipeline for everyone.
+    pub const NONE: Capabilities = Capabilities(0);
+    /// Serves a set of mandatory terminals.
+    pub const MANDATORY: Capabilities = Capabilities(1);
+    /// Respects precedence pairs between served nodes ([`OrderRules::precedence`]).
+    pub const PRECEDENCE: Capabilities = Capabilities(1 << 1);
+    /// Respects a total cost budget ([`OrderRules::budget`]).
+    pub const BUDGET: Capabilities = Capabilities(1 << 2);
+    /// Calls [`Constraint::admits`] on partial service orders.
+    pub const CUSTOM_ORDER: Capabilities = Capabilities(1 << 3);
+
+    const NAMES: [(Capabilities, &'static str); 4] = [
+        (Capabilities::MANDATORY, "mandatory nodes"),
+        (Capabilities::PRECEDENCE, "precedence"),
+        (Capabilities::BUDGET, "cost budget"),
+        (Capabilities::CUSTOM_ORDER, "custom order checks"),
+    ];
+
+    /// The union of two sets.
+    #[must_use]
+    pub const fn with(self, other: Capabilities) -> Capabilities {
+        Capabilities(self.0 | other.0)
+    }
+
+    /// True when every capability of `other` is in `self`.
+    pub const fn contains(self, other: Capabilities) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// Human names of the capabilities in `self` but not in `have`.
+    pub fn missing_from(self, have: Capabilities) -> Vec<&'static str> {
+        Capabilities::NAMES
+            .iter()
+            .filter(|(c, _)| self.contains(*c) && !have.contains(*c))
+            .map(|(_, n)| *n)
+            .collect()
+    }
+}
+
+impl std::ops::BitOr for Capabilities {
+    type Output = Capabilities;
+    fn bitor(self, rhs: Capabilities) -> Capabilities {
+        self.with(rhs)
+    }
+}
+
+/// Graph restrictions contributed by constraints: the closure and every strategy work
+/// on the graph without these nodes and arcs.
+#[derive(Debug, Clone, Default)]
+pub struct Restriction {
+    /// Nodes the path may not use, as a flag per node (empty: none).
+    pub forbidden_nodes: Vec<bool>,
+    /// Arcs the path may not use. An undirected edge is forbidden by listing both arcs.
+    pub forbidden_arcs: Vec<(NodeId, NodeId)>,
+}
+
+impl Restriction {
+    /// True when nothing is restricted.
+    pub fn is_empty(&self) -> bool {
+        !self.forbidden_nodes.iter().any(|&b| b) && self.forbidden_arcs.is_empty()
+    }
+
+    /// Forbids node `u` in a graph of `n` nodes.
+    pub fn forbid_node(&mut self, n: usize, u: NodeId) {
+        if self.forbidden_nodes.len() < n {
+            self.forbidden_nodes.resize(n, false);
+        }
+        self.forbidden_nodes[u as usize] = true;
+    }
+
+    /// True when node `u` is forbidden.
+    pub fn is_node_forbidden(&self, u: NodeId) -> bool {
+        self.forbidden_nodes.get(u as usize).copied().unwrap_or(false)
+    }
+}
+
+/// Rules on the service order contributed by constraints.
+#[derive(Debug, Clone, Default)]
+pub struct OrderRules {
+    /// `(a, b)`: node `a` is served before node `b`.
+    pub precedence: Vec<(NodeId, NodeId)>,
+    /// Total cost must not exceed this (the tightest of all budgets).
+    pub budget: Option<f64>,
+}
+
+impl OrderRules {
+    /// Tightens the budget to `b` if it is lower than the current one.
+    pub fn tighten_budget(&mut self, b: f64) {
+        self.budget = Some(self.budget.map_or(b, |old| old.min(b)));
+    }
+}
+
+/// What the framework knows of an instance while validating a constraint.
+#[derive(Debug, Clone, Copy)]
+pub struct InstanceView<'a> {
+    /// The original graph.
+    pub graph: &'a Graph,
+    /// Start node.
+    pub start: NodeId,
+    /// Destination node.
+    pub dest: NodeId,
+}
+
+/// A finished solution, as [`Constraint::check`] sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct SolutionView<'a> {
+    /// The original graph (before restrictions).
+    pub graph: &'a Graph,
+    /// The full walk, start to dest.
+    pub path: &'a [NodeId],
+    /// The service order of the mandatory nodes.
+    pub order: &'a [NodeId],
+    /// For each entry of `order`, the position in `path` where it is served.
+    pub served_at: &'a [usize],
+    /// The walk's cost.
+    pub cost: f64,
+}
+
+/// A requirement on the path: mandatory nodes first, and the kinds that follow
+/// (forbidden nodes or edges, precedence, budget, …).
+///
+/// Only [`Constraint::kind`] and [`Constraint::to_json`] are required; every capability
+/// has a default that contributes nothing, so a new constraint type implements what it
+/// needs. A constraint that prunes orders itself through [`Constraint::admits`] should
+/// return [`Capabilities::CUSTOM_ORDER`] from [`Constraint::requires`], so that
+/// strategies that cannot call it refuse the instance instead of ignoring it.
+pub trait Constraint: Send + Sync + Debug + DynClone {
+    /// The registry name of this constraint's type (`"mandatory"`, …).
+    fn kind(&self) -> &str;
+
+    /// The constraint in the instance JSON syntax, `type` field included.
+    fn to_json(&self) -> serde_json::Value;
+
+    /// Checks the constraint against the instance; called once when loading.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`](crate::Error::Invalid) naming the offending field or node.
+    fn validate(&self, _instance: InstanceView<'_>) -> Result<()> {
+        Ok(())
+    }
+
+    /// Nodes that the path must serve (appended to the terminals).
+    fn mandatory_nodes(&self) -> &[NodeId] {
+        &[]
+    }
+
+    /// Adds forbidden nodes and arcs.
+    fn restrict(&self, _graph: &Graph, _restriction: &mut Restriction) {}
+
+    /// Adds precedence pairs or a budget.
+    fn order_rules(&self, _rules: &mut OrderRules) {}
+
+    /// What a strategy needs to honour this constraint.
+    fn requires(&self) -> Capabilities {
+        if self.mandatory_nodes().is_empty() {
+            Capabilities::NONE
+        } else {
+            Capabilities::MANDATORY
+        }
+    }
+
+    /// For [`Capabilities::CUSTOM_ORDER`] constraints: may a partial service order
+    /// (`prefix`, served so far, at cost `cost`) be extended to a feasible solution?
+    /// Must never say no to a prefix of a feasible order.
+    fn admits(&self, _prefix: &[NodeId], _cost: f64) -> bool {
+        true
+    }
+
+    /// Node feature channels for learned models (one value per node), if any.
+    fn node_features(&self, _graph: &Graph) -> Vec<Vec<f32>> {
+        Vec::new()
+    }
+
+    /// Checks a finished solution on the original graph.
+    ///
+    /// # Errors
+    /// A message saying which requirement the solution violates.
+    fn check(&self, _solution: &SolutionView<'_>) -> std::result::Result<(), String> {
+        Ok(())
+    }
+}
+
+dyn_clone::clone_trait_object!(Constraint);

@@ -1,0 +1,53 @@
+//! # copath-framework
+//!
+//! The core of copath: weighted graphs on petgraph, the instance and graph file
+//! formats, the terminal closure, the three plugin kinds ([`Constraint`],
+//! [`UpperBoundProvider`], [`SearchStrategy`]), their registry, limits, verification,
+//! and the [`SolveReport`].
+//!
+//! Nothing here knows a concrete plugin: constraint types live in `copath-plugins`,
+//! strategies and bounders in `copath-solvers` and `copath-models`, and each registers
+//! itself by name with `inventory`.
+//!
+//! ## References
+//! - A. Osanlou, A. Bursuc, C. Guettier, T. Cazenave, E. Jacopin, "Optimal Solving of
+//!   Constrained Path-Planning Problems with Graph Convolutional Networks and Optimized
+//!   Tree Search", IROS 2019 (arXiv 2108.01036).
+#![deny(missing_docs)]
+
+pub mod closure;
+pub mod constraint;
+pub mod error;
+pub mod formats;
+pub mod graph;
+pub mod instance;
+pub mod limits;
+pub mod problem;
+pub mod registry;
+pub mod report;
+pub mod solve;
+pub mod strategy;
+pub mod verify;
+
+pub use closure::{Closure, Dijkstra};
+pub use constraint::{
+    Capabilities, Constraint, InstanceView, OrderRules, Restriction, SolutionView,
+};
+pub use error::{Error, Result};
+pub use graph::{Graph, GraphBuilder, NodeId};
+pub use instance::Instance;
+pub use limits::{LimitClock, Limits, StopReason};
+pub use problem::Problem;
+pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};
+pub use report::{SolveReport, Stats, Status};
+pub use solve::{check_support, solve, solve_problem};
+pub use strategy::{
+    Incumbent, PluginOptions, SearchContext, SearchOutcome, SearchStrategy, Solution,
+    UpperBoundProvider,
+};
+pub use verify::{costs_agree, verify, Verified};
+
+/// Re-exported so plugin crates register with the same `inventory` version.
+pub use inventory;
+/// Re-exported so plugin crates use the same `dyn-clone` version.
+pub use dyn_clone;

@@ -1,0 +1,198 @@
+//! The solve pipeline shared by every strategy: compile, closure, bounder, search,
+//! expand, verify, report.
+
+use std::time::Instant;
+
+use crate::closure::Closure;
+use crate::error::{Error, Result};
+use crate::instance::Instance;
+use crate::limits::Limits;
+use crate::problem::Problem;
+use crate::report::{relative_gap, SolveReport, Stats, Status};
+use crate::strategy::{
+    order_nodes, Incumbent, SearchContext, SearchStrategy, Solution, UpperBoundProvider,
+};
+use crate::verify::{costs_agree, verify};
+
+/// Checks that `order` is a permutation of the mandatory terminal indices `1..=k`.
+fn check_permutation(order: &[usize], k: usize) -> std::result::Result<(), String> {
+    if order.len() != k {
+        return Err(format!("order has {} entries, expected {k}", order.len()));
+    }
+    let mut seen = vec![false; k + 1];
+    for &i in order {
+        if i == 0 || i > k || std::mem::replace(&mut seen[i], true) {
+            return Err(format!("order entry {i} is not a new index in 1..={k}"));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses strategies that cannot honour a constraint of the problem.
+///
+/// # Errors
+/// [`Error::Unsupported`] naming the strategy, the constraint and what is missing.
+pub fn check_support(problem: &Problem, strategy: &dyn SearchStrategy) -> Result<()> {
+    let have = strategy.capabilities();
+    for c in &problem.constraints {
+        let missing = c.requires().missing_from(have);
+        if !missing.is_empty() {
+            return Err(Error::Unsupported {
+                strategy: strategy.name().to_string(),
+                constraint: c.kind().to_string(),
+                reason: format!("the strategy cannot honour {}", missing.join(", ")),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Solves `instance` with `strategy`, using `bounder` for an initial upper bound when
+/// the strategy uses one, within `limits`. The answer is verified on the graph before
+/// it is returned.
+///
+/// # Errors
+/// [`Error::Unsupported`] or [`Error::TooLarge`] before any work;
+/// [`Error::Verification`] when the strategy's answer is wrong (a bug, never printed);
+/// or a plugin's own error.
+///
+/// # Example
+/// ```ignore
+/// let report = copath_framework::solve(&instance, &*strategy, None, Limits::NONE)?;
+/// ```
+pub fn solve(
+    instance: &Instance,
+    strategy: &dyn SearchStrategy,
+    bounder: Option<&dyn UpperBoundProvider>,
+    limits: Limits,
+) -> Result<SolveReport> {
+    let problem = Problem::new(instance);
+    solve_problem(&problem, strategy, bounder, limits)
+}
+
+/// [`solve`] on an already compiled problem.
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_problem(
+    problem: &Problem,
+    strategy: &dyn SearchStrategy,
+    bounder: Option<&dyn UpperBoundProvider>,
+    limits: Limits,
+) -> Result<SolveReport> {
+    check_support(problem, strategy)?;
+    strategy.check_size(problem)?;
+    let bounder = bounder.filter(|_| strategy.uses_bounder());
+    let clock = limits.start();
+    let k = problem.mandatory.len();
+
+    let t0 = Instant::now();
+    let closure = (strategy.needs_closure() || bounder.is_some())
+        .then(|| Closure::compute(&problem.graph, &problem.terminals()));
+    let closure_ms = t0.elapsed().as_secs_f64() * 1e3;
+
+    let t1 = Instant::now();
+    let verification = |message: String| Error::Verification {
+        strategy: strategy.name().to_string(),
+        message,
+    };
+    let mut incumbent = None;
+    let mut upper_bound = None;
+    if let (Some(b), Some(c)) = (bounder, &closure) {
+        let ctx = SearchContext {
+            problem,
+            closure: Some(c),
+            incumbent: None,
+            clock: &clock,
+        };
+        if let Some(order) = b.propose(&ctx)? {
+            check_permutation(&order, k).map_err(|m| Error::Verification {
+                strategy: format!("bounder {}", b.name()),
+                message: m,
+            })?;
+            let cost = c.order_cost(&order);
+            if cost.is_finite() {
+                upper_bound = Some(cost);
+                incumbent = Some(Incumbent { order, cost });
+            }
+        }
+    }
+    let ctx = SearchContext {
+        problem,
+        closure: closure.as_ref(),
+        incumbent: incumbent.as_ref(),
+        clock: &clock,
+    };
+    let outcome = strategy.solve(&ctx)?;
+    let search_ms = t1.elapsed().as_secs_f64() * 1e3;
+
+    let (path, order) = match &outcome.solution {
+        None => (None, None),
+        Some(Solution::Order(o)) => {
+            let c = closure
+                .as_ref()
+                .ok_or_else(|| verification("returned a closure order without a closure".into()))?;
+            check_permutation(o, k).map_err(verification)?;
+            let path = c
+                .expand(o)
+                .ok_or_else(|| verification("the order uses an unreachable leg".into()))?;
+            (Some(path), Some(order_nodes(c, o)))
+        }
+        Some(Solution::Walk { path, order }) => (Some(path.clone()), Some(order.clone())),
+    };
+
+    let mut cost = None;
+    if let (Some(p), Some(o)) = (&path, &order) {
+        let v = verify(problem, p, o).map_err(verification)?;
+        if let Some(claimed) = outcome.cost {
+            if !costs_agree(claimed, v.cost) {
+                return Err(verification(format!(
+                    "claimed cost {claimed} but the path costs {}",
+                    v.cost
+                )));
+            }
+        }
+        cost = Some(v.cost);
+    }
+    match (outcome.status, cost.is_some()) {
+        (Status::Optimal | Status::Feasible, false) => {
+            return Err(verification(format!("status {} without a solution", outcome.status)));
+        }
+        (Status::Infeasible | Status::Unknown, true) => {
+            return Err(verification(format!("status {} with a solution", outcome.status)));
+        }
+        _ => {}
+    }
+    let lower_bound = match outcome.status {
+        Status::Optimal => cost,
+        _ => outcome.lower_bound,
+    };
+    if let (Some(c), Some(lb)) = (cost, lower_bound) {
+        if lb > c && !costs_agree(lb, c) {
+            return Err(verification(format!("lower bound {lb} exceeds the cost {c}")));
+        }
+    }
+    let gap = match (cost, lower_bound) {
+        (Some(c), Some(lb)) => Some(relative_gap(c, lb)),
+        _ => None,
+    };
+    Ok(SolveReport {
+        instance: problem.name.clone(),
+        status: outcome.status,
+        cost,
+        lower_bound,
+        gap,
+        order,
+        path,
+        strategy: strategy.name().to_string(),
+        bounder: bounder.map_or("none", |b| b.name()).to_string(),
+        stats: Stats {
+            nodes: outcome.nodes,
+            closure_ms,
+            search_ms,
+            upper_bound,
+            stop_reason: outcome.stop_reason,
+            delegate: outcome.delegate,
+        },
+    })
+}

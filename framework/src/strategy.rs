@@ -1,0 +1,260 @@
+//! The `SearchStrategy` and `UpperBoundProvider` plugin kinds.
+
+use std::collections::BTreeMap;
+use std::fmt::Debug;
+use std::str::FromStr;
+
+use dyn_clone::DynClone;
+
+use crate::closure::Closure;
+use crate::constraint::Capabilities;
+use crate::error::{Error, Result};
+use crate::graph::NodeId;
+use crate::limits::{LimitClock, StopReason};
+use crate::problem::Problem;
+use crate::report::Status;
+
+/// A feasible order found before the search, with its cost through the closure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Incumbent {
+    /// Mandatory terminal indices (`1..=k`) in service order.
+    pub order: Vec<usize>,
+    /// Cost of start → order → dest through the closure.
+    pub cost: f64,
+}
+
+/// Everything a strategy or bounder sees of one solve.
+#[derive(Debug, Clone, Copy)]
+pub struct SearchContext<'a> {
+    /// The compiled instance.
+    pub problem: &'a Problem,
+    /// The terminal closure, when the strategy or bounder asked for it.
+    pub closure: Option<&'a Closure>,
+    /// The bounder's order, when one ran.
+    pub incumbent: Option<&'a Incumbent>,
+    /// The running limits.
+    pub clock: &'a LimitClock,
+}
+
+impl<'a> SearchContext<'a> {
+    /// The closure.
+    ///
+    /// # Errors
+    /// When the plugin did not ask for one ([`SearchStrategy::needs_closure`]); a bug
+    /// in the plugin, reported rather than panicking.
+    pub fn closure(&self) -> Result<&'a Closure> {
+        self.closure.ok_or_else(|| Error::BadOption {
+            plugin: "search context".into(),
+            option: "closure".into(),
+            message: "the closure was not computed; the plugin must return true from needs_closure".into(),
+        })
+    }
+}
+
+/// What a strategy found, before the pipeline turns it into a report.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Solution {
+    /// A service order as mandatory terminal indices; the pipeline expands it through
+    /// the closure's shortest paths.
+    Order(Vec<usize>),
+    /// A walk on the graph and its service order, for strategies that do not use the
+    /// closure.
+    Walk {
+        /// The full walk, start to dest.
+        path: Vec<NodeId>,
+        /// The mandatory nodes in service order.
+        order: Vec<NodeId>,
+    },
+}
+
+/// A strategy's result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SearchOutcome {
+    /// How the search ended. `Optimal` only with a proof.
+    pub status: Status,
+    /// The best solution found, if any.
+    pub solution: Option<Solution>,
+    /// The cost the strategy claims for `solution`; the pipeline checks it against the
+    /// walk recomputed on the graph.
+    pub cost: Option<f64>,
+    /// The best proven lower bound on the optimum.
+    pub lower_bound: Option<f64>,
+    /// Developed tree nodes or expanded states.
+    pub nodes: u64,
+    /// Why the search stopped before its proof.
+    pub stop_reason: Option<StopReason>,
+    /// For delegating strategies: the registry name of the one that ran.
+    pub delegate: Option<String>,
+}
+
+impl SearchOutcome {
+    /// A proven optimum.
+    pub fn optimal(solution: Solution, cost: f64, nodes: u64) -> Self {
+        SearchOutcome {
+            status: Status::Optimal,
+            solution: Some(solution),
+            cost: Some(cost),
+            lower_bound: Some(cost),
+            nodes,
+            stop_reason: None,
+            delegate: None,
+        }
+    }
+
+    /// A proof that no solution exists.
+    pub fn infeasible(nodes: u64) -> Self {
+        SearchOutcome {
+            status: Status::Infeasible,
+            solution: None,
+            cost: None,
+            lower_bound: None,
+            nodes,
+            stop_reason: None,
+            delegate: None,
+        }
+    }
+
+    /// Stopped by a limit: `feasible` with the incumbent if there is one, else `unknown`.
+    pub fn stopped(
+        reason: StopReason,
+        incumbent: Option<(Solution, f64)>,
+        lower_bound: Option<f64>,
+        nodes: u64,
+    ) -> Self {
+        let (status, solution, cost) = match incumbent {
+            Some((s, c)) => (Status::Feasible, Some(s), Some(c)),
+            None => (Status::Unknown, None, None),
+        };
+        SearchOutcome {
+            status,
+            solution,
+            cost,
+            lower_bound,
+            nodes,
+            stop_reason: Some(reason),
+            delegate: None,
+        }
+    }
+}
+
+/// Named string options for building plugins (`formulation=graph`, `model=FILE`, …).
+///
+/// One set is shared by the strategy and the bounder of a solve; each plugin reads the
+/// keys it knows.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PluginOptions(BTreeMap<String, String>);
+
+impl PluginOptions {
+    /// No options.
+    pub fn new() -> Self {
+        PluginOptions::default()
+    }
+
+    /// Sets `key` to `value`.
+    #[must_use]
+    pub fn with(mut self, key: &str, value: impl Into<String>) -> Self {
+        self.0.insert(key.to_string(), value.into());
+        self
+    }
+
+    /// Sets `key` to `value`.
+    pub fn set(&mut self, key: &str, value: impl Into<String>) {
+        self.0.insert(key.to_string(), value.into());
+    }
+
+    /// The raw value of `key`.
+    pub fn get(&self, key: &str) -> Option<&str> {
+        self.0.get(key).map(String::as_str)
+    }
+
+    /// The value of `key` parsed as `T`, or `default` when absent.
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] when the value does not parse.
+    pub fn parse_or<T: FromStr>(&self, plugin: &str, key: &str, default: T) -> Result<T>
+    where
+        T::Err: std::fmt::Display,
+    {
+        match self.get(key) {
+            None => Ok(default),
+            Some(v) => v.parse().map_err(|e: T::Err| Error::BadOption {
+                plugin: plugin.to_string(),
+                option: key.to_string(),
+                message: format!("cannot parse `{v}`: {e}"),
+            }),
+        }
+    }
+
+    /// Iterates over all options.
+    pub fn iter(&self) -> impl Iterator<Item = (&str, &str)> {
+        self.0.iter().map(|(k, v)| (k.as_str(), v.as_str()))
+    }
+}
+
+/// A search strategy: solves an instance and reports how the search ended.
+///
+/// Required: [`SearchStrategy::name`] and [`SearchStrategy::solve`]. The pipeline
+/// ([`crate::solve`]) computes the closure, runs the bounder, expands and verifies the
+/// answer; a strategy only searches.
+pub trait SearchStrategy: Send + Sync + Debug + DynClone {
+    /// The registry name (`dp`, `bnb`, …).
+    fn name(&self) -> &str;
+
+    /// Searches.
+    ///
+    /// # Errors
+    /// Only for failures that are not search outcomes (bad options, resources);
+    /// limits, infeasibility and optimality are [`SearchOutcome::status`].
+    fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome>;
+
+    /// The constraint capabilities this strategy honours.
+    fn capabilities(&self) -> Capabilities {
+        Capabilities::MANDATORY
+    }
+
+    /// Whether the pipeline must compute the terminal closure for it.
+    fn needs_closure(&self) -> bool {
+        true
+    }
+
+    /// Whether it uses the bounder's incumbent (the pipeline runs no bounder otherwise).
+    fn uses_bounder(&self) -> bool {
+        false
+    }
+
+    /// Whether it proves optimality when it is not stopped by a limit.
+    fn is_exact(&self) -> bool {
+        true
+    }
+
+    /// Checks, before any work, that the problem fits the strategy's resources.
+    ///
+    /// # Errors
+    /// [`Error::TooLarge`] naming the limit and what to use instead.
+    fn check_size(&self, _problem: &Problem) -> Result<()> {
+        Ok(())
+    }
+}
+
+dyn_clone::clone_trait_object!(SearchStrategy);
+
+/// An upper-bound provider (a *bounder*): proposes a feasible order quickly.
+pub trait UpperBoundProvider: Send + Sync + Debug + DynClone {
+    /// The registry name (`none`, `nearest`, …).
+    fn name(&self) -> &str;
+
+    /// Proposes a service order of the mandatory terminals (indices `1..=k`), or `None`
+    /// when it has nothing to offer. The pipeline prices it through the closure and
+    /// discards orders that are infeasible.
+    ///
+    /// # Errors
+    /// For failures such as an unreadable model file.
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>>;
+}
+
+dyn_clone::clone_trait_object!(UpperBoundProvider);
+
+/// Helper for strategies: the closure order of mandatory terminals as node ids.
+pub fn order_nodes(closure: &Closure, order: &[usize]) -> Vec<NodeId> {
+    order.iter().map(|&i| closure.node(i)).collect()
+}

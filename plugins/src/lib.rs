@@ -1,0 +1,56 @@
+//! # copath-plugins
+//!
+//! Constraint types for copath. Each registers itself with `inventory` under its JSON
+//! `type` name; binaries that want them must reference this crate
+//! (`use copath_plugins as _;`), or the linker drops the registrations.
+#![deny(missing_docs)]
+
+pub mod mandatory;
+
+pub use mandatory::MandatoryNodes;
+
+/// Parses the `nodes` array of a constraint object into node ids (range is checked
+/// later, against the graph, by `validate`).
+///
+/// # Errors
+/// [`copath_framework::Error::Invalid`] naming the field and entry at fault.
+pub fn parse_node_list(
+    value: &serde_json::Value,
+    field: &str,
+) -> copath_framework::Result<Vec<copath_framework::NodeId>> {
+    use copath_framework::Error;
+    let arr = value
+        .get(field)
+        .ok_or_else(|| Error::invalid(field, "missing"))?
+        .as_array()
+        .ok_or_else(|| Error::invalid(field, "must be an array of node ids"))?;
+    arr.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            v.as_u64()
+                .and_then(|x| u32::try_from(x).ok().filter(|&x| x < u32::MAX))
+                .ok_or_else(|| {
+                    Error::invalid(format!("{field}[{i}]"), format!("`{v}` is not a node id"))
+                })
+        })
+        .collect()
+}
+
+/// Rejects fields of a constraint object other than `type` and `allowed`.
+///
+/// # Errors
+/// [`copath_framework::Error::Invalid`] naming the unknown field.
+pub fn deny_unknown_fields(value: &serde_json::Value, allowed: &[&str]) -> copath_framework::Result<()> {
+    let obj = value
+        .as_object()
+        .ok_or_else(|| copath_framework::Error::invalid("constraint", "must be a JSON object"))?;
+    for k in obj.keys() {
+        if k != "type" && !allowed.contains(&k.as_str()) {
+            return Err(copath_framework::Error::invalid(
+                k.clone(),
+                format!("unknown field (expected: {})", allowed.join(", ")),
+            ));
+        }
+    }
+    Ok(())
+}

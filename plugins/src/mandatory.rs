@@ -1,0 +1,89 @@
+//! The `mandatory` constraint: the path serves every node of a set M, in any order.
+
+use copath_framework::{
+    Constraint, ConstraintRegistration, Error, InstanceView, NodeId, Result, SolutionView,
+};
+
+/// The path must pass through every node of `nodes`, in any order.
+///
+/// Duplicates and members equal to start or dest are tolerated (the latter are served by
+/// every path); out-of-range nodes are rejected when the instance is loaded.
+///
+/// JSON: `{"type": "mandatory", "nodes": [3, 5, 9]}`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MandatoryNodes {
+    nodes: Vec<NodeId>,
+}
+
+impl MandatoryNodes {
+    /// The constraint for `nodes`.
+    pub fn new(nodes: Vec<NodeId>) -> Self {
+        MandatoryNodes { nodes }
+    }
+
+    /// Builds from the JSON object.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when `nodes` is missing or holds something other than ids.
+    pub fn from_json(value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
+        crate::deny_unknown_fields(value, &["nodes"])?;
+        Ok(Box::new(MandatoryNodes::new(crate::parse_node_list(value, "nodes")?)))
+    }
+}
+
+impl Constraint for MandatoryNodes {
+    fn kind(&self) -> &str {
+        "mandatory"
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::json!({"type": "mandatory", "nodes": self.nodes})
+    }
+
+    fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
+        let n = instance.graph.node_count();
+        for (i, &m) in self.nodes.iter().enumerate() {
+            if !instance.graph.contains(m) {
+                return Err(Error::invalid(
+                    format!("nodes[{i}]"),
+                    format!(
+                        "node {m} is out of range (the graph has {n} nodes, ids 0..{})",
+                        n.saturating_sub(1)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn mandatory_nodes(&self) -> &[NodeId] {
+        &self.nodes
+    }
+
+    fn node_features(&self, graph: &copath_framework::Graph) -> Vec<Vec<f32>> {
+        let mut f = vec![0.0; graph.node_count()];
+        for &m in &self.nodes {
+            f[m as usize] = 1.0;
+        }
+        vec![f]
+    }
+
+    fn check(&self, s: &SolutionView<'_>) -> std::result::Result<(), String> {
+        let mut on_path = vec![false; s.graph.node_count()];
+        for &v in s.path {
+            on_path[v as usize] = true;
+        }
+        match self.nodes.iter().find(|&&m| !on_path[m as usize]) {
+            Some(m) => Err(format!("mandatory node {m} is not on the path")),
+            None => Ok(()),
+        }
+    }
+}
+
+copath_framework::inventory::submit! {
+    ConstraintRegistration::new(
+        "mandatory",
+        "the path passes through every listed node, in any order",
+        MandatoryNodes::from_json,
+    )
+}

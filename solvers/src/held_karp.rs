@@ -1,0 +1,190 @@
+//! `dp`: the Held–Karp dynamic programme over subsets of the mandatory nodes.
+//!
+//! ## References
+//! - M. Held, R. M. Karp, "A dynamic programming approach to sequencing problems",
+//!   J. SIAM 10(1), 1962.
+//! - A. Osanlou et al., IROS 2019: the DP baseline over the mandatory search tree.
+
+use copath_framework::{
+    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Solution, StrategyRegistration,
+};
+
+/// Default memory budget of the DP table: 4 GiB.
+pub const DEFAULT_MEMORY_MIB: u64 = 4096;
+
+/// Exact Held–Karp DP: `best[S][j]` = cheapest walk from start serving exactly the set
+/// `S` of mandatory nodes and ending at `j ∈ S`, over the closure costs.
+///
+/// # Complexity
+/// O(2^k · k²) time and O(2^k · k) memory for k mandatory nodes. The table must fit
+/// in the memory budget (option `memory`, in MiB; default 4096); larger instances are
+/// refused with a clear error before any allocation.
+#[derive(Debug, Clone)]
+pub struct HeldKarp {
+    memory_bytes: u64,
+}
+
+impl Default for HeldKarp {
+    fn default() -> Self {
+        HeldKarp {
+            memory_bytes: DEFAULT_MEMORY_MIB << 20,
+        }
+    }
+}
+
+impl HeldKarp {
+    /// Builds from options (`memory`: table budget in MiB).
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] when `memory` is not a number.
+    pub fn from_options(options: &PluginOptions) -> Result<Self> {
+        let mib: u64 = options.parse_or("strategy dp", "memory", DEFAULT_MEMORY_MIB)?;
+        Ok(HeldKarp {
+            memory_bytes: mib.saturating_mul(1 << 20),
+        })
+    }
+
+    /// Bytes the table needs for `k` mandatory nodes (`None` on overflow).
+    pub fn table_bytes(k: usize) -> Option<u64> {
+        let states = 1u64.checked_shl(u32::try_from(k).ok()?)?.checked_mul(k as u64)?;
+        states.checked_mul(std::mem::size_of::<f64>() as u64)
+    }
+}
+
+/// Iterates over the set bits of `mask`, lowest first.
+#[inline]
+fn bits(mut mask: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        if mask == 0 {
+            None
+        } else {
+            let b = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            Some(b)
+        }
+    })
+}
+
+impl SearchStrategy for HeldKarp {
+    fn name(&self) -> &str {
+        "dp"
+    }
+
+    fn check_size(&self, problem: &Problem) -> Result<()> {
+        let k = problem.mandatory.len();
+        let need = HeldKarp::table_bytes(k).filter(|&b| k < 63 && b <= self.memory_bytes);
+        if need.is_none() {
+            let gib = HeldKarp::table_bytes(k).map_or_else(
+                || "more than 2^64 bytes".to_string(),
+                |b| format!("{:.1} GiB", b as f64 / f64::from(1u32 << 30)),
+            );
+            return Err(Error::TooLarge {
+                strategy: "dp".into(),
+                message: format!(
+                    "|M| = {k} needs a table of {gib}, over the memory budget of {} MiB \
+                     (option memory); use a branch-and-bound strategy for large |M|",
+                    self.memory_bytes >> 20
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let c = ctx.closure()?;
+        let k = c.mandatory_count();
+        let dest = c.dest_index();
+        if k == 0 {
+            let cost = c.cost(0, dest);
+            return Ok(if cost.is_finite() {
+                SearchOutcome::optimal(Solution::Order(Vec::new()), cost, 1)
+            } else {
+                SearchOutcome::infeasible(1)
+            });
+        }
+        // into[j * k + i]: closure cost from mandatory i to mandatory j (0-based).
+        let mut into = vec![0.0; k * k];
+        for j in 0..k {
+            for i in 0..k {
+                into[j * k + i] = c.cost(i + 1, j + 1);
+            }
+        }
+        let full: u64 = (1u64 << k) - 1;
+        let mut best = vec![f64::INFINITY; (1usize << k) * k];
+        let mut nodes: u64 = 0;
+        for s in 1..=full {
+            if s & 0xff == 0 {
+                if let Some(reason) = ctx.clock.check(nodes) {
+                    return Ok(SearchOutcome::stopped(reason, None, None, nodes));
+                }
+            }
+            let row = s as usize * k;
+            if s.is_power_of_two() {
+                let j = s.trailing_zeros() as usize;
+                best[row + j] = c.cost(0, j + 1);
+                nodes += 1;
+                continue;
+            }
+            for j in bits(s) {
+                let prev = s & !(1 << j);
+                let prow = prev as usize * k;
+                let col = &into[j * k..j * k + k];
+                let mut v = f64::INFINITY;
+                for i in bits(prev) {
+                    let cand = best[prow + i] + col[i];
+                    if cand < v {
+                        v = cand;
+                    }
+                }
+                best[row + j] = v;
+                nodes += 1;
+            }
+        }
+        let frow = full as usize * k;
+        let (mut last, mut total) = (usize::MAX, f64::INFINITY);
+        for j in 0..k {
+            let v = best[frow + j] + c.cost(j + 1, dest);
+            if v < total {
+                total = v;
+                last = j;
+            }
+        }
+        if !total.is_finite() {
+            return Ok(SearchOutcome::infeasible(nodes));
+        }
+        // Walk back: the predecessor is the argmin of the same expression.
+        let mut order = Vec::with_capacity(k);
+        let mut s = full;
+        let mut j = last;
+        loop {
+            order.push(j + 1);
+            let prev = s & !(1 << j);
+            if prev == 0 {
+                break;
+            }
+            let prow = prev as usize * k;
+            let mut arg = usize::MAX;
+            let mut v = f64::INFINITY;
+            for i in bits(prev) {
+                let cand = best[prow + i] + into[j * k + i];
+                if cand < v {
+                    v = cand;
+                    arg = i;
+                }
+            }
+            s = prev;
+            j = arg;
+        }
+        order.reverse();
+        Ok(SearchOutcome::optimal(Solution::Order(order), total, nodes))
+    }
+}
+
+copath_framework::inventory::submit! {
+    StrategyRegistration::new(
+        "dp",
+        "Held-Karp bitmask DP over the terminal closure (exact; memory 2^|M|*|M|)",
+        |o| Ok(Box::new(HeldKarp::from_options(o)?)),
+    )
+}

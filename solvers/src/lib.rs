@@ -1,0 +1,22 @@
+//! # copath-solvers
+//!
+//! Search strategies and heuristic upper-bound providers for copath, each registered
+//! by name with `inventory`:
+//!
+//! | name | kind | what |
+//! |---|---|---|
+//! | `dp` | strategy | Held–Karp bitmask DP over the terminal closure, exact |
+//! | `auto` | strategy | the best available exact strategy for the instance |
+//! | `none` | bounder | no initial upper bound |
+//!
+//! Binaries must reference this crate (`use copath_solvers as _;`) for the
+//! registrations to be linked.
+#![deny(missing_docs)]
+
+pub mod auto;
+pub mod bounders;
+pub mod held_karp;
+
+pub use auto::Auto;
+pub use bounders::NoBound;
+pub use held_karp::HeldKarp;

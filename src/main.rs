@@ -1,0 +1,207 @@
+//! The `copath` command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Duration;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use copath::{Error, Instance, Limits, PluginOptions, Registry, SolveReport, Status};
+
+/// Exit codes of `copath`, documented in the README.
+mod exit {
+    /// Every instance solved (optimal, or feasible within limits).
+    pub const SOLVED: u8 = 0;
+    /// An internal failure (an answer failed verification, output could not be written).
+    pub const INTERNAL: u8 = 1;
+    /// Usage error (bad flags), as clap reports it.
+    #[allow(dead_code)]
+    pub const USAGE: u8 = 2;
+    /// Bad input: unreadable or invalid file, unknown plugin name, an instance the
+    /// strategy cannot take.
+    pub const BAD_INPUT: u8 = 3;
+    /// At least one instance is infeasible.
+    pub const INFEASIBLE: u8 = 4;
+    /// A limit stopped at least one search before any solution (status unknown).
+    pub const UNKNOWN: u8 = 5;
+
+    /// The most severe of two exit codes.
+    pub fn worst(a: u8, b: u8) -> u8 {
+        let rank = |c: u8| match c {
+            INTERNAL => 5,
+            BAD_INPUT => 4,
+            UNKNOWN => 3,
+            INFEASIBLE => 2,
+            _ => 0,
+        };
+        if rank(b) > rank(a) { b } else { a }
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(name = "copath", version, about = "Provably optimal constrained path planning")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve instance files (JSON, or TSPLIB .tsp as closed tours); one report each.
+    Solve(SolveArgs),
+    /// List every registered constraint type, bounder and strategy.
+    List,
+}
+
+#[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    /// One JSON object per line.
+    Json,
+    /// A short human-readable block per instance.
+    Text,
+}
+
+#[derive(clap::Args, Debug)]
+struct SolveArgs {
+    /// Instance files, solved in order.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Search strategy (see `copath list`).
+    #[arg(long, default_value = "auto")]
+    strategy: String,
+    /// Upper-bound provider for strategies that use one (see `copath list`).
+    #[arg(long, default_value = "none")]
+    bounder: String,
+    /// Wall-time limit per instance, in seconds.
+    #[arg(long, value_parser = parse_seconds)]
+    time_limit: Option<Duration>,
+    /// Limit on developed tree nodes (or expanded states) per instance.
+    #[arg(long)]
+    node_limit: Option<u64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "json")]
+    format: Format,
+    /// Plugin option KEY=VALUE, passed to the strategy and bounder (repeatable),
+    /// e.g. `--option memory=8192` for dp's table budget in MiB.
+    #[arg(long = "option", value_name = "KEY=VALUE", value_parser = parse_option)]
+    options: Vec<(String, String)>,
+}
+
+fn parse_seconds(s: &str) -> Result<Duration, String> {
+    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    Duration::try_from_secs_f64(v).map_err(|_| format!("`{s}` must be finite and >= 0"))
+}
+
+fn parse_option(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((k, v)) if !k.is_empty() => Ok((k.to_string(), v.to_string())),
+        _ => Err(format!("`{s}` is not KEY=VALUE")),
+    }
+}
+
+fn error_code(e: &Error) -> u8 {
+    if matches!(e, Error::Verification { .. }) {
+        exit::INTERNAL
+    } else {
+        exit::BAD_INPUT
+    }
+}
+
+fn status_code(s: Status) -> u8 {
+    match s {
+        Status::Optimal | Status::Feasible => exit::SOLVED,
+        Status::Infeasible => exit::INFEASIBLE,
+        Status::Unknown => exit::UNKNOWN,
+    }
+}
+
+fn solve_cmd(args: &SolveArgs) -> u8 {
+    let registry = match Registry::global() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let mut options = PluginOptions::new();
+    for (k, v) in &args.options {
+        options.set(k, v.clone());
+    }
+    let strategy = match registry.build_strategy(&args.strategy, &options) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let bounder = match registry.build_bounder(&args.bounder, &options) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let limits = Limits {
+        time: args.time_limit,
+        nodes: args.node_limit,
+    };
+    let mut code = exit::SOLVED;
+    for file in &args.files {
+        let result: Result<SolveReport, Error> = Instance::load(file).and_then(|mut inst| {
+            inst.name = file.display().to_string();
+            copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)
+        });
+        match result {
+            Ok(report) => {
+                match args.format {
+                    Format::Json => println!("{}", report.to_json_line()),
+                    Format::Text => println!("{}\n", report.to_text()),
+                }
+                code = exit::worst(code, status_code(report.status));
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                let shown = file.display().to_string();
+                if msg.contains(&shown) {
+                    eprintln!("copath: error: {msg}");
+                } else {
+                    eprintln!("copath: error: {shown}: {msg}");
+                }
+                code = exit::worst(code, error_code(&e));
+            }
+        }
+    }
+    code
+}
+
+fn list_cmd() -> u8 {
+    let registry = match Registry::global() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    println!("constraints:");
+    for r in registry.constraints() {
+        println!("  {:<14} {}", r.name, r.about);
+    }
+    println!("bounders:");
+    for r in registry.bounders() {
+        println!("  {:<14} {}", r.name, r.about);
+    }
+    println!("strategies:");
+    for r in registry.strategies() {
+        println!("  {:<14} {}", r.name, r.about);
+    }
+    exit::SOLVED
+}
+
+fn main() -> ExitCode {
+    copath::link_plugins();
+    let cli = Cli::parse();
+    let code = match &cli.command {
+        Command::Solve(args) => solve_cmd(args),
+        Command::List => list_cmd(),
+    };
+    ExitCode::from(code)
+}
