@@ -27,6 +27,9 @@ pub struct Dijkstra {
     heap: BinaryHeap<Reverse<(u64, NodeId)>>,
 }
 
+/// Closures with fewer than this many (nodes × terminals) run on one thread.
+const PARALLEL_THRESHOLD: usize = 1 << 16;
+
 /// Marks "no predecessor".
 pub const NO_NODE: NodeId = NodeId::MAX;
 
@@ -145,37 +148,47 @@ pub struct Closure {
 
 impl Closure {
     /// Computes the closure of `terminals` on `g`: one Dijkstra per terminal, in
-    /// parallel across terminals (rayon), each stopping once every terminal is settled.
+    /// parallel across terminals (rayon) on large graphs, each stopping once every
+    /// terminal is settled.
     ///
     /// # Complexity
     /// O(t · (V + E) log V) work for t terminals, spread over the rayon pool.
     pub fn compute(g: &Graph, terminals: &[NodeId]) -> Closure {
         let t = terminals.len();
         let n = g.node_count();
-        let rows: Vec<(Vec<f64>, Vec<Option<Vec<NodeId>>>)> = terminals
-            .par_iter()
-            .enumerate()
-            .map_init(
-                || Dijkstra::new(n),
-                |dij, (i, &s)| {
-                    // The row of a terminal equal to an earlier one (start = dest) is
-                    // recomputed; it is cheap and keeps the code simple.
-                    dij.run(g, s, terminals);
-                    let mut costs = Vec::with_capacity(t);
-                    let mut paths = Vec::with_capacity(t);
-                    for (j, &v) in terminals.iter().enumerate() {
-                        if i == j {
-                            costs.push(0.0);
-                            paths.push(Some(vec![s]));
-                        } else {
-                            costs.push(dij.dist(v));
-                            paths.push(dij.path_to(v));
-                        }
-                    }
-                    (costs, paths)
-                },
-            )
-            .collect();
+        let row = |dij: &mut Dijkstra, i: usize, s: NodeId| {
+            // The row of a terminal equal to an earlier one (start = dest) is
+            // recomputed; it is cheap and keeps the code simple.
+            dij.run(g, s, terminals);
+            let mut costs = Vec::with_capacity(t);
+            let mut paths = Vec::with_capacity(t);
+            for (j, &v) in terminals.iter().enumerate() {
+                if i == j {
+                    costs.push(0.0);
+                    paths.push(Some(vec![s]));
+                } else {
+                    costs.push(dij.dist(v));
+                    paths.push(dij.path_to(v));
+                }
+            }
+            (costs, paths)
+        };
+        // Below this much work a thread hand-off costs more than it saves.
+        let rows: Vec<(Vec<f64>, Vec<Option<Vec<NodeId>>>)> =
+            if n.saturating_mul(t) < PARALLEL_THRESHOLD {
+                let mut dij = Dijkstra::new(n);
+                terminals
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &s)| row(&mut dij, i, s))
+                    .collect()
+            } else {
+                terminals
+                    .par_iter()
+                    .enumerate()
+                    .map_init(|| Dijkstra::new(n), |dij, (i, &s)| row(dij, i, s))
+                    .collect()
+            };
         let mut cost = Vec::with_capacity(t * t);
         let mut path_nodes = Vec::new();
         let mut path_range = Vec::with_capacity(t * t);
