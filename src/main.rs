@@ -1,5 +1,6 @@
 //! The `copath` command line.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -152,9 +153,12 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         });
         match result {
             Ok(report) => {
-                match args.format {
-                    Format::Json => println!("{}", report.to_json_line()),
-                    Format::Text => println!("{}\n", report.to_text()),
+                let text = match args.format {
+                    Format::Json => report.to_json_line(),
+                    Format::Text => format!("{}\n", report.to_text()),
+                };
+                if !emit(&text) {
+                    return exit::INTERNAL;
                 }
                 code = exit::worst(code, status_code(report.status));
             }
@@ -181,19 +185,37 @@ fn list_cmd() -> u8 {
             return exit::INTERNAL;
         }
     };
-    println!("constraints:");
+    let mut text = String::from("constraints:\n");
     for r in registry.constraints() {
-        println!("  {:<14} {}", r.name, r.about);
+        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
     }
-    println!("bounders:");
+    text.push_str("bounders:\n");
     for r in registry.bounders() {
-        println!("  {:<14} {}", r.name, r.about);
+        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
     }
-    println!("strategies:");
+    text.push_str("strategies:\n");
     for r in registry.strategies() {
-        println!("  {:<14} {}", r.name, r.about);
+        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
     }
-    exit::SOLVED
+    if emit(text.trim_end_matches('\n')) {
+        exit::SOLVED
+    } else {
+        exit::INTERNAL
+    }
+}
+
+/// Writes `text` and a newline to stdout. `println!` would panic when stdout cannot
+/// be written (a full disk, a closed pipe); this reports it and returns false, so the
+/// caller exits with [`exit::INTERNAL`].
+fn emit(text: &str) -> bool {
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("copath: error: cannot write to stdout: {e}");
+            false
+        }
+    }
 }
 
 fn main() -> ExitCode {

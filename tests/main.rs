@@ -1,1 +1,26 @@
+//! The integration test binary of copath: the CLI and the library end to end.
+//!
+//! One binary, many modules (as ripgrep does): `common` holds the helpers and the
+//! reference algorithms; the modules under `it/` hold the tests. They live in a folder
+//! without `main.rs` so that cargo does not build each file as a test binary of its own.
 
+#![allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
+
+// Plugin crates that nothing names are not linked and their registrations never run.
+use copath_plugins as _;
+use copath_solvers as _;
+
+mod common;
+
+#[path = "it/bad_input.rs"]
+mod bad_input;
+#[path = "it/dp_props.rs"]
+mod dp_props;
+#[path = "it/memory.rs"]
+mod memory;
+#[path = "it/registry.rs"]
+mod registry;
+#[path = "it/semantics.rs"]
+mod semantics;
+#[path = "it/tsplib.rs"]
+mod tsplib;

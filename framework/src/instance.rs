@@ -67,6 +67,18 @@ impl Instance {
             c.validate(inst.view())
                 .map_err(|e| e.under_field(&format!("constraints[{i}]")))?;
         }
+        // Any walk a strategy builds costs at most (|M| + 1) shortest paths, each at most
+        // the sum of all arc costs: if that overflows, +inf would read as "unreachable".
+        let legs: usize = inst.constraints.iter().map(|c| c.mandatory_nodes().len()).sum::<usize>() + 1;
+        let total: f64 = (0..inst.graph.node_count() as NodeId)
+            .flat_map(|u| inst.graph.costs(u).iter().copied())
+            .sum();
+        if !(total * legs as f64).is_finite() {
+            return Err(Error::invalid(
+                "graph",
+                "edge costs are too large: their sum times (|M| + 1) overflows a 64-bit float; rescale the costs",
+            ));
+        }
         Ok(inst)
     }
 

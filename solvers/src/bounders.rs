@@ -1,6 +1,11 @@
-//! Heuristic upper-bound providers.
+//! Heuristic upper-bound providers: `none`, `nearest`, `local-search`.
+//!
+//! Each proposes a service order of the mandatory terminals; the pipeline prices it
+//! through the closure, and its cost becomes the search's initial upper bound.
 
-use copath_framework::{BounderRegistration, Result, SearchContext, UpperBoundProvider};
+use copath_framework::{
+    BounderRegistration, Closure, Result, SearchContext, UpperBoundProvider,
+};
 
 /// `none`: no initial upper bound; the search starts from +∞.
 #[derive(Debug, Clone, Copy, Default)]
@@ -16,6 +21,206 @@ impl UpperBoundProvider for NoBound {
     }
 }
 
+/// `nearest`: from the start, always go to the nearest unserved mandatory node.
+///
+/// # Complexity
+/// O(k²).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NearestNeighbour;
+
+/// The nearest-neighbour order over the closure (ties: lowest index).
+pub fn nearest_order(c: &Closure) -> Vec<usize> {
+    let k = c.mandatory_count();
+    let mut left: Vec<usize> = (1..=k).collect();
+    let mut order = Vec::with_capacity(k);
+    let mut at = 0;
+    while !left.is_empty() {
+        let (pos, _) = left
+            .iter()
+            .enumerate()
+            .fold((0, f64::INFINITY), |best, (p, &j)| {
+                let d = c.cost(at, j);
+                if d < best.1 { (p, d) } else { best }
+            });
+        at = left.swap_remove(pos);
+        order.push(at);
+    }
+    order
+}
+
+impl UpperBoundProvider for NearestNeighbour {
+    fn name(&self) -> &str {
+        "nearest"
+    }
+
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
+        Ok(Some(nearest_order(ctx.closure()?)))
+    }
+}
+
+/// `local-search`: the nearest-neighbour order improved by 2-opt and Or-opt moves to a
+/// local optimum (start and dest fixed).
+///
+/// 2-opt reverses a segment of the order; Or-opt moves a segment of 1 to 3 nodes
+/// elsewhere, possibly reversed. First improvement, repeated until no move improves.
+/// On asymmetric closures reversals are priced in full.
+///
+/// # Complexity
+/// O(k²) per pass for Or-opt and symmetric 2-opt; passes until a local optimum.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LocalSearch;
+
+/// Improves `order` in place with 2-opt and Or-opt until a local optimum; returns its
+/// cost through the closure.
+pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
+    let k = order.len();
+    if k < 2 {
+        return c.order_cost(order);
+    }
+    // seq = start, order..., dest: positions 1..=k are movable.
+    let dest = c.dest_index();
+    let mut seq = Vec::with_capacity(k + 2);
+    seq.push(0);
+    seq.extend_from_slice(order);
+    seq.push(dest);
+    let eps = |x: f64| 1e-10 * x.abs().max(1.0);
+    let sym = c.is_symmetric();
+    let d = |a: usize, b: usize| c.cost(a, b);
+    let mut improved = true;
+    let mut passes = 0;
+    while improved && passes < 1000 {
+        improved = false;
+        passes += 1;
+        // 2-opt: reverse seq[i..=j], 1 <= i < j <= k.
+        for i in 1..k {
+            for j in i + 1..=k {
+                let (a, b, e, f) = (seq[i - 1], seq[i], seq[j], seq[j + 1]);
+                let mut delta = d(a, e) + d(b, f) - d(a, b) - d(e, f);
+                if !sym {
+                    // Inner arcs change direction.
+                    let mut inner = 0.0;
+                    for p in i..j {
+                        inner += d(seq[p + 1], seq[p]) - d(seq[p], seq[p + 1]);
+                    }
+                    delta += inner;
+                }
+                if delta < -eps(delta) && delta.is_finite() {
+                    seq[i..=j].reverse();
+                    improved = true;
+                }
+            }
+        }
+        // Or-opt: move seq[i..i+len] between seq[p] and seq[p+1].
+        for len in 1..=3.min(k) {
+            let mut i = 1;
+            while i + len <= k + 1 {
+                let (prev, first, last, next) = (seq[i - 1], seq[i], seq[i + len - 1], seq[i + len]);
+                let removed = d(prev, first) + d(last, next) - d(prev, next);
+                let mut best: Option<(usize, bool, f64)> = None;
+                for p in 0..=k {
+                    if p + 1 >= i && p < i + len {
+                        continue; // inside or adjacent to the segment
+                    }
+                    let (x, y) = (seq[p], seq[p + 1]);
+                    for rev in [false, true] {
+                        if rev && len == 1 {
+                            continue;
+                        }
+                        let (h, t) = if rev { (last, first) } else { (first, last) };
+                        let mut gain = removed - (d(x, h) + d(t, y) - d(x, y));
+                        if rev && !sym {
+                            for q in i..i + len - 1 {
+                                gain -= d(seq[q + 1], seq[q]) - d(seq[q], seq[q + 1]);
+                            }
+                        }
+                        if gain > eps(gain) && gain.is_finite() && best.is_none_or(|b| gain > b.2) {
+                            best = Some((p, rev, gain));
+                        }
+                    }
+                }
+                if let Some((p, rev, _)) = best {
+                    let mut seg: Vec<usize> = seq.drain(i..i + len).collect();
+                    if rev {
+                        seg.reverse();
+                    }
+                    let at = if p < i { p + 1 } else { p + 1 - len };
+                    seq.splice(at..at, seg);
+                    improved = true;
+                } else {
+                    i += 1;
+                }
+            }
+        }
+    }
+    order.clear();
+    order.extend_from_slice(&seq[1..=k]);
+    c.order_cost(order)
+}
+
+impl UpperBoundProvider for LocalSearch {
+    fn name(&self) -> &str {
+        "local-search"
+    }
+
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
+        let c = ctx.closure()?;
+        let mut order = nearest_order(c);
+        improve(c, &mut order);
+        Ok(Some(order))
+    }
+}
+
 copath_framework::inventory::submit! {
     BounderRegistration::new("none", "no initial upper bound", |_| Ok(Box::new(NoBound)))
+}
+copath_framework::inventory::submit! {
+    BounderRegistration::new(
+        "nearest",
+        "nearest-neighbour order over the closure",
+        |_| Ok(Box::new(NearestNeighbour)),
+    )
+}
+copath_framework::inventory::submit! {
+    BounderRegistration::new(
+        "local-search",
+        "nearest-neighbour order improved by 2-opt and Or-opt to a local optimum",
+        |_| Ok(Box::new(LocalSearch)),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_closure(points: &[f64]) -> Closure {
+        // Terminals on a line; cost = distance.
+        let t = points.len();
+        let mut m = vec![0.0; t * t];
+        for i in 0..t {
+            for j in 0..t {
+                m[i * t + j] = (points[i] - points[j]).abs();
+            }
+        }
+        Closure::from_matrix((0..t as u32).collect(), m)
+    }
+
+    #[test]
+    fn local_search_fixes_a_bad_order() {
+        // start 0, mandatory at 5, 1, 3, 2, 4, dest at 6: optimum is sorted, cost 6.
+        let c = line_closure(&[0.0, 5.0, 1.0, 3.0, 2.0, 4.0, 6.0]);
+        let mut order = vec![1, 2, 3, 4, 5];
+        let cost = improve(&c, &mut order);
+        assert_eq!(cost, 6.0);
+        assert_eq!(order, vec![2, 4, 3, 5, 1]);
+        assert_eq!(c.order_cost(&order), 6.0);
+    }
+
+    #[test]
+    fn nearest_is_a_permutation() {
+        let c = line_closure(&[0.0, 5.0, 1.0, 3.0, 6.0]);
+        let mut o = nearest_order(&c);
+        assert_eq!(o, vec![2, 3, 1]);
+        o.sort_unstable();
+        assert_eq!(o, vec![1, 2, 3]);
+    }
 }

@@ -14,9 +14,12 @@
 #![deny(missing_docs)]
 
 pub mod auto;
+pub mod bnb;
 pub mod bounders;
+pub mod bounds;
 pub mod held_karp;
 
 pub use auto::Auto;
-pub use bounders::NoBound;
+pub use bnb::BranchAndBound;
+pub use bounders::{LocalSearch, NearestNeighbour, NoBound};
 pub use held_karp::HeldKarp;

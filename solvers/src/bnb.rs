@@ -1,0 +1,272 @@
+//! `bnb`: depth-first branch and bound over the mandatory search tree.
+//!
+//! The root is the start, inner nodes are mandatory terminals, leaves reach the
+//! destination; an edge costs its closure cost. Children are developed cheapest-first.
+//! A node is pruned when its cost so far plus a lower bound on the completion reaches
+//! the incumbent, which starts at the bounder's order.
+//!
+//! ## References
+//! - A. Osanlou et al., IROS 2019: the mandatory search tree, the bound π, the GCN order
+//!   as the initial upper bound.
+//! - T. Volgenant, R. Jonker, EJOR 9, 1982: 1-tree bounds with warm-started multipliers.
+
+use copath_framework::{
+    Closure, Error, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Solution, StopReason, StrategyRegistration, LimitClock,
+};
+
+use crate::bounds::one_tree::OneTreeBuffers;
+use crate::bounds::{assignment_bound, pi_bound, pi_bound_directed, LowerBoundKind, OneTree};
+
+/// Depth-first branch and bound with a selectable lower bound.
+///
+/// Options: `lower-bound` = `one-tree` (default; the assignment bound on asymmetric
+/// closures), `pi` (the paper's π; its directed form on asymmetric closures) or `none`.
+///
+/// `stats.nodes` counts the tree nodes visited (the paper's unit). On a limit, the
+/// incumbent is returned as `feasible` with the smallest bound among the subtrees left
+/// open, or `unknown` without an incumbent.
+#[derive(Debug, Clone)]
+pub struct BranchAndBound {
+    lower_bound: LowerBoundKind,
+    one_tree: OneTree,
+}
+
+impl Default for BranchAndBound {
+    fn default() -> Self {
+        BranchAndBound {
+            lower_bound: LowerBoundKind::OneTree,
+            one_tree: OneTree::default(),
+        }
+    }
+}
+
+impl BranchAndBound {
+    /// A branch and bound with the given lower bound.
+    pub fn new(lower_bound: LowerBoundKind) -> Self {
+        BranchAndBound {
+            lower_bound,
+            ..BranchAndBound::default()
+        }
+    }
+
+    /// Builds from options (`lower-bound`).
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] for an unknown bound name.
+    pub fn from_options(options: &PluginOptions) -> Result<Self> {
+        let lb = match options.get("lower-bound") {
+            None => LowerBoundKind::OneTree,
+            Some(s) => s.parse().map_err(|m| Error::BadOption {
+                plugin: "strategy bnb".into(),
+                option: "lower-bound".into(),
+                message: m,
+            })?,
+        };
+        Ok(BranchAndBound::new(lb))
+    }
+
+    /// The configured lower bound.
+    pub fn lower_bound(&self) -> LowerBoundKind {
+        self.lower_bound
+    }
+}
+
+/// The state of one search.
+struct Search<'a> {
+    c: &'a Closure,
+    kind: LowerBoundKind,
+    symmetric: bool,
+    integral: bool,
+    one_tree: OneTree,
+    clock: &'a LimitClock,
+    ub: f64,
+    best: Option<Vec<usize>>,
+    path: Vec<usize>,
+    nodes: u64,
+    stopped: Option<StopReason>,
+    /// Smallest bound among subtrees left open by a stop.
+    open_bound: f64,
+    /// Multipliers per depth (one-tree), indexed by terminal.
+    lambdas: Vec<Vec<f64>>,
+    buffers: OneTreeBuffers,
+}
+
+impl Search<'_> {
+    fn prunes(&self, bound: f64) -> bool {
+        bound >= self.ub - 1e-9 * self.ub.abs()
+    }
+
+    fn record(&mut self, cost: f64, tail: &[usize]) {
+        if cost < self.ub {
+            self.ub = cost;
+            let mut o = self.path.clone();
+            o.extend_from_slice(tail);
+            self.best = Some(o);
+        }
+    }
+
+    /// Lower bound on the completion cost from `v` through `rem`; may also record a
+    /// completion found on the way (the 1-tree being a path).
+    fn completion_bound(&mut self, v: usize, g: f64, rem: &[usize], depth: usize) -> f64 {
+        match self.kind {
+            LowerBoundKind::None => 0.0,
+            LowerBoundKind::Pi => {
+                let b = if self.symmetric {
+                    pi_bound(self.c, v, rem)
+                } else {
+                    pi_bound_directed(self.c, v, rem)
+                };
+                if self.integral { (b - 1e-6).ceil() } else { b }
+            }
+            LowerBoundKind::OneTree if !self.symmetric => {
+                let b = assignment_bound(self.c, v, rem);
+                if self.integral { (b - 1e-6).ceil() } else { b }
+            }
+            LowerBoundKind::OneTree => {
+                if self.lambdas.len() <= depth {
+                    let t = self.c.len();
+                    let parent = self.lambdas.last().cloned().unwrap_or_else(|| vec![0.0; t]);
+                    self.lambdas.push(parent);
+                } else if depth > 0 {
+                    let (head, tail) = self.lambdas.split_at_mut(depth);
+                    tail[0].copy_from_slice(&head[depth - 1]);
+                }
+                let mut lambda = std::mem::take(&mut self.lambdas[depth]);
+                let r = self.one_tree.bound(
+                    self.c,
+                    v,
+                    rem,
+                    &mut lambda,
+                    self.ub - g,
+                    depth == 0,
+                    self.integral,
+                    &mut self.buffers,
+                );
+                self.lambdas[depth] = lambda;
+                if let Some(tail) = r.completion {
+                    let mut cost = g;
+                    let mut at = v;
+                    for &x in &tail {
+                        cost += self.c.cost(at, x);
+                        at = x;
+                    }
+                    cost += self.c.cost(at, self.c.dest_index());
+                    self.record(cost, &tail);
+                }
+                r.bound
+            }
+        }
+    }
+
+    fn dfs(&mut self, v: usize, g: f64, rem: &mut Vec<usize>, parent_bound: f64, depth: usize) {
+        self.nodes += 1;
+        if self.nodes & 0x3f == 0 {
+            if let Some(reason) = self.clock.check(self.nodes) {
+                self.stopped = Some(reason);
+                self.open_bound = self.open_bound.min(parent_bound);
+                return;
+            }
+        }
+        let dest = self.c.dest_index();
+        if rem.is_empty() {
+            let total = g + self.c.cost(v, dest);
+            self.record(total, &[]);
+            return;
+        }
+        let lb = self.completion_bound(v, g, rem, depth);
+        let bound = parent_bound.max(g + lb);
+        if self.prunes(bound) {
+            return;
+        }
+        let mut kids: Vec<(f64, usize)> = rem.iter().map(|&r| (self.c.cost(v, r), r)).collect();
+        kids.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(cv, r) in &kids {
+            // Children are sorted by cost and costs are >= 0: the rest cannot do better.
+            if cv.is_infinite() || self.prunes(g + cv) {
+                break;
+            }
+            let pos = rem.iter().position(|&x| x == r).unwrap_or(0);
+            rem.swap_remove(pos);
+            self.path.push(r);
+            self.dfs(r, g + cv, rem, bound, depth + 1);
+            self.path.pop();
+            rem.push(r);
+            let last = rem.len() - 1;
+            rem.swap(pos, last);
+            if self.stopped.is_some() {
+                self.open_bound = self.open_bound.min(bound);
+                return;
+            }
+            if self.prunes(bound) {
+                return;
+            }
+        }
+    }
+}
+
+/// True when every finite closure cost is an integer (bounds may then be rounded up).
+fn integral_costs(c: &Closure) -> bool {
+    c.matrix()
+        .iter()
+        .all(|&x| !x.is_finite() || (x.fract() == 0.0 && x.abs() < 1e15))
+}
+
+impl SearchStrategy for BranchAndBound {
+    fn name(&self) -> &str {
+        "bnb"
+    }
+
+    fn uses_bounder(&self) -> bool {
+        true
+    }
+
+    fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let c = ctx.closure()?;
+        let k = c.mandatory_count();
+        let mut s = Search {
+            c,
+            kind: self.lower_bound,
+            symmetric: c.is_symmetric(),
+            integral: integral_costs(c),
+            one_tree: self.one_tree,
+            clock: ctx.clock,
+            ub: f64::INFINITY,
+            best: None,
+            path: Vec::with_capacity(k),
+            nodes: 0,
+            stopped: None,
+            open_bound: f64::INFINITY,
+            lambdas: Vec::new(),
+            buffers: OneTreeBuffers::default(),
+        };
+        if let Some(inc) = ctx.incumbent {
+            s.ub = inc.cost;
+            s.best = Some(inc.order.clone());
+        }
+        let mut rem: Vec<usize> = (1..=k).collect();
+        s.dfs(0, 0.0, &mut rem, 0.0, 0);
+        let incumbent = s.best.clone().map(|o| (Solution::Order(o), s.ub));
+        if let Some(reason) = s.stopped {
+            let lb = s.open_bound.min(s.ub);
+            return Ok(SearchOutcome::stopped(
+                reason,
+                incumbent,
+                lb.is_finite().then_some(lb),
+                s.nodes,
+            ));
+        }
+        Ok(match incumbent {
+            Some((sol, cost)) => SearchOutcome::optimal(sol, cost, s.nodes),
+            None => SearchOutcome::infeasible(s.nodes),
+        })
+    }
+}
+
+copath_framework::inventory::submit! {
+    StrategyRegistration::new(
+        "bnb",
+        "depth-first branch and bound over the mandatory search tree (option lower-bound: one-tree|pi|none)",
+        |o| Ok(Box::new(BranchAndBound::from_options(o)?)),
+    )
+}

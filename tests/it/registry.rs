@@ -1,0 +1,81 @@
+//! Every built-in plugin is registered and listed.
+
+use crate::common::{copath, exit, registry};
+
+#[test]
+fn every_builtin_is_registered() {
+    let r = registry();
+    assert!(!copath::BUILTIN_PLUGINS.is_empty());
+    for &(kind, name) in copath::BUILTIN_PLUGINS {
+        let found = match kind {
+            "constraint" => r.constraints().any(|c| c.name == name),
+            "bounder" => r.bounders().any(|b| b.name == name),
+            "strategy" => r.strategies().any(|s| s.name == name),
+            other => panic!("BUILTIN_PLUGINS has an unknown kind `{other}`"),
+        };
+        assert!(
+            found,
+            "{kind} `{name}` is not registered (is its crate linked?)"
+        );
+    }
+}
+
+#[test]
+fn builtin_plugins_build_by_name() {
+    let r = registry();
+    let options = copath::PluginOptions::new();
+    for &(kind, name) in copath::BUILTIN_PLUGINS {
+        match kind {
+            "strategy" => {
+                let s = r.build_strategy(name, &options).expect("strategy builds");
+                assert_eq!(s.name(), name);
+            }
+            "bounder" => {
+                let b = r.build_bounder(name, &options).expect("bounder builds");
+                assert_eq!(b.name(), name);
+            }
+            "constraint" => {
+                let c = r
+                    .build_constraint(&serde_json::json!({"type": name, "nodes": []}))
+                    .expect("constraint builds");
+                assert_eq!(c.kind(), name);
+            }
+            other => panic!("unknown kind `{other}`"),
+        }
+    }
+}
+
+#[test]
+fn list_prints_each_builtin_under_its_kind() {
+    let run = copath(["list"]);
+    run.assert_code(exit::SOLVED).assert_no_panic();
+    // Sections: "constraints:", "bounders:", "strategies:", each followed by
+    // indented "name  about" lines.
+    let mut section = "";
+    let mut listed: Vec<(String, String)> = Vec::new();
+    for line in run.stdout.lines() {
+        if let Some(head) = line.strip_suffix(':').filter(|_| !line.starts_with(' ')) {
+            section = match head {
+                "constraints" => "constraint",
+                "bounders" => "bounder",
+                "strategies" => "strategy",
+                other => panic!("unexpected section `{other}` in `copath list`"),
+            };
+        } else if let Some(name) = line.split_whitespace().next() {
+            assert!(!section.is_empty(), "entry before any section: {line}");
+            let about = line.trim_start().strip_prefix(name).unwrap_or("").trim();
+            assert!(
+                !about.is_empty(),
+                "`{name}` has no description in `copath list`"
+            );
+            listed.push((section.to_string(), name.to_string()));
+        }
+    }
+    for &(kind, name) in copath::BUILTIN_PLUGINS {
+        assert!(
+            listed.iter().any(|(k, n)| k == kind && n == name),
+            "`copath list` does not list {kind} `{name}`:\n{}",
+            run.stdout
+        );
+    }
+}
