@@ -33,7 +33,7 @@ pub mod prelude {
         SearchOutcome, SearchStrategy, Solution, SolveReport, Status, UpperBoundProvider,
     };
     pub use copath_plugins::MandatoryNodes;
-    pub use copath_solvers::{Auto, HeldKarp, NoBound};
+    pub use copath_solvers::{AStarMst, Auto, BranchAndBound, HeldKarp, LocalSearch, NearestNeighbour, NoBound};
 }
 
 /// The registry names every build of copath provides, by kind; a test checks that
@@ -41,8 +41,12 @@ pub mod prelude {
 pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "mandatory"),
     ("bounder", "none"),
+    ("bounder", "nearest"),
+    ("bounder", "local-search"),
     ("strategy", "auto"),
     ("strategy", "dp"),
+    ("strategy", "bnb"),
+    ("strategy", "astar-mst"),
 ];
 
 /// Forces the plugin crates to be linked, so their `inventory` registrations run.

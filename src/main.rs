@@ -72,6 +72,10 @@ struct SolveArgs {
     /// Upper-bound provider for strategies that use one (see `copath list`).
     #[arg(long, default_value = "none")]
     bounder: String,
+    /// Lower bound of `bnb`: `one-tree` (default), `pi` or `none`; shorthand for
+    /// `--option lower-bound=NAME`.
+    #[arg(long, value_name = "NAME")]
+    lower_bound: Option<String>,
     /// Wall-time limit per instance, in seconds.
     #[arg(long, value_parser = parse_seconds)]
     time_limit: Option<Duration>,
@@ -126,6 +130,9 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     let mut options = PluginOptions::new();
     for (k, v) in &args.options {
         options.set(k, v.clone());
+    }
+    if let Some(lb) = &args.lower_bound {
+        options.set("lower-bound", lb.clone());
     }
     let strategy = match registry.build_strategy(&args.strategy, &options) {
         Ok(s) => s,

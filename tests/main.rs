@@ -22,5 +22,7 @@ mod memory;
 mod registry;
 #[path = "it/semantics.rs"]
 mod semantics;
+#[path = "it/strategies.rs"]
+mod strategies;
 #[path = "it/tsplib.rs"]
 mod tsplib;

@@ -17,14 +17,19 @@ use crate::graph::{Graph, NodeId};
 ///
 /// Distances are reset through a list of touched nodes, so a search that stops early
 /// costs only what it touched.
+///
+/// The queue is a binary heap of `(distance, node)` packed into one `u128` (the
+/// distance's IEEE bits above the node id), so each comparison is a single
+/// branch-free integer compare; ties go to the smaller node id. Stale entries are
+/// skipped by comparing their key with the node's current distance, so no "settled"
+/// array is needed.
 #[derive(Debug, Clone)]
 pub struct Dijkstra {
     dist: Vec<f64>,
     pred: Vec<NodeId>,
-    settled: Vec<bool>,
     is_target: Vec<bool>,
     touched: Vec<NodeId>,
-    heap: BinaryHeap<Reverse<(u64, NodeId)>>,
+    heap: BinaryHeap<Reverse<u128>>,
 }
 
 /// Closures with fewer than this many (nodes × terminals) run on one thread.
@@ -33,13 +38,18 @@ const PARALLEL_THRESHOLD: usize = 1 << 16;
 /// Marks "no predecessor".
 pub const NO_NODE: NodeId = NodeId::MAX;
 
+/// A heap entry: ordered by the distance, then by the node id.
+#[inline]
+fn entry(dist: f64, node: NodeId) -> u128 {
+    u128::from(dist.to_bits()) << 32 | u128::from(node)
+}
+
 impl Dijkstra {
     /// Buffers for graphs of `n` nodes.
     pub fn new(n: usize) -> Self {
         Dijkstra {
             dist: vec![f64::INFINITY; n],
             pred: vec![NO_NODE; n],
-            settled: vec![false; n],
             is_target: vec![false; n],
             touched: Vec::new(),
             heap: BinaryHeap::new(),
@@ -51,10 +61,16 @@ impl Dijkstra {
             *self = Dijkstra::new(n);
             return;
         }
-        for &u in &self.touched {
-            self.dist[u as usize] = f64::INFINITY;
-            self.pred[u as usize] = NO_NODE;
-            self.settled[u as usize] = false;
+        // After a search that touched much of the graph, one linear pass beats
+        // scattered writes.
+        if self.touched.len() > n / 8 {
+            self.dist.fill(f64::INFINITY);
+            self.pred.fill(NO_NODE);
+        } else {
+            for &u in &self.touched {
+                self.dist[u as usize] = f64::INFINITY;
+                self.pred[u as usize] = NO_NODE;
+            }
         }
         self.touched.clear();
         self.heap.clear();
@@ -64,7 +80,8 @@ impl Dijkstra {
     /// reachable part is exhausted). With `targets` empty, settles everything reachable.
     ///
     /// Heap keys are the IEEE bit patterns of the distances: for finite values ≥ 0 they
-    /// order exactly as the numbers do, and integer comparison is cheaper.
+    /// order exactly as the numbers do, and integer comparison is cheaper. Nodes are
+    /// settled in increasing (distance, node id) order of their heap entries.
     ///
     /// # Complexity
     /// O((V + E) log V) in the worst case, usually far less with early termination.
@@ -80,14 +97,18 @@ impl Dijkstra {
         let stop_early = targets_left > 0;
         self.dist[source as usize] = 0.0;
         self.touched.push(source);
-        self.heap.push(Reverse((0.0f64.to_bits(), source)));
-        while let Some(Reverse((key, u))) = self.heap.pop() {
+        self.heap.push(Reverse(entry(0.0, source)));
+        while let Some(Reverse(e)) = self.heap.pop() {
+            #[allow(clippy::cast_possible_truncation)]
+            let (key, u) = ((e >> 32) as u64, e as NodeId);
             let ui = u as usize;
-            if self.settled[ui] {
+            // Distances only fall, and each push is strictly lower, so the entry
+            // carrying the current distance is the one live entry of `u`: any other is
+            // stale. Once popped, `u` is settled: with costs ≥ 0 it never improves.
+            if key != self.dist[ui].to_bits() {
                 continue;
             }
             let du = f64::from_bits(key);
-            self.settled[ui] = true;
             if stop_early && self.is_target[ui] {
                 targets_left -= 1;
                 if targets_left == 0 {
@@ -103,7 +124,7 @@ impl Dijkstra {
                     }
                     self.dist[vi] = nd;
                     self.pred[vi] = u;
-                    self.heap.push(Reverse((nd.to_bits(), v)));
+                    self.heap.push(Reverse(entry(nd, v)));
                 }
             }
         }
@@ -115,6 +136,22 @@ impl Dijkstra {
     /// Distance from the last source to `v` (∞ when not reached).
     pub fn dist(&self, v: NodeId) -> f64 {
         self.dist[v as usize]
+    }
+
+    /// Appends the path from the last source to `v` (both included) to `out`; appends
+    /// nothing when `v` was not reached.
+    pub fn append_path(&self, v: NodeId, out: &mut Vec<NodeId>) {
+        if self.dist[v as usize].is_infinite() {
+            return;
+        }
+        let begin = out.len();
+        let mut u = v;
+        out.push(u);
+        while self.pred[u as usize] != NO_NODE {
+            u = self.pred[u as usize];
+            out.push(u);
+        }
+        out[begin..].reverse();
     }
 
     /// The path from the last source to `v`, both included, or `None` when unreached.
@@ -131,6 +168,18 @@ impl Dijkstra {
         path.reverse();
         Some(path)
     }
+}
+
+/// True when `cost(i, j)` and `cost(j, i)` agree for every pair: both infinite, or both
+/// finite and equal within a relative 1e-9. (A pair finite one way and infinite the
+/// other — one-way reachability — is asymmetric.)
+fn symmetric_matrix(cost: &[f64], t: usize) -> bool {
+    (0..t).all(|i| {
+        (0..i).all(|j| {
+            let (a, b) = (cost[i * t + j], cost[j * t + i]);
+            a == b || (a.is_finite() && b.is_finite() && (a - b).abs() <= 1e-9 * a.abs().max(b.abs()))
+        })
+    })
 }
 
 /// Costs and shortest paths between the terminals of an instance.
@@ -156,58 +205,63 @@ impl Closure {
     pub fn compute(g: &Graph, terminals: &[NodeId]) -> Closure {
         let t = terminals.len();
         let n = g.node_count();
+        // One row per source terminal: its costs, and its paths written into one flat
+        // buffer (no allocation per path).
+        struct Row {
+            costs: Vec<f64>,
+            nodes: Vec<NodeId>,
+            ends: Vec<u32>,
+        }
         let row = |dij: &mut Dijkstra, i: usize, s: NodeId| {
             // The row of a terminal equal to an earlier one (start = dest) is
             // recomputed; it is cheap and keeps the code simple.
             dij.run(g, s, terminals);
-            let mut costs = Vec::with_capacity(t);
-            let mut paths = Vec::with_capacity(t);
+            let mut r = Row {
+                costs: Vec::with_capacity(t),
+                nodes: Vec::new(),
+                ends: Vec::with_capacity(t),
+            };
             for (j, &v) in terminals.iter().enumerate() {
                 if i == j {
-                    costs.push(0.0);
-                    paths.push(Some(vec![s]));
+                    r.costs.push(0.0);
+                    r.nodes.push(s);
                 } else {
-                    costs.push(dij.dist(v));
-                    paths.push(dij.path_to(v));
+                    r.costs.push(dij.dist(v));
+                    dij.append_path(v, &mut r.nodes);
                 }
+                r.ends.push(r.nodes.len() as u32);
             }
-            (costs, paths)
+            r
         };
         // Below this much work a thread hand-off costs more than it saves.
-        let rows: Vec<(Vec<f64>, Vec<Option<Vec<NodeId>>>)> =
-            if n.saturating_mul(t) < PARALLEL_THRESHOLD {
-                let mut dij = Dijkstra::new(n);
-                terminals
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &s)| row(&mut dij, i, s))
-                    .collect()
-            } else {
-                terminals
-                    .par_iter()
-                    .enumerate()
-                    .map_init(|| Dijkstra::new(n), |dij, (i, &s)| row(dij, i, s))
-                    .collect()
-            };
+        let rows: Vec<Row> = if n.saturating_mul(t) < PARALLEL_THRESHOLD {
+            let mut dij = Dijkstra::new(n);
+            terminals
+                .iter()
+                .enumerate()
+                .map(|(i, &s)| row(&mut dij, i, s))
+                .collect()
+        } else {
+            terminals
+                .par_iter()
+                .enumerate()
+                .map_init(|| Dijkstra::new(n), |dij, (i, &s)| row(dij, i, s))
+                .collect()
+        };
         let mut cost = Vec::with_capacity(t * t);
-        let mut path_nodes = Vec::new();
+        let mut path_nodes = Vec::with_capacity(rows.iter().map(|r| r.nodes.len()).sum());
         let mut path_range = Vec::with_capacity(t * t);
-        for (costs, paths) in rows {
-            cost.extend_from_slice(&costs);
-            for p in paths {
-                let begin = path_nodes.len() as u32;
-                if let Some(p) = p {
-                    path_nodes.extend_from_slice(&p);
-                }
-                path_range.push((begin, path_nodes.len() as u32));
+        for r in rows {
+            cost.extend_from_slice(&r.costs);
+            let base = path_nodes.len() as u32;
+            let mut begin = base;
+            for &end in &r.ends {
+                path_range.push((begin, base + end));
+                begin = base + end;
             }
+            path_nodes.extend_from_slice(&r.nodes);
         }
-        let symmetric = (0..t).all(|i| {
-            (0..i).all(|j| {
-                let (a, b) = (cost[i * t + j], cost[j * t + i]);
-                a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
-            })
-        });
+        let symmetric = symmetric_matrix(&cost, t);
         Closure {
             terminals: terminals.to_vec(),
             cost,
@@ -236,7 +290,7 @@ impl Closure {
                 path_range.push((begin, path_nodes.len() as u32));
             }
         }
-        let symmetric = (0..t).all(|i| (0..i).all(|j| cost[i * t + j] == cost[j * t + i]));
+        let symmetric = symmetric_matrix(&cost, t);
         Closure {
             terminals,
             cost,
@@ -376,6 +430,18 @@ mod tests {
         d.run(&g, 3, &[]);
         assert_eq!(d.dist(0), 3.0);
         assert!(d.dist(4).is_infinite());
+    }
+
+    #[test]
+    fn one_way_reachability_is_asymmetric() {
+        let inf = f64::INFINITY;
+        assert!(!Closure::from_matrix(vec![0, 1], vec![0.0, 1.0, inf, 0.0]).is_symmetric());
+        let two_way = vec![0.0, 2.0, inf, 2.0, 0.0, inf, inf, inf, 0.0];
+        assert!(Closure::from_matrix(vec![0, 1, 2], two_way).is_symmetric());
+        assert!(Closure::from_matrix(vec![0, 1], vec![0.0, 1.0, 1.0 + 1e-12, 0.0]).is_symmetric());
+        let mut b = GraphBuilder::new(2, true);
+        b.add_edge(0, 1, 1.0).unwrap();
+        assert!(!Closure::compute(&b.build(), &[0, 1]).is_symmetric());
     }
 
     #[test]

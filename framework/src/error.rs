@@ -107,6 +107,17 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// An external solver backend (such as a MILP solver behind good_lp) failed in a
+    /// way that is not a search outcome: an internal error, a numerical breakdown.
+    #[error("strategy `{strategy}`: the {backend} backend failed: {message}")]
+    Backend {
+        /// The strategy's registry name.
+        strategy: String,
+        /// The backend (`microlp`, `highs`, …).
+        backend: String,
+        /// The backend's own message.
+        message: String,
+    },
     /// A strategy returned an answer that failed verification on the original graph.
     /// This is a bug in that strategy; copath refuses to print the answer.
     #[error("verification failed for strategy `{strategy}`: {message}")]
@@ -173,7 +184,10 @@ impl Error {
     /// True when the error is the user's input (bad file, field, name or option),
     /// as opposed to a resource limit or an internal failure.
     pub fn is_input_error(&self) -> bool {
-        !matches!(self, Error::Verification { .. } | Error::TooLarge { .. })
+        !matches!(
+            self,
+            Error::Verification { .. } | Error::TooLarge { .. } | Error::Backend { .. }
+        )
     }
 }
 

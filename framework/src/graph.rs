@@ -254,15 +254,12 @@ impl GraphBuilder {
     /// Builds the graph: sorts arcs, keeps the cheapest of parallel arcs.
     ///
     /// # Complexity
-    /// O(E log E).
-    pub fn build(mut self) -> Graph {
-        self.arcs.sort_unstable_by(|a, b| {
-            (a.0, a.1)
-                .cmp(&(b.0, b.1))
-                .then(a.2.total_cmp(&b.2))
-        });
-        self.arcs.dedup_by(|later, first| (later.0, later.1) == (first.0, first.1));
-        let mut csr = Csr::from_sorted_edges(&self.arcs)
+    /// O(V + E log d) for maximum out-degree d: arcs are bucketed by tail in linear
+    /// time, then each node's few arcs are sorted.
+    pub fn build(self) -> Graph {
+        let mut arcs = sort_arcs(self.arcs, self.n);
+        arcs.dedup_by(|later, first| (later.0, later.1) == (first.0, first.1));
+        let mut csr = Csr::from_sorted_edges(&arcs)
             .expect("arcs are sorted and unique by construction");
         // `from_sorted_edges` sizes the graph by the largest id it saw.
         while csr.node_count() < self.n {
@@ -275,6 +272,34 @@ impl GraphBuilder {
             names: self.names,
         }
     }
+}
+
+/// Sorts arcs by (tail, head, cost), costs in [`f64::total_cmp`] order, so the first
+/// of each run of parallel arcs is the cheapest.
+///
+/// A counting sort by tail (every id is below `n`), then a sort of each tail's arcs:
+/// the same order as one comparison sort of the whole list (equal keys are equal
+/// bits), but linear in the number of arcs for sparse graphs.
+fn sort_arcs(arcs: Vec<(NodeId, NodeId, f64)>, n: usize) -> Vec<(NodeId, NodeId, f64)> {
+    let mut start = vec![0usize; n + 1];
+    for a in &arcs {
+        start[a.0 as usize + 1] += 1;
+    }
+    for u in 0..n {
+        start[u + 1] += start[u];
+    }
+    let mut sorted = vec![(0, 0, 0.0); arcs.len()];
+    let mut next = start.clone();
+    for a in arcs {
+        let slot = &mut next[a.0 as usize];
+        sorted[*slot] = a;
+        *slot += 1;
+    }
+    for u in 0..n {
+        sorted[start[u]..start[u + 1]]
+            .sort_unstable_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)));
+    }
+    sorted
 }
 
 /// Checks that an edge cost is finite and ≥ 0; the error message says which.
@@ -312,6 +337,22 @@ mod tests {
         let r = g.reversed();
         assert_eq!(r.arc_cost(1, 0), Some(2.0));
         assert_eq!(r.arc_cost(0, 2), Some(1.0));
+    }
+
+    #[test]
+    fn bucketed_sort_matches_a_full_comparison_sort() {
+        let mut rng = crate::generate::Rng::new(5);
+        let costs = [0.0, -0.0, 1.0, 2.5, 1.0];
+        let arcs: Vec<(NodeId, NodeId, f64)> = (0..5000)
+            .map(|_| (rng.below(40) as NodeId, rng.below(40) as NodeId, costs[rng.below(5)]))
+            .collect();
+        let mut expected = arcs.clone();
+        expected.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
+        let got = sort_arcs(arcs, 50);
+        let bits = |v: &[(NodeId, NodeId, f64)]| -> Vec<(NodeId, NodeId, u64)> {
+            v.iter().map(|a| (a.0, a.1, a.2.to_bits())).collect()
+        };
+        assert_eq!(bits(&got), bits(&expected));
     }
 
     #[test]

@@ -19,6 +19,7 @@ pub mod closure;
 pub mod constraint;
 pub mod error;
 pub mod formats;
+pub mod generate;
 pub mod graph;
 pub mod instance;
 pub mod limits;

@@ -68,6 +68,19 @@ impl LimitClock {
         self.limits.time.map(|t| t.saturating_sub(self.elapsed()))
     }
 
+    /// Whether a search that has used `nodes` nodes has exhausted its node budget.
+    /// Cheap: strategies call it at every node.
+    #[inline]
+    pub fn nodes_exhausted(&self, nodes: u64) -> bool {
+        self.limits.nodes.is_some_and(|n| nodes >= n)
+    }
+
+    /// Whether the time budget is spent. Reads the clock: strategies call it every few
+    /// dozen nodes.
+    pub fn time_up(&self) -> bool {
+        self.limits.time.is_some_and(|t| self.started.elapsed() >= t)
+    }
+
     /// Whether a search that has used `nodes` nodes must stop now.
     pub fn check(&self, nodes: u64) -> Option<StopReason> {
         if self.limits.nodes.is_some_and(|n| nodes >= n) {

@@ -1,35 +1,47 @@
 //! `auto`: picks the best available exact strategy for an instance.
 
 use copath_framework::{
-    PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Incumbent, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
     StrategyRegistration,
 };
 
+use crate::bnb::BranchAndBound;
+use crate::bounders::{default_kicks, iterated, nearest_order};
 use crate::held_karp::HeldKarp;
+
+/// Largest |M| for which `auto` uses `dp` on a symmetric closure.
+pub const DP_MAX_SYMMETRIC: usize = 10;
+/// Largest |M| for which `auto` uses `dp` on an asymmetric closure.
+pub const DP_MAX_ASYMMETRIC: usize = 16;
 
 /// Delegates to the best available exact strategy.
 ///
-/// Rule: `dp` (the only exact strategy so far). The chosen strategy is reported in
-/// `stats.delegate`.
+/// Rule (from `examples/compare_strategies` on 23-node AUGV-like graphs, see the
+/// README): `dp` for |M| ≤ 10 — its 2^k·k² work is then below the cost of bounding —
+/// and `bnb` with the 1-tree bound and a local-search incumbent above. On asymmetric
+/// closures (directed graphs) `bnb` falls back to the weaker assignment bound, so `dp`
+/// is kept up to |M| = 16. The chosen strategy is reported in `stats.delegate`.
 #[derive(Debug, Clone)]
 pub struct Auto {
     dp: HeldKarp,
+    bnb: BranchAndBound,
 }
 
 impl Auto {
-    /// Builds from options; they are passed on to the delegate.
+    /// Builds from options; they are passed on to the delegates.
     ///
     /// # Errors
-    /// The delegate's option errors.
+    /// The delegates' option errors.
     pub fn from_options(options: &PluginOptions) -> Result<Self> {
         Ok(Auto {
             dp: HeldKarp::from_options(options)?,
+            bnb: BranchAndBound::from_options(options)?,
         })
     }
 
-    /// The strategy `auto` runs on `problem`.
-    pub fn choose(&self, _problem: &Problem) -> &dyn SearchStrategy {
-        &self.dp
+    /// Whether `auto` runs `dp` on `k` mandatory nodes over a closure of this symmetry.
+    pub fn prefers_dp(k: usize, symmetric: bool) -> bool {
+        k <= if symmetric { DP_MAX_SYMMETRIC } else { DP_MAX_ASYMMETRIC }
     }
 }
 
@@ -38,18 +50,42 @@ impl SearchStrategy for Auto {
         "auto"
     }
 
-    fn check_size(&self, problem: &Problem) -> Result<()> {
-        self.choose(problem).check_size(problem)
+    fn check_size(&self, _problem: &Problem) -> Result<()> {
+        // bnb takes any size; dp is only chosen where it fits.
+        Ok(())
     }
 
     fn uses_bounder(&self) -> bool {
-        false
+        true
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
-        let s = self.choose(ctx.problem);
-        let mut out = s.solve(ctx)?;
-        out.delegate = Some(s.name().to_string());
+        let c = ctx.closure()?;
+        let k = c.mandatory_count();
+        let fits_dp = self.dp.check_size(ctx.problem).is_ok();
+        let mut out = if fits_dp && Auto::prefers_dp(k, c.is_symmetric()) {
+            let mut o = self.dp.solve(ctx)?;
+            o.delegate = Some("dp".into());
+            o
+        } else {
+            // bnb needs a good incumbent; supply one when the caller's bounder did not.
+            let own;
+            let mut sub = *ctx;
+            if ctx.incumbent.is_none() {
+                let mut order = nearest_order(c);
+                let cost = iterated(c, &mut order, default_kicks(k), 0x5eed);
+                if cost.is_finite() {
+                    own = Incumbent { order, cost };
+                    sub.incumbent = Some(&own);
+                }
+            }
+            let mut o = self.bnb.solve(&sub)?;
+            o.delegate = Some("bnb".into());
+            o
+        };
+        if out.delegate.is_none() {
+            out.delegate = Some("dp".into());
+        }
         Ok(out)
     }
 }
@@ -57,7 +93,7 @@ impl SearchStrategy for Auto {
 copath_framework::inventory::submit! {
     StrategyRegistration::new(
         "auto",
-        "the best available exact strategy for the instance (now: dp)",
+        "the best exact strategy for the instance: dp for small |M|, else bnb(one-tree) with a local-search bound",
         |o| Ok(Box::new(Auto::from_options(o)?)),
     )
 }

@@ -63,7 +63,15 @@ impl BranchAndBound {
                 message: m,
             })?,
         };
-        Ok(BranchAndBound::new(lb))
+        let d = OneTree::default();
+        let one_tree = OneTree {
+            root_iterations: options.parse_or("strategy bnb", "root-iterations", d.root_iterations)?,
+            child_iterations: options.parse_or("strategy bnb", "child-iterations", d.child_iterations)?,
+        };
+        Ok(BranchAndBound {
+            lower_bound: lb,
+            one_tree,
+        })
     }
 
     /// The configured lower bound.
@@ -108,7 +116,15 @@ impl Search<'_> {
 
     /// Lower bound on the completion cost from `v` through `rem`; may also record a
     /// completion found on the way (the 1-tree being a path).
-    fn completion_bound(&mut self, v: usize, g: f64, rem: &[usize], depth: usize) -> f64 {
+    fn completion_bound(
+        &mut self,
+        v: usize,
+        g: f64,
+        rem: &[usize],
+        depth: usize,
+        child_bounds: &mut Vec<f64>,
+    ) -> f64 {
+        child_bounds.clear();
         match self.kind {
             LowerBoundKind::None => 0.0,
             LowerBoundKind::Pi => {
@@ -154,42 +170,60 @@ impl Search<'_> {
                     cost += self.c.cost(at, self.c.dest_index());
                     self.record(cost, &tail);
                 }
+                *child_bounds = r.child_bounds;
                 r.bound
             }
         }
     }
 
     fn dfs(&mut self, v: usize, g: f64, rem: &mut Vec<usize>, parent_bound: f64, depth: usize) {
-        self.nodes += 1;
-        if self.nodes & 0x3f == 0 {
-            if let Some(reason) = self.clock.check(self.nodes) {
-                self.stopped = Some(reason);
-                self.open_bound = self.open_bound.min(parent_bound);
-                return;
-            }
+        // The node budget is exact; the clock is read every 64 nodes.
+        let reason = if self.clock.nodes_exhausted(self.nodes) {
+            Some(StopReason::NodeLimit)
+        } else if self.nodes & 0x3f == 0 && self.clock.time_up() {
+            Some(StopReason::TimeLimit)
+        } else {
+            None
+        };
+        if let Some(reason) = reason {
+            self.stopped = Some(reason);
+            self.open_bound = self.open_bound.min(parent_bound);
+            return;
         }
+        self.nodes += 1;
         let dest = self.c.dest_index();
         if rem.is_empty() {
             let total = g + self.c.cost(v, dest);
             self.record(total, &[]);
             return;
         }
-        let lb = self.completion_bound(v, g, rem, depth);
+        let mut child_bounds = Vec::new();
+        let lb = self.completion_bound(v, g, rem, depth, &mut child_bounds);
         let bound = parent_bound.max(g + lb);
         if self.prunes(bound) {
             return;
         }
-        let mut kids: Vec<(f64, usize)> = rem.iter().map(|&r| (self.c.cost(v, r), r)).collect();
+        let mut kids: Vec<(f64, usize, f64)> = rem
+            .iter()
+            .enumerate()
+            .map(|(i, &r)| {
+                let cb = child_bounds.get(i).map_or(bound, |&b| bound.max(g + b));
+                (self.c.cost(v, r), r, cb)
+            })
+            .collect();
         kids.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for &(cv, r) in &kids {
+        for &(cv, r, child_bound) in &kids {
             // Children are sorted by cost and costs are >= 0: the rest cannot do better.
             if cv.is_infinite() || self.prunes(g + cv) {
                 break;
             }
+            if self.prunes(child_bound) {
+                continue;
+            }
             let pos = rem.iter().position(|&x| x == r).unwrap_or(0);
             rem.swap_remove(pos);
             self.path.push(r);
-            self.dfs(r, g + cv, rem, bound, depth + 1);
+            self.dfs(r, g + cv, rem, child_bound, depth + 1);
             self.path.pop();
             rem.push(r);
             let last = rem.len() - 1;

@@ -59,7 +59,8 @@ impl UpperBoundProvider for NearestNeighbour {
 }
 
 /// `local-search`: the nearest-neighbour order improved by 2-opt and Or-opt moves to a
-/// local optimum (start and dest fixed).
+/// local optimum (start and dest fixed), then, for |M| ≥ 15, by an iterated local
+/// search with double-bridge kicks ([`iterated`]; option `kicks`).
 ///
 /// 2-opt reverses a segment of the order; Or-opt moves a segment of 1 to 3 nodes
 /// elsewhere, possibly reversed. First improvement, repeated until no move improves.
@@ -68,7 +69,9 @@ impl UpperBoundProvider for NearestNeighbour {
 /// # Complexity
 /// O(k²) per pass for Or-opt and symmetric 2-opt; passes until a local optimum.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct LocalSearch;
+pub struct LocalSearch {
+    kicks: Option<usize>,
+}
 
 /// Improves `order` in place with 2-opt and Or-opt until a local optimum; returns its
 /// cost through the closure.
@@ -83,7 +86,13 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
     seq.push(0);
     seq.extend_from_slice(order);
     seq.push(dest);
-    let eps = |x: f64| 1e-10 * x.abs().max(1.0);
+    // Moves must gain more than rounding noise at the scale of the whole order, or
+    // float error could make two moves undo each other forever.
+    let scale = c.order_cost(order);
+    let tol = 1e-10 * if scale.is_finite() { scale.abs().max(1.0) } else { 1.0 };
+    let eps = |_: f64| tol;
+    // A hard cap on accepted moves, as a second guard.
+    let mut moves_left: usize = 1000 * (k + 1) * (k + 1);
     let sym = c.is_symmetric();
     let d = |a: usize, b: usize| c.cost(a, b);
     let mut improved = true;
@@ -104,9 +113,10 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
                     }
                     delta += inner;
                 }
-                if delta < -eps(delta) && delta.is_finite() {
+                if delta < -eps(delta) && delta.is_finite() && moves_left > 0 {
                     seq[i..=j].reverse();
                     improved = true;
+                    moves_left -= 1;
                 }
             }
         }
@@ -138,7 +148,8 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
                         }
                     }
                 }
-                if let Some((p, rev, _)) = best {
+                if let Some((p, rev, _)) = best.filter(|_| moves_left > 0) {
+                    moves_left -= 1;
                     let mut seg: Vec<usize> = seq.drain(i..i + len).collect();
                     if rev {
                         seg.reverse();
@@ -157,6 +168,64 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
     c.order_cost(order)
 }
 
+/// Kicks of the iterated local search for `k` mandatory nodes by default: none below
+/// 15 (2-opt and Or-opt alone are then almost always optimal, and the search stays
+/// in microseconds), 10·k above.
+pub fn default_kicks(k: usize) -> usize {
+    if k < 15 { 0 } else { 10 * k }
+}
+
+/// Iterated local search: from the local optimum `order`, apply `kicks` random
+/// double-bridge moves (segments A B C D become A C B D), each followed by [`improve`];
+/// keep the result when it is no worse. Deterministic for a seed. Returns the cost.
+///
+/// ## References
+/// - O. Martin, S. W. Otto, E. W. Felten, "Large-step Markov chains for the traveling
+///   salesman problem", Complex Systems 5, 1991 (the double-bridge kick).
+pub fn iterated(c: &Closure, order: &mut Vec<usize>, kicks: usize, seed: u64) -> f64 {
+    let mut best = improve(c, order);
+    let k = order.len();
+    if k < 8 {
+        return best;
+    }
+    let mut rng = copath_framework::generate::Rng::new(seed);
+    let mut trial = Vec::with_capacity(k);
+    for _ in 0..kicks {
+        let mut cuts = [1 + rng.below(k - 1), 1 + rng.below(k - 1), 1 + rng.below(k - 1)];
+        cuts.sort_unstable();
+        let [a, b, d] = cuts;
+        if a == b || b == d {
+            continue;
+        }
+        trial.clear();
+        trial.extend_from_slice(&order[..a]);
+        trial.extend_from_slice(&order[b..d]);
+        trial.extend_from_slice(&order[a..b]);
+        trial.extend_from_slice(&order[d..]);
+        let cost = improve(c, &mut trial);
+        if cost <= best {
+            best = cost;
+            order.clone_from(&trial);
+        }
+    }
+    best
+}
+
+impl LocalSearch {
+    /// Builds from options (`kicks`: double-bridge kicks of the iterated local search;
+    /// default [`default_kicks`]).
+    ///
+    /// # Errors
+    /// [`copath_framework::Error::BadOption`] when `kicks` is not a number.
+    pub fn from_options(options: &copath_framework::PluginOptions) -> Result<Self> {
+        let kicks = match options.get("kicks") {
+            None => None,
+            Some(_) => Some(options.parse_or("bounder local-search", "kicks", 0usize)?),
+        };
+        Ok(LocalSearch { kicks })
+    }
+}
+
 impl UpperBoundProvider for LocalSearch {
     fn name(&self) -> &str {
         "local-search"
@@ -165,7 +234,8 @@ impl UpperBoundProvider for LocalSearch {
     fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
         let c = ctx.closure()?;
         let mut order = nearest_order(c);
-        improve(c, &mut order);
+        let kicks = self.kicks.unwrap_or_else(|| default_kicks(order.len()));
+        iterated(c, &mut order, kicks, 0x5eed);
         Ok(Some(order))
     }
 }
@@ -183,8 +253,8 @@ copath_framework::inventory::submit! {
 copath_framework::inventory::submit! {
     BounderRegistration::new(
         "local-search",
-        "nearest-neighbour order improved by 2-opt and Or-opt to a local optimum",
-        |_| Ok(Box::new(LocalSearch)),
+        "nearest-neighbour order improved by 2-opt and Or-opt, then iterated with double-bridge kicks",
+        |o| Ok(Box::new(LocalSearch::from_options(o)?)),
     )
 }
 

@@ -13,12 +13,14 @@
 //! registrations to be linked.
 #![deny(missing_docs)]
 
+pub mod astar_mst;
 pub mod auto;
 pub mod bnb;
 pub mod bounders;
 pub mod bounds;
 pub mod held_karp;
 
+pub use astar_mst::AStarMst;
 pub use auto::Auto;
 pub use bnb::BranchAndBound;
 pub use bounders::{LocalSearch, NearestNeighbour, NoBound};

@@ -19,6 +19,7 @@ pub mod exit {
     pub const BAD_INPUT: i32 = 3;
     pub const INFEASIBLE: i32 = 4;
     pub const UNKNOWN: i32 = 5;
+    pub const DISAGREE: i32 = 6;
 }
 
 /// The outcome of one `copath` run.
@@ -311,9 +312,11 @@ pub fn dijkstra(
     dist
 }
 
-/// True when `a` and `b` agree within a relative 1e-6 (absolute near zero).
+/// True when `a` and `b` agree within a relative 1e-6 (absolute near zero); ∞ agrees
+/// only with ∞ (a relative test alone would accept ∞ against any number).
 pub fn close(a: f64, b: f64) -> bool {
-    a == b || (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0)
+    a == b
+        || (a.is_finite() && b.is_finite() && (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1.0))
 }
 
 /// A small deterministic generator for fixture graphs (SplitMix64).
@@ -352,4 +355,26 @@ pub fn nodes(v: &Value) -> Vec<usize> {
 pub fn registry() -> &'static copath::Registry {
     copath::link_plugins();
     copath::Registry::global().expect("the plugin registry builds")
+}
+
+/// The cheapest walk cost from `from` through every node of `through` (in any order) to
+/// `to`, by enumerating every order on an all-pairs matrix `d` (such as
+/// [`floyd_warshall`]'s); ∞ when no order is finite. Exponential: keep `through` small.
+pub fn best_completion(d: &[Vec<f64>], from: usize, through: &[usize], to: usize) -> f64 {
+    fn go(d: &[Vec<f64>], at: usize, left: &mut Vec<usize>, to: usize, acc: f64, best: &mut f64) {
+        if left.is_empty() {
+            *best = best.min(acc + d[at][to]);
+            return;
+        }
+        for i in 0..left.len() {
+            let x = left.swap_remove(i);
+            go(d, x, left, to, acc + d[at][x], best);
+            left.push(x);
+            let last = left.len() - 1;
+            left.swap(i, last);
+        }
+    }
+    let mut best = f64::INFINITY;
+    go(d, from, &mut through.to_vec(), to, 0.0, &mut best);
+    best
 }

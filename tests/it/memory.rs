@@ -23,16 +23,25 @@ fn solve_with_memory(strategy: &str, mib: &str, name: &str) -> crate::common::Ru
 #[test]
 fn tiny_budget_refuses_large_mandatory_sets() {
     // ulysses22: |M| = 21, a table of 2^21 * 21 * 8 bytes = 336 MiB.
-    for strategy in ["dp", "auto"] {
-        let run = solve_with_memory(strategy, "1", "ulysses22");
-        run.assert_code(exit::BAD_INPUT).assert_no_panic();
-        run.assert_stderr_has(&["ulysses22.tsp", "memory", "|M| = 21", "1 MiB"]);
-        assert!(run.stdout.is_empty(), "{run:#?}");
-    }
+    let run = solve_with_memory("dp", "1", "ulysses22");
+    run.assert_code(exit::BAD_INPUT).assert_no_panic();
+    run.assert_stderr_has(&["ulysses22.tsp", "memory", "|M| = 21", "1 MiB"]);
+    assert!(run.stdout.is_empty(), "{run:#?}");
     // ulysses16: |M| = 15 needs 3.75 MiB.
     solve_with_memory("dp", "1", "ulysses16")
         .assert_code(exit::BAD_INPUT)
         .assert_stderr_has(&["memory", "|M| = 15"]);
+}
+
+#[test]
+fn auto_does_not_pick_a_dp_that_does_not_fit() {
+    // With dp's table over budget, auto must delegate elsewhere and still prove.
+    let run = solve_with_memory("auto", "1", "ulysses22");
+    run.assert_code(exit::SOLVED).assert_no_panic();
+    let r = run.report();
+    assert_eq!(r["status"], "optimal");
+    assert_eq!(r["cost"].as_f64(), Some(7013.0));
+    assert_ne!(r["stats"]["delegate"], "dp");
 }
 
 #[test]

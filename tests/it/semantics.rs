@@ -200,7 +200,7 @@ fn node_limit_stops_dp_before_any_solution() {
 #[test]
 fn node_limit_never_claims_optimality_with_auto() {
     // `auto` may delegate to a strategy with an incumbent; whatever it picks, a node
-    // limit of 1 on 13 mandatory nodes cannot end with a proof.
+    // limit of 1 on 13 mandatory nodes allows a proof only at the root itself.
     let file = tsplib("burma14");
     let run = copath([
         OsStr::new("solve"),
@@ -213,6 +213,13 @@ fn node_limit_never_claims_optimality_with_auto() {
     match r["status"].as_str() {
         Some("unknown") => run.assert_code(exit::UNKNOWN),
         Some("feasible") => run.assert_code(exit::SOLVED),
+        Some("optimal") => {
+            // Only a root that proves the optimum by itself fits in the budget.
+            run.assert_code(exit::SOLVED);
+            assert_eq!(r["stats"]["nodes"], 1, "{r}");
+            assert_eq!(r["cost"].as_f64(), Some(3323.0), "{r}");
+            return;
+        }
         _ => panic!("a node limit of 1 must not end with {}: {r}", r["status"]),
     };
     assert_eq!(r["stats"]["stop_reason"], "node-limit", "{r}");

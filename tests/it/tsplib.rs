@@ -16,7 +16,7 @@ const OPTIMA: &[(&str, usize, f64)] = &[
 
 /// Checks one report against the table entry: optimal, exact cost, a closed tour from
 /// node 0 through every node, every other node served once.
-fn check_tour(report: &Value, file: &str, n: usize, optimum: f64) {
+pub(crate) fn check_tour(report: &Value, file: &str, n: usize, optimum: f64) {
     assert_eq!(report["status"], "optimal", "{file}: {report}");
     assert_eq!(report["cost"].as_f64(), Some(optimum), "{file}: {report}");
     assert_eq!(

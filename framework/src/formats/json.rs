@@ -71,13 +71,15 @@ pub struct JsonInstance {
     pub constraints: Vec<serde_json::Value>,
 }
 
-fn id_field(field: String, id: u64, n: usize) -> Result<usize> {
+/// Checks a node id; `field` names it in the error and is only built on failure, so
+/// a graph of millions of edges allocates no field names.
+fn id_field(field: impl FnOnce() -> String, id: u64, n: usize) -> Result<usize> {
     if id < n as u64 {
         #[allow(clippy::cast_possible_truncation)]
         Ok(id as usize)
     } else {
         Err(Error::invalid(
-            field,
+            field(),
             format!(
                 "node {id} is out of range (the graph has {n} nodes, ids 0..{})",
                 n.saturating_sub(1)
@@ -101,7 +103,7 @@ impl JsonGraph {
         b.reserve(self.edges.len());
         let has_coords = self.nodes.iter().any(|v| v.x.is_some() || v.y.is_some());
         for (i, node) in self.nodes.iter().enumerate() {
-            let id = id_field(format!("graph.nodes[{i}].id"), node.id, n)?;
+            let id = id_field(|| format!("graph.nodes[{i}].id"), node.id, n)?;
             if std::mem::replace(&mut seen[id], true) {
                 return Err(Error::invalid(
                     format!("graph.nodes[{i}].id"),
@@ -124,8 +126,8 @@ impl JsonGraph {
             }
         }
         for (i, e) in self.edges.iter().enumerate() {
-            let from = id_field(format!("graph.edges[{i}].from"), e.from, n)?;
-            let to = id_field(format!("graph.edges[{i}].to"), e.to, n)?;
+            let from = id_field(|| format!("graph.edges[{i}].from"), e.from, n)?;
+            let to = id_field(|| format!("graph.edges[{i}].to"), e.to, n)?;
             crate::graph::check_cost(e.cost)
                 .map_err(|m| Error::invalid(format!("graph.edges[{i}].cost"), m))?;
             b.add_edge(from, to, e.cost)?;

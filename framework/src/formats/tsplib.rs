@@ -48,6 +48,8 @@ fn nint(x: f64) -> f64 {
 
 /// Latitude or longitude in radians from TSPLIB's DDD.MM format.
 fn geo_radians(x: f64) -> f64 {
+    // TSPLIB's reference value, not std's: the published GEO optima depend on it.
+    #[allow(clippy::approx_constant)]
     const PI: f64 = 3.141592;
     let deg = x.trunc();
     let min = x - deg;

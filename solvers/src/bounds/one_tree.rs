@@ -42,6 +42,11 @@ pub struct OneTreeResult {
     /// When the spanning tree of some iteration was itself a Hamiltonian path from `v`
     /// to `dest`: the order of R along it, which is then an optimal completion.
     pub completion: Option<Vec<usize>>,
+    /// For each entry `r` of the remaining set (in the order given): a lower bound on
+    /// the completion whose first step is `v → r`, from the best tree by edge exchange
+    /// (forcing `v–r` into the tree costs its weight minus the heaviest tree edge on the
+    /// tree path between them). Empty when the node was pruned or solved.
+    pub child_bounds: Vec<f64>,
 }
 
 /// Reusable buffers for the Prim step.
@@ -52,6 +57,10 @@ pub struct OneTreeBuffers {
     in_tree: Vec<bool>,
     degree: Vec<i32>,
     nodes: Vec<usize>,
+    best_parent: Vec<usize>,
+    best_lambda: Vec<f64>,
+    heaviest: Vec<f64>,
+    stack: Vec<usize>,
 }
 
 impl OneTree {
@@ -81,6 +90,7 @@ impl OneTree {
             return OneTreeResult {
                 bound: c.cost(v, dest),
                 completion: Some(Vec::new()),
+                child_bounds: Vec::new(),
             };
         }
         // Local indices: 0 = v, 1 = dest, 2.. = rem.
@@ -124,6 +134,7 @@ impl OneTree {
                     return OneTreeResult {
                         bound: f64::INFINITY,
                         completion: None,
+                        child_bounds: Vec::new(),
                     };
                 }
                 buf.in_tree[u] = true;
@@ -154,6 +165,10 @@ impl OneTree {
             if best == f64::NEG_INFINITY || value > best + 1e-12 * best.abs().max(1.0) {
                 best = value;
                 since_improved = 0;
+                buf.best_parent.clear();
+                buf.best_parent.extend_from_slice(&buf.parent[..m]);
+                buf.best_lambda.clear();
+                buf.best_lambda.extend(d.iter().map(|&x| lambda[x]));
             } else {
                 since_improved += 1;
                 if since_improved >= 5 {
@@ -186,6 +201,7 @@ impl OneTree {
                     return OneTreeResult {
                         bound: round(best),
                         completion: Some(order),
+                        child_bounds: Vec::new(),
                     };
                 }
             }
@@ -201,9 +217,42 @@ impl OneTree {
                 lambda[d[i]] += step * f64::from(buf.degree[i] - target(i));
             }
         }
+        if round(best) >= ub {
+            return OneTreeResult {
+                bound: round(best),
+                completion: None,
+                child_bounds: Vec::new(),
+            };
+        }
+        // Edge exchange on the best tree: heaviest edge on the tree path from v (local 0).
+        let w = |i: usize, j: usize| c.cost(d[i], d[j]) + buf.best_lambda[i] + buf.best_lambda[j];
+        let mut adj_head = vec![usize::MAX; m];
+        let mut adj_next = vec![usize::MAX; m];
+        // Children lists from parent links (the tree is rooted at local 0).
+        for i in 1..m {
+            let p = buf.best_parent[i];
+            adj_next[i] = adj_head[p];
+            adj_head[p] = i;
+        }
+        buf.heaviest.clear();
+        buf.heaviest.resize(m, f64::NEG_INFINITY);
+        buf.stack.clear();
+        buf.stack.push(0);
+        while let Some(x) = buf.stack.pop() {
+            let mut ch = adj_head[x];
+            while ch != usize::MAX {
+                buf.heaviest[ch] = buf.heaviest[x].max(w(x, ch));
+                buf.stack.push(ch);
+                ch = adj_next[ch];
+            }
+        }
+        let child_bounds = (2..m)
+            .map(|i| round(best + w(0, i) - buf.heaviest[i]))
+            .collect();
         OneTreeResult {
             bound: round(best),
             completion: None,
+            child_bounds,
         }
     }
 }

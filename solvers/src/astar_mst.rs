@@ -1,0 +1,256 @@
+//! `astar-mst`: forward A* over planning states on the original graph.
+//!
+//! A state is (node, remaining mandatory set); a move follows a graph arc and drops the
+//! new node from the set. The heuristic is the paper's: a minimum spanning tree over
+//! the closure restricted to the remaining set, plus the cheapest link from the current
+//! node into it and from it to the destination.
+//!
+//! ## References
+//! - P. E. Hart, N. J. Nilsson, B. Raphael, "A formal basis for the heuristic
+//!   determination of minimum cost paths", 1968.
+//! - A. Osanlou et al., IROS 2019: the A* baseline with the MST heuristic.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use copath_framework::{
+    Dijkstra, Error, Graph, NodeId, Problem, Result, SearchContext, SearchOutcome,
+    SearchStrategy, Solution, StopReason, StrategyRegistration,
+};
+
+/// Largest |M| for which planning states are representable (a 64-bit set).
+pub const MAX_MANDATORY: usize = 63;
+
+/// Forward A* with the MST heuristic.
+///
+/// The heuristic is admissible: the rest of any solution from `u` enters the remaining
+/// set (≥ the cheapest link from `u`), spans it (≥ its MST, taking each closure pair at
+/// its cheaper direction) and leaves it for dest (≥ the cheapest link out). States are
+/// reopened when a cheaper route to them appears, so optimality does not depend on
+/// consistency. `stats.nodes` counts expanded states (the paper's state visits).
+///
+/// # Complexity
+/// Up to |V| · 2^|M| states; memory grows with the states generated.
+#[derive(Debug, Clone, Default)]
+pub struct AStarMst;
+
+struct Record {
+    node: NodeId,
+    mask: u64,
+    g: f64,
+    parent: u32,
+}
+
+const NO_PARENT: u32 = u32::MAX;
+
+impl AStarMst {
+    /// Distance from every node to `target` (on the reversed graph when directed).
+    fn distances_to(g: &Graph, reversed: Option<&Graph>, target: NodeId, dij: &mut Dijkstra) -> Vec<f64> {
+        dij.run(reversed.unwrap_or(g), target, &[]);
+        (0..g.node_count() as NodeId).map(|u| dij.dist(u)).collect()
+    }
+}
+
+impl SearchStrategy for AStarMst {
+    fn name(&self) -> &str {
+        "astar-mst"
+    }
+
+    fn check_size(&self, problem: &Problem) -> Result<()> {
+        let k = problem.mandatory.len();
+        if k > MAX_MANDATORY {
+            return Err(Error::TooLarge {
+                strategy: "astar-mst".into(),
+                message: format!(
+                    "|M| = {k} exceeds the {MAX_MANDATORY} mandatory nodes a planning state can hold; use bnb"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    #[allow(clippy::too_many_lines)]
+    fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let p = ctx.problem;
+        let c = ctx.closure()?;
+        let g = &*p.graph;
+        let n = g.node_count();
+        let k = p.mandatory.len();
+        let mut bit = vec![u8::MAX; n];
+        for (i, &m) in p.mandatory.iter().enumerate() {
+            bit[m as usize] = i as u8;
+        }
+        let reversed = g.is_directed().then(|| g.reversed());
+        let mut dij = Dijkstra::new(n);
+        let to_mand: Vec<Vec<f64>> = p
+            .mandatory
+            .iter()
+            .map(|&m| AStarMst::distances_to(g, reversed.as_ref(), m, &mut dij))
+            .collect();
+        let to_dest = AStarMst::distances_to(g, reversed.as_ref(), p.dest, &mut dij);
+        let dest_t = c.dest_index();
+        let sym = |i: usize, j: usize| c.cost(i + 1, j + 1).min(c.cost(j + 1, i + 1));
+        let mut mst_memo: HashMap<u64, f64> = HashMap::new();
+        let mut mst = |mask: u64| -> f64 {
+            if let Some(&v) = mst_memo.get(&mask) {
+                return v;
+            }
+            let members: Vec<usize> = (0..k).filter(|&i| mask >> i & 1 == 1).collect();
+            let mut key = vec![f64::INFINITY; members.len()];
+            let mut done = vec![false; members.len()];
+            let mut total = 0.0;
+            if !members.is_empty() {
+                key[0] = 0.0;
+            }
+            for _ in 0..members.len() {
+                let mut u = usize::MAX;
+                let mut best = f64::INFINITY;
+                for (i, &kv) in key.iter().enumerate() {
+                    if !done[i] && kv <= best {
+                        best = kv;
+                        u = i;
+                    }
+                }
+                if u == usize::MAX {
+                    break;
+                }
+                done[u] = true;
+                total += best;
+                for i in 0..members.len() {
+                    if !done[i] {
+                        key[i] = key[i].min(sym(members[u], members[i]));
+                    }
+                }
+            }
+            mst_memo.insert(mask, total);
+            total
+        };
+        let mut h = |u: NodeId, mask: u64| -> f64 {
+            if mask == 0 {
+                return to_dest[u as usize];
+            }
+            let mut into = f64::INFINITY;
+            let mut out = f64::INFINITY;
+            let mut m = mask;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                into = into.min(to_mand[i][u as usize]);
+                out = out.min(c.cost(i + 1, dest_t));
+            }
+            into + mst(mask) + out
+        };
+
+        let full: u64 = if k == 0 { 0 } else { u64::MAX >> (64 - k) };
+        let mut records: Vec<Record> = Vec::new();
+        let mut index: HashMap<(NodeId, u64), u32> = HashMap::new();
+        // Heap entries: (f, -g as tiebreak via bits, record).
+        let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, u32)>> = BinaryHeap::new();
+        let h0 = h(p.start, full);
+        if h0.is_finite() {
+            records.push(Record {
+                node: p.start,
+                mask: full,
+                g: 0.0,
+                parent: NO_PARENT,
+            });
+            index.insert((p.start, full), 0);
+            open.push(Reverse((h0.to_bits(), Reverse(0), 0)));
+        }
+        let mut expanded: u64 = 0;
+        let mut goal = None;
+        while let Some(Reverse((fbits, Reverse(gbits), id))) = open.pop() {
+            let rec = &records[id as usize];
+            if rec.g.to_bits() != gbits {
+                continue; // a stale entry: a cheaper route to this state was found
+            }
+            let (u, mask, gu) = (rec.node, rec.mask, rec.g);
+            if u == p.dest && mask == 0 {
+                goal = Some(id);
+                break;
+            }
+            // The state budget is exact; the clock is read every 256 expansions.
+            let reason = if ctx.clock.nodes_exhausted(expanded) {
+                Some(StopReason::NodeLimit)
+            } else if expanded & 0xff == 0 && ctx.clock.time_up() {
+                Some(StopReason::TimeLimit)
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                // Every open state's f is a lower bound; the one just popped is the least.
+                let lb = f64::from_bits(fbits);
+                return Ok(SearchOutcome::stopped(reason, None, Some(lb), expanded));
+            }
+            expanded += 1;
+            for (v, w) in g.arcs(u) {
+                let b = bit[v as usize];
+                let nmask = if b != u8::MAX { mask & !(1u64 << b) } else { mask };
+                let ng = gu + w;
+                let slot = index.get(&(v, nmask)).copied();
+                if let Some(s) = slot {
+                    if records[s as usize].g <= ng {
+                        continue;
+                    }
+                }
+                let hv = h(v, nmask);
+                if !hv.is_finite() {
+                    continue;
+                }
+                let sid = match slot {
+                    Some(s) => {
+                        let r = &mut records[s as usize];
+                        r.g = ng;
+                        r.parent = id;
+                        s
+                    }
+                    None => {
+                        let s = u32::try_from(records.len()).map_err(|_| Error::TooLarge {
+                            strategy: "astar-mst".into(),
+                            message: "more than 2^32 planning states".into(),
+                        })?;
+                        records.push(Record {
+                            node: v,
+                            mask: nmask,
+                            g: ng,
+                            parent: id,
+                        });
+                        index.insert((v, nmask), s);
+                        s
+                    }
+                };
+                open.push(Reverse(((ng + hv).to_bits(), Reverse(ng.to_bits()), sid)));
+            }
+        }
+        let Some(goal) = goal else {
+            return Ok(SearchOutcome::infeasible(expanded));
+        };
+        let cost = records[goal as usize].g;
+        let mut path = Vec::new();
+        let mut at = goal;
+        while at != NO_PARENT {
+            path.push(records[at as usize].node);
+            at = records[at as usize].parent;
+        }
+        path.reverse();
+        // The service order: each mandatory node where the walk first drops it.
+        let mut left = full;
+        let mut order = Vec::with_capacity(k);
+        for &v in &path {
+            let b = bit[v as usize];
+            if b != u8::MAX && left >> b & 1 == 1 {
+                left &= !(1u64 << b);
+                order.push(v);
+            }
+        }
+        Ok(SearchOutcome::optimal(Solution::Walk { path, order }, cost, expanded))
+    }
+}
+
+copath_framework::inventory::submit! {
+    StrategyRegistration::new(
+        "astar-mst",
+        "forward A* over (node, remaining set) states with the MST heuristic (exact)",
+        |_| Ok(Box::new(AStarMst)),
+    )
+}
