@@ -28,8 +28,8 @@ pub struct OneTree {
 impl Default for OneTree {
     fn default() -> Self {
         OneTree {
-            root_iterations: 200,
-            child_iterations: 25,
+            root_iterations: 60,
+            child_iterations: 15,
         }
     }
 }
@@ -57,6 +57,9 @@ pub struct OneTreeBuffers {
     in_tree: Vec<bool>,
     degree: Vec<i32>,
     nodes: Vec<usize>,
+    base: Vec<f64>,
+    lam: Vec<f64>,
+    rest: Vec<usize>,
     best_parent: Vec<usize>,
     best_lambda: Vec<f64>,
     heaviest: Vec<f64>,
@@ -110,26 +113,47 @@ impl OneTree {
         buf.parent.resize(m, 0);
         buf.in_tree.resize(m, false);
         buf.degree.resize(m, 0);
+        // Local copies: the cost matrix over D (v–dest and the diagonal excluded) and
+        // the multipliers, so the inner loops index flat arrays.
+        buf.base.clear();
+        for i in 0..m {
+            for j in 0..m {
+                let excluded = i == j || (i < 2 && j < 2);
+                buf.base.push(if excluded { f64::INFINITY } else { c.cost(d[i], d[j]) });
+            }
+        }
+        buf.lam.clear();
+        buf.lam.extend(d.iter().map(|&x| lambda[x]));
         for _ in 0..iterations.max(1) {
-            // Prim on the complete graph over D with costs c + λ_x + λ_y; the arc
-            // v–dest is excluded (a path through R never uses it).
+            // Prim on the complete graph over D with costs c + λ_x + λ_y, scanning only
+            // the nodes not yet in the tree.
             for i in 0..m {
                 buf.key[i] = f64::INFINITY;
-                buf.in_tree[i] = false;
                 buf.degree[i] = 0;
             }
-            buf.key[0] = 0.0;
+            buf.rest.clear();
+            buf.rest.extend(1..m);
             let mut tree = 0.0;
-            for _ in 0..m {
-                let mut u = usize::MAX;
+            let mut u = 0;
+            loop {
+                let (row, lu) = (&buf.base[u * m..u * m + m], buf.lam[u]);
+                let mut pick = usize::MAX;
                 let mut best_key = f64::INFINITY;
-                for i in 0..m {
-                    if !buf.in_tree[i] && buf.key[i] < best_key {
+                for (pos, &i) in buf.rest.iter().enumerate() {
+                    let w = row[i] + lu + buf.lam[i];
+                    if w < buf.key[i] {
+                        buf.key[i] = w;
+                        buf.parent[i] = u;
+                    }
+                    if buf.key[i] < best_key {
                         best_key = buf.key[i];
-                        u = i;
+                        pick = pos;
                     }
                 }
-                if u == usize::MAX {
+                if buf.rest.is_empty() {
+                    break;
+                }
+                if pick == usize::MAX {
                     // Some terminal is unreachable from the rest: no completion exists.
                     return OneTreeResult {
                         bound: f64::INFINITY,
@@ -137,28 +161,15 @@ impl OneTree {
                         child_bounds: Vec::new(),
                     };
                 }
-                buf.in_tree[u] = true;
+                u = buf.rest.swap_remove(pick);
                 tree += best_key;
-                if u != 0 {
-                    buf.degree[u] += 1;
-                    buf.degree[buf.parent[u]] += 1;
-                }
-                let (du, lu) = (d[u], lambda[d[u]]);
-                for i in 0..m {
-                    if buf.in_tree[i] || (u < 2 && i < 2) {
-                        continue;
-                    }
-                    let w = c.cost(du, d[i]) + lu + lambda[d[i]];
-                    if w < buf.key[i] {
-                        buf.key[i] = w;
-                        buf.parent[i] = u;
-                    }
-                }
+                buf.degree[u] += 1;
+                buf.degree[buf.parent[u]] += 1;
             }
             let mut value = tree;
             let mut norm2 = 0.0;
             for i in 0..m {
-                value -= lambda[d[i]] * f64::from(target(i));
+                value -= buf.lam[i] * f64::from(target(i));
                 let g = f64::from(buf.degree[i] - target(i));
                 norm2 += g * g;
             }
@@ -168,7 +179,7 @@ impl OneTree {
                 buf.best_parent.clear();
                 buf.best_parent.extend_from_slice(&buf.parent[..m]);
                 buf.best_lambda.clear();
-                buf.best_lambda.extend(d.iter().map(|&x| lambda[x]));
+                buf.best_lambda.extend_from_slice(&buf.lam[..m]);
             } else {
                 since_improved += 1;
                 if since_improved >= 5 {
@@ -214,8 +225,12 @@ impl OneTree {
             let goal = if ub.is_finite() { ub } else { best.abs() * 1.05 + 1.0 };
             let step = mu * (goal - value).max(1e-9 * goal.abs().max(1.0)) / norm2;
             for i in 0..m {
-                lambda[d[i]] += step * f64::from(buf.degree[i] - target(i));
+                buf.lam[i] += step * f64::from(buf.degree[i] - target(i));
             }
+        }
+        // The children start from the multipliers of the best bound.
+        for (i, &x) in d.iter().enumerate() {
+            lambda[x] = buf.best_lambda[i];
         }
         if round(best) >= ub {
             return OneTreeResult {
