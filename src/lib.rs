@@ -25,6 +25,9 @@ pub use copath_solvers as solvers;
 
 pub use copath_framework::*;
 
+pub mod crosscheck;
+pub use crosscheck::{compare, contenders, verify_instance, CheckRow, InstanceCheck, Verdict};
+
 /// What a program needs to load, solve and inspect instances.
 pub mod prelude {
     pub use copath_framework::{
@@ -33,7 +36,7 @@ pub mod prelude {
         SearchOutcome, SearchStrategy, Solution, SolveReport, Status, UpperBoundProvider,
     };
     pub use copath_plugins::MandatoryNodes;
-    pub use copath_solvers::{AStarMst, Auto, BranchAndBound, HeldKarp, LocalSearch, NearestNeighbour, NoBound};
+    pub use copath_solvers::{AStarMst, Auto, BranchAndBound, HeldKarp, LocalSearch, Milp, NearestNeighbour, NoBound};
 }
 
 /// The registry names every build of copath provides, by kind; a test checks that
@@ -47,6 +50,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("strategy", "dp"),
     ("strategy", "bnb"),
     ("strategy", "astar-mst"),
+    ("strategy", "milp"),
 ];
 
 /// Forces the plugin crates to be linked, so their `inventory` registrations run.

@@ -22,12 +22,16 @@ mod exit {
     pub const BAD_INPUT: u8 = 3;
     /// At least one instance is infeasible.
     pub const INFEASIBLE: u8 = 4;
-    /// A limit stopped at least one search before any solution (status unknown).
+    /// A limit stopped at least one search before any solution (status unknown); for
+    /// `verify`, no strategy reached a proof on some instance.
     pub const UNKNOWN: u8 = 5;
+    /// `verify`: the strategies disagree, or an answer failed verification.
+    pub const DISAGREE: u8 = 6;
 
     /// The most severe of two exit codes.
     pub fn worst(a: u8, b: u8) -> u8 {
         let rank = |c: u8| match c {
+            DISAGREE => 6,
             INTERNAL => 5,
             BAD_INPUT => 4,
             UNKNOWN => 3,
@@ -51,6 +55,9 @@ enum Command {
     Solve(SolveArgs),
     /// List every registered constraint type, bounder and strategy.
     List,
+    /// Cross-check: solve each instance with every exact strategy (and both MILP
+    /// formulations), print a table, fail on any disagreement.
+    Verify(VerifyArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,9 +98,42 @@ struct SolveArgs {
     options: Vec<(String, String)>,
 }
 
+#[derive(clap::Args, Debug)]
+struct VerifyArgs {
+    /// Instance files, checked in order.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Wall-time limit per strategy and instance, in seconds; a strategy it stops is
+    /// inconclusive, not wrong.
+    #[arg(long, value_parser = parse_seconds, default_value = "60")]
+    time_limit: Duration,
+    /// Upper-bound provider for the strategies that use one (see `copath list`).
+    #[arg(long, default_value = "none")]
+    bounder: String,
+    /// Plugin option KEY=VALUE for every strategy (repeatable), e.g.
+    /// `--option backend=microlp`; `formulation` is set per `milp` row.
+    #[arg(long = "option", value_name = "KEY=VALUE", value_parser = parse_option)]
+    options: Vec<(String, String)>,
+    /// Leave out a strategy, by registry name (`astar-mst`, `milp`) or row label
+    /// (`milp(graph, microlp)`); repeatable.
+    #[arg(long = "skip", value_name = "NAME")]
+    skip: Vec<String>,
+    /// The known optimum of the (single) instance, e.g. a published TSPLIB tour length:
+    /// verify fails unless every proof agrees with it.
+    #[arg(long, value_name = "COST", value_parser = parse_cost)]
+    expect: Option<f64>,
+}
+
 fn parse_seconds(s: &str) -> Result<Duration, String> {
     let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
     Duration::try_from_secs_f64(v).map_err(|_| format!("`{s}` must be finite and >= 0"))
+}
+
+fn parse_cost(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a finite cost >= 0")),
+    }
 }
 
 fn parse_option(s: &str) -> Result<(String, String), String> {
@@ -104,7 +144,7 @@ fn parse_option(s: &str) -> Result<(String, String), String> {
 }
 
 fn error_code(e: &Error) -> u8 {
-    if matches!(e, Error::Verification { .. }) {
+    if matches!(e, Error::Verification { .. } | Error::Backend { .. }) {
         exit::INTERNAL
     } else {
         exit::BAD_INPUT
@@ -184,6 +224,86 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     code
 }
 
+fn verify_cmd(args: &VerifyArgs) -> u8 {
+    use copath::crosscheck::{CheckRow, Outcome, Verdict};
+    if args.expect.is_some() && args.files.len() != 1 {
+        eprintln!("copath: error: --expect takes exactly one instance file");
+        return exit::USAGE;
+    }
+    let registry = match Registry::global() {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let mut options = PluginOptions::new();
+    for (k, v) in &args.options {
+        options.set(k, v.clone());
+    }
+    let lineup = match copath::contenders(registry, &options) {
+        Ok(mut l) => {
+            l.retain(|c| {
+                let name = c.label.split('(').next().unwrap_or(&c.label);
+                !args.skip.iter().any(|s| s == name || *s == c.label)
+            });
+            l
+        }
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let bounder = match registry.build_bounder(&args.bounder, &options) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return exit::BAD_INPUT;
+        }
+    };
+    let limits = Limits {
+        time: Some(args.time_limit),
+        nodes: None,
+    };
+    let mut code = exit::SOLVED;
+    for file in &args.files {
+        let mut inst = match Instance::load(file) {
+            Ok(i) => i,
+            Err(e) => {
+                let msg = e.to_string();
+                let shown = file.display().to_string();
+                if msg.contains(&shown) {
+                    eprintln!("copath: error: {msg}");
+                } else {
+                    eprintln!("copath: error: {shown}: {msg}");
+                }
+                code = exit::worst(code, exit::BAD_INPUT);
+                continue;
+            }
+        };
+        inst.name = file.display().to_string();
+        let mut check = copath::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
+        if let Some(cost) = args.expect {
+            check.rows.push(CheckRow {
+                label: "expected".into(),
+                outcome: Outcome::Expected(cost),
+                millis: 0.0,
+            });
+            check.verdict = copath::compare(&check.rows);
+        }
+        if !emit(check.to_table().trim_end_matches('\n')) {
+            return exit::INTERNAL;
+        }
+        let verdict_code = match check.verdict {
+            Verdict::Agree { .. } => exit::SOLVED,
+            Verdict::Inconclusive => exit::UNKNOWN,
+            Verdict::Disagree(_) => exit::DISAGREE,
+        };
+        code = exit::worst(code, verdict_code);
+    }
+    code
+}
+
 fn list_cmd() -> u8 {
     let registry = match Registry::global() {
         Ok(r) => r,
@@ -231,6 +351,7 @@ fn main() -> ExitCode {
     let code = match &cli.command {
         Command::Solve(args) => solve_cmd(args),
         Command::List => list_cmd(),
+        Command::Verify(args) => verify_cmd(args),
     };
     ExitCode::from(code)
 }

@@ -18,6 +18,8 @@ mod bad_input;
 mod dp_props;
 #[path = "it/memory.rs"]
 mod memory;
+#[path = "it/milp.rs"]
+mod milp;
 #[path = "it/registry.rs"]
 mod registry;
 #[path = "it/semantics.rs"]
@@ -26,3 +28,5 @@ mod semantics;
 mod strategies;
 #[path = "it/tsplib.rs"]
 mod tsplib;
+#[path = "it/verify.rs"]
+mod verify;

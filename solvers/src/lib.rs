@@ -7,6 +7,7 @@
 //! |---|---|---|
 //! | `dp` | strategy | Held–Karp bitmask DP over the terminal closure, exact |
 //! | `auto` | strategy | the best available exact strategy for the instance |
+//! | `milp` | strategy | MILP through good_lp (microlp; HiGHS with the `highs` feature), exact |
 //! | `none` | bounder | no initial upper bound |
 //!
 //! Binaries must reference this crate (`use copath_solvers as _;`) for the
@@ -19,9 +20,11 @@ pub mod bnb;
 pub mod bounders;
 pub mod bounds;
 pub mod held_karp;
+pub mod milp;
 
 pub use astar_mst::AStarMst;
 pub use auto::Auto;
 pub use bnb::BranchAndBound;
 pub use bounders::{LocalSearch, NearestNeighbour, NoBound};
 pub use held_karp::HeldKarp;
+pub use milp::Milp;

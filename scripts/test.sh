@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# The whole test suite, as the README's quick start and CI run it:
+#   1. the default, pure-Rust build (microlp is the MILP backend);
+#   2. the same suite with `--features highs` (the HiGHS backend, built from source).
+# Both use the release profile, so they share every dependency build.
+#
+# HiGHS needs cmake and libclang to build. When either is missing and apt-get is
+# available (Debian/Ubuntu, as root or through sudo), they are installed first
+# (`cmake libclang1-14`, verified on Debian 12); elsewhere install them by hand, or run
+# only step 1: `cargo test --workspace --release`.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+missing=()
+command -v cmake >/dev/null 2>&1 || missing+=(cmake)
+# bindgen loads libclang at build time; libclang-cpp does not count.
+if ! ldconfig -p 2>/dev/null | grep -Eq 'libclang(-[0-9.]+)?\.so'; then
+    missing+=(libclang1-14)
+fi
+if ((${#missing[@]})); then
+    if ! command -v apt-get >/dev/null 2>&1; then
+        echo "scripts/test.sh: the highs feature needs ${missing[*]}; install them and rerun" >&2
+        exit 1
+    fi
+    sudo=()
+    [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+    echo "== installing ${missing[*]} (for the HiGHS build)"
+    "${sudo[@]}" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+echo "== cargo test --workspace --release"
+cargo test --workspace --release
+echo "== cargo test --workspace --release --features highs"
+cargo test --workspace --release --features highs

@@ -1,0 +1,284 @@
+//! `milp`: the instance as a mixed-integer linear programme, solved through good_lp —
+//! a cross-check of copath's own search code by an independent solver.
+//!
+//! Two formulations (option `formulation`):
+//! - `closure` (default): an s→t Hamiltonian path over the terminal closure with DFJ
+//!   subtour cuts added on integer solutions ([`closure_model`]). Exact; the model
+//!   has about (|M| + 1)² binaries whatever the graph's size.
+//! - `graph`: integer traversal counts on the arcs of the original graph, with a
+//!   single-commodity flow for connectivity ([`graph_model`]). It never computes the
+//!   closure, so it checks the closure code too; its model grows with the graph.
+//!
+//! Two backends (option `backend`): `microlp` (pure Rust, always built) and `highs`
+//! (HiGHS, with the `highs` cargo feature; then the default). Options `mip-gap` (a
+//! relative gap at which the backend may stop, default 0: prove optimality) and the
+//! solve's time limit are passed to the backend. The report's status follows the
+//! backend's: `optimal` only with its proof, `feasible` when the time limit or the gap
+//! stopped it with a solution, `unknown` without one, `infeasible` when it proved the
+//! model infeasible.
+//!
+//! Models above a size limit per formulation and backend are refused before they are
+//! built ([`Milp::check_size`]), with an error naming the size, the limit and what to
+//! use instead.
+//!
+//! ## References
+//! - G. Dantzig, R. Fulkerson, S. Johnson, 1954 (subtour elimination).
+//! - B. Gavish, S. C. Graves, 1978 (single-commodity flow formulation).
+//! - Q. Huangfu, J. A. J. Hall, "Parallelizing the dual revised simplex method",
+//!   Math. Prog. Comp. 10, 2018 (HiGHS).
+
+mod backend;
+pub mod closure_model;
+pub mod graph_model;
+
+use std::str::FromStr;
+
+pub use backend::Backend;
+use copath_framework::{
+    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
+    StrategyRegistration,
+};
+
+/// Largest |M| the `closure` formulation takes with `microlp`: a few minutes of
+/// branching at worst on the instances measured (see the README's benchmark).
+pub const CLOSURE_MAX_MANDATORY_MICROLP: usize = 100;
+/// Largest |M| the `closure` formulation takes with `highs`.
+pub const CLOSURE_MAX_MANDATORY_HIGHS: usize = 300;
+/// Largest arcs × (|M| + 1) the `graph` formulation takes with `microlp`.
+pub const GRAPH_MAX_SIZE_MICROLP: usize = 3_000;
+/// Largest arcs × (|M| + 1) the `graph` formulation takes with `highs`.
+pub const GRAPH_MAX_SIZE_HIGHS: usize = 2_000_000;
+
+/// Which model of the instance to solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Formulation {
+    /// Hamiltonian path over the terminal closure with DFJ cuts.
+    Closure,
+    /// Traversal counts on the original graph with a connectivity flow.
+    Graph,
+}
+
+impl Formulation {
+    /// The option value naming this formulation.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Closure => "closure",
+            Formulation::Graph => "graph",
+        }
+    }
+}
+
+impl FromStr for Formulation {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "closure" => Ok(Formulation::Closure),
+            "graph" => Ok(Formulation::Graph),
+            other => Err(format!(
+                "unknown formulation `{other}` (known: closure, graph)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for Formulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The `milp` strategy.
+///
+/// # Example
+/// ```
+/// use copath_framework::PluginOptions;
+/// use copath_solvers::milp::{Backend, Formulation, Milp};
+/// let m = Milp::from_options(&PluginOptions::new().with("formulation", "graph")).unwrap();
+/// assert_eq!(m.formulation(), Formulation::Graph);
+/// assert_eq!(m.backend(), Backend::default_for_build());
+/// ```
+#[derive(Debug, Clone)]
+pub struct Milp {
+    formulation: Formulation,
+    backend: Backend,
+    mip_gap: f64,
+}
+
+impl Default for Milp {
+    fn default() -> Self {
+        Milp::new(Formulation::Closure, Backend::default_for_build())
+    }
+}
+
+impl Milp {
+    const PLUGIN: &'static str = "strategy milp";
+
+    /// A strategy for `formulation` on `backend`, proving optimality (gap 0).
+    pub fn new(formulation: Formulation, backend: Backend) -> Self {
+        Milp {
+            formulation,
+            backend,
+            mip_gap: 0.0,
+        }
+    }
+
+    /// Builds from options: `formulation` (`closure` | `graph`), `backend`
+    /// (`microlp` | `highs`), `mip-gap` (relative, ≥ 0, default 0).
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] for an unknown value, a negative or non-finite gap, or
+    /// `backend=highs` in a build without the `highs` feature.
+    pub fn from_options(options: &PluginOptions) -> Result<Self> {
+        let formulation = match options.get("formulation") {
+            None => Formulation::Closure,
+            Some(v) => v.parse().map_err(|message| Error::BadOption {
+                plugin: Milp::PLUGIN.into(),
+                option: "formulation".into(),
+                message,
+            })?,
+        };
+        let backend = match options.get("backend") {
+            None => Backend::default_for_build(),
+            Some(v) => Backend::parse(Milp::PLUGIN, v)?,
+        };
+        let mip_gap: f64 = options.parse_or(Milp::PLUGIN, "mip-gap", 0.0)?;
+        if !(mip_gap.is_finite() && mip_gap >= 0.0) {
+            return Err(Error::BadOption {
+                plugin: Milp::PLUGIN.into(),
+                option: "mip-gap".into(),
+                message: format!("`{mip_gap}` must be a finite relative gap >= 0"),
+            });
+        }
+        Ok(Milp {
+            formulation,
+            backend,
+            mip_gap,
+        })
+    }
+
+    /// The formulation.
+    pub fn formulation(&self) -> Formulation {
+        self.formulation
+    }
+
+    /// The backend.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The same strategy with a MIP gap.
+    #[must_use]
+    pub fn with_mip_gap(mut self, mip_gap: f64) -> Self {
+        self.mip_gap = mip_gap;
+        self
+    }
+
+    /// The size measure of `problem` for this formulation and its limit.
+    fn size_and_limit(&self, problem: &Problem) -> (usize, usize) {
+        let k = problem.mandatory.len();
+        match (self.formulation, self.backend) {
+            (Formulation::Closure, Backend::Microlp) => (k, CLOSURE_MAX_MANDATORY_MICROLP),
+            #[cfg(feature = "highs")]
+            (Formulation::Closure, Backend::Highs) => (k, CLOSURE_MAX_MANDATORY_HIGHS),
+            (Formulation::Graph, b) => {
+                let size = problem.graph.arc_count().saturating_mul(k + 1);
+                let limit = match b {
+                    Backend::Microlp => GRAPH_MAX_SIZE_MICROLP,
+                    #[cfg(feature = "highs")]
+                    Backend::Highs => GRAPH_MAX_SIZE_HIGHS,
+                };
+                (size, limit)
+            }
+        }
+    }
+}
+
+impl SearchStrategy for Milp {
+    fn name(&self) -> &str {
+        "milp"
+    }
+
+    fn needs_closure(&self) -> bool {
+        self.formulation == Formulation::Closure
+    }
+
+    fn check_size(&self, problem: &Problem) -> Result<()> {
+        let (size, limit) = self.size_and_limit(problem);
+        if size <= limit {
+            return Ok(());
+        }
+        let b = self.backend;
+        let message = match self.formulation {
+            Formulation::Closure => format!(
+                "the closure formulation on the {b} backend takes |M| <= {limit}; this \
+                 instance has |M| = {size}; use bnb{}",
+                if cfg!(feature = "highs") && b == Backend::Microlp {
+                    ", or --option backend=highs"
+                } else {
+                    ""
+                }
+            ),
+            Formulation::Graph => format!(
+                "the graph formulation on the {b} backend takes arcs x (|M| + 1) <= \
+                 {limit}; this instance has {} arcs and |M| = {}, so {size}; use \
+                 --option formulation=closure{}, or bnb",
+                problem.graph.arc_count(),
+                problem.mandatory.len(),
+                if cfg!(feature = "highs") && b == Backend::Microlp {
+                    ", --option backend=highs"
+                } else {
+                    ""
+                }
+            ),
+        };
+        Err(Error::TooLarge {
+            strategy: "milp".into(),
+            message,
+        })
+    }
+
+    fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        match self.formulation {
+            Formulation::Closure => {
+                closure_model::solve(ctx.closure()?, ctx.clock, self.backend, self.mip_gap)
+            }
+            Formulation::Graph => {
+                graph_model::solve(ctx.problem, ctx.clock, self.backend, self.mip_gap)
+            }
+        }
+    }
+}
+
+copath_framework::inventory::submit! {
+    StrategyRegistration::new(
+        "milp",
+        "MILP through good_lp, exact (options formulation: closure|graph, backend: microlp|highs, mip-gap)",
+        |o| Ok(Box::new(Milp::from_options(o)?)),
+    )
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_parse_and_errors_name_the_option() {
+        let m = Milp::from_options(&PluginOptions::new()).unwrap();
+        assert_eq!(m.formulation(), Formulation::Closure);
+        assert!(m.needs_closure());
+        let m = Milp::from_options(&PluginOptions::new().with("formulation", "graph")).unwrap();
+        assert!(!m.needs_closure());
+        let e = Milp::from_options(&PluginOptions::new().with("formulation", "flow"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("option `formulation`") && e.contains("flow"),
+            "{e}"
+        );
+        for gap in ["-1", "inf", "x"] {
+            let e = Milp::from_options(&PluginOptions::new().with("mip-gap", gap)).unwrap_err();
+            assert!(e.to_string().contains("option `mip-gap`"), "{e}");
+        }
+    }
+}

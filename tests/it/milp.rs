@@ -1,0 +1,440 @@
+//! The `milp` strategy: both formulations on every backend of the build agree with `dp`
+//! and with a brute force on small random instances; TSPLIB optima; limits never fake
+//! a proof; too-large models and unavailable backends are refused with a clear error.
+
+use std::ffi::OsStr;
+use std::sync::Arc;
+use std::time::Duration;
+
+use copath::framework::generate::{geometric, random_mandatory};
+use copath::solvers::milp::{Backend, Formulation, Milp};
+use copath::{
+    Error, GraphBuilder, Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status,
+};
+use proptest::collection::vec;
+use proptest::prelude::*;
+
+use crate::common::{
+    best_completion, close, copath, copath_in, exit, floyd_warshall, instance_json, registry,
+    tempdir, tsplib, walk_cost, write_json,
+};
+use crate::tsplib::check_tour;
+
+/// Every (formulation, backend) pair of this build.
+fn variants() -> Vec<Milp> {
+    let mut out = Vec::new();
+    for &b in Backend::available() {
+        for f in [Formulation::Closure, Formulation::Graph] {
+            out.push(Milp::new(f, b));
+        }
+    }
+    out
+}
+
+fn label(m: &Milp) -> String {
+    format!("milp({}, {})", m.formulation(), m.backend())
+}
+
+/// A small random instance: at most 10 nodes and 5 distinct mandatory nodes.
+#[derive(Debug, Clone)]
+struct Case {
+    n: usize,
+    directed: bool,
+    edges: Vec<(usize, usize, f64)>,
+    start: usize,
+    dest: usize,
+    mandatory: Vec<usize>,
+}
+
+fn cost() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        2 => Just(0.0),
+        6 => (0u32..=20).prop_map(f64::from),
+        2 => 0.0f64..100.0,
+        1 => 0.0f64..1e5,
+    ]
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (2usize..=10, any::<bool>())
+        .prop_flat_map(|(n, directed)| {
+            (
+                Just(n),
+                Just(directed),
+                // From sparse (often infeasible) to dense.
+                vec((0..n, 0..n, cost()), 0..=n * n / 2 + n),
+                0..n,
+                0..n,
+                prop_oneof![1 => Just(true), 3 => Just(false)],
+                vec(0..n, 0..=7),
+            )
+        })
+        .prop_map(|(n, directed, edges, start, dest, same, mandatory)| {
+            let dest = if same { start } else { dest };
+            // At most 5 distinct served nodes (start, dest and repeats are free).
+            let mut served = Vec::new();
+            let mandatory: Vec<usize> = mandatory
+                .into_iter()
+                .filter(|&m| {
+                    if m == start || m == dest || served.contains(&m) {
+                        return true;
+                    }
+                    if served.len() < 5 {
+                        served.push(m);
+                        return true;
+                    }
+                    false
+                })
+                .collect();
+            Case {
+                n,
+                directed,
+                edges,
+                start,
+                dest,
+                mandatory,
+            }
+        })
+}
+
+impl Case {
+    fn instance(&self) -> Instance {
+        let mut b = GraphBuilder::new(self.n, self.directed);
+        for &(u, v, c) in &self.edges {
+            b.add_edge(u, v, c).expect("generated edges are valid");
+        }
+        let constraint = registry()
+            .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": self.mandatory}))
+            .expect("mandatory builds");
+        Instance::new(
+            "milp-prop",
+            Arc::new(b.build()),
+            self.start as u64,
+            self.dest as u64,
+            vec![constraint],
+        )
+        .expect("generated instances are valid")
+    }
+
+    fn served(&self) -> Vec<usize> {
+        let mut out: Vec<usize> = Vec::new();
+        for &m in &self.mandatory {
+            if m != self.start && m != self.dest && !out.contains(&m) {
+                out.push(m);
+            }
+        }
+        out
+    }
+
+    fn brute_force(&self) -> f64 {
+        let d = floyd_warshall(self.n, self.directed, &self.edges);
+        best_completion(&d, self.start, &self.served(), self.dest)
+    }
+}
+
+fn run(strategy: &dyn SearchStrategy, inst: &Instance, limits: Limits) -> SolveReport {
+    copath::solve(inst, strategy, None, limits)
+        .unwrap_or_else(|e| panic!("{} failed: {e}", strategy.name()))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn milp_graph_equals_milp_closure_equals_dp(case in case()) {
+        let inst = case.instance();
+        let optimum = case.brute_force();
+        let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
+        let reference = run(dp.as_ref(), &inst, Limits::NONE);
+        let want = if optimum.is_finite() { Status::Optimal } else { Status::Infeasible };
+        prop_assert_eq!(reference.status, want);
+        for m in variants() {
+            let r = run(&m, &inst, Limits::NONE);
+            let name = label(&m);
+            prop_assert_eq!(r.status, reference.status, "{}: {:?}", name, r);
+            if let (Some(a), Some(b)) = (r.cost, reference.cost) {
+                prop_assert!(close(a, b), "{}: cost {} but dp says {}", name, a, b);
+                prop_assert!(close(a, optimum), "{}: cost {} but brute force says {}", name, a, optimum);
+                prop_assert_eq!(r.lower_bound, r.cost);
+                // The pipeline verified the path; check it again with the oracle's edges.
+                let path: Vec<usize> = r.path.as_ref().unwrap().iter().map(|&v| v as usize).collect();
+                let walked = walk_cost(case.directed, &case.edges, &path).map_err(TestCaseError::fail)?;
+                prop_assert!(close(walked, a), "{}: the path costs {}, the report {}", name, walked, a);
+                prop_assert_eq!(path.first().copied(), Some(case.start));
+                prop_assert_eq!(path.last().copied(), Some(case.dest));
+                for m in case.served() {
+                    prop_assert!(path.contains(&m), "{}: {} is not on {:?}", name, m, path);
+                }
+            } else {
+                prop_assert!(r.path.is_none() && r.cost.is_none(), "{}: {:?}", name, r);
+            }
+        }
+    }
+}
+
+#[test]
+fn closure_formulation_finds_tsplib_optima() {
+    // microlp proves burma14 in about a second; HiGHS takes the larger ones.
+    let mut cases = vec![("burma14", 14, 3323.0)];
+    if cfg!(feature = "highs") {
+        cases.extend([
+            ("gr17", 17, 2085.0),
+            ("gr21", 21, 2707.0),
+            ("bays29", 29, 2020.0),
+        ]);
+    }
+    for (name, n, optimum) in cases {
+        let file = tsplib(name);
+        let run = copath([
+            OsStr::new("solve"),
+            "--strategy".as_ref(),
+            "milp".as_ref(),
+            file.as_os_str(),
+        ]);
+        run.assert_code(exit::SOLVED).assert_no_panic();
+        let report = run.report();
+        assert_eq!(report["strategy"], "milp");
+        check_tour(&report, name, n, optimum);
+    }
+}
+
+#[test]
+fn graph_formulation_on_a_sparse_graph_with_a_closed_tour() {
+    // A ring with chords; start = dest; the walk must come back through node 0.
+    let edges = [
+        (0, 1, 2.0),
+        (1, 2, 2.0),
+        (2, 3, 2.0),
+        (3, 4, 2.0),
+        (4, 5, 2.0),
+        (5, 0, 2.0),
+        (1, 4, 1.0),
+        (2, 5, 9.0),
+        // A zero-cost pair off the tour: a detached 0-cost cycle is harmless.
+        (6, 7, 0.0),
+        (7, 5, 30.0),
+    ];
+    let dir = tempdir();
+    write_json(
+        dir.path(),
+        "ring.json",
+        &instance_json(8, false, &edges, 0, 0, Some(&[2, 4])),
+    );
+    let d = floyd_warshall(8, false, &edges);
+    let want = best_completion(&d, 0, &[2, 4], 0);
+    for backend in Backend::available() {
+        for formulation in ["graph", "closure"] {
+            let run = copath_in(
+                dir.path(),
+                [
+                    "solve",
+                    "--strategy",
+                    "milp",
+                    "--option",
+                    &format!("formulation={formulation}"),
+                    "--option",
+                    &format!("backend={backend}"),
+                    "ring.json",
+                ],
+            );
+            run.assert_code(exit::SOLVED).assert_no_panic();
+            let r = run.report();
+            assert_eq!(r["status"], "optimal", "{formulation} {backend}: {r}");
+            assert!(
+                close(r["cost"].as_f64().unwrap(), want),
+                "{formulation}: {r} vs {want}"
+            );
+            let path = crate::common::nodes(&r["path"]);
+            assert_eq!((path.first(), path.last()), (Some(&0), Some(&0)), "{r}");
+        }
+    }
+}
+
+#[test]
+fn zero_time_limit_is_never_optimal() {
+    let file = tsplib("burma14");
+    for formulation in ["closure", "graph"] {
+        let run = copath([
+            OsStr::new("solve"),
+            "--strategy".as_ref(),
+            "milp".as_ref(),
+            "--option".as_ref(),
+            format!("formulation={formulation}").as_ref(),
+            "--time-limit".as_ref(),
+            "0".as_ref(),
+            file.as_os_str(),
+        ]);
+        run.assert_code(exit::UNKNOWN).assert_no_panic();
+        let r = run.report();
+        assert_eq!(r["status"], "unknown", "{formulation}: {r}");
+        assert_eq!(r["stats"]["stop_reason"], "time-limit", "{r}");
+    }
+}
+
+#[test]
+fn short_time_limit_gives_feasible_or_unknown_never_a_false_proof() {
+    // 90 mandatory nodes on a geometric graph: too much for microlp in 0.3 s.
+    let g = geometric(120, 4, 3);
+    let m = random_mandatory(&g, 0, 119, 90, 3);
+    let c = registry()
+        .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": m}))
+        .unwrap();
+    let inst = Instance::new("geo120", Arc::new(g), 0, 119, vec![c]).unwrap();
+    let m = Milp::new(Formulation::Closure, Backend::Microlp);
+    let limits = Limits {
+        time: Some(Duration::from_millis(300)),
+        nodes: None,
+    };
+    let r = run(&m, &inst, limits);
+    assert!(
+        matches!(
+            r.status,
+            Status::Feasible | Status::Unknown | Status::Optimal
+        ),
+        "{r:?}"
+    );
+    if r.status != Status::Optimal {
+        assert_eq!(
+            r.stats.stop_reason,
+            Some(copath::StopReason::TimeLimit),
+            "{r:?}"
+        );
+    }
+    if let (Some(lb), Some(c)) = (r.lower_bound, r.cost) {
+        assert!(lb <= c + 1e-6 * c.abs().max(1.0), "{r:?}");
+    }
+}
+
+#[test]
+fn too_large_for_a_formulation_is_a_clear_error_not_a_hang() {
+    // bays29 as a complete graph: 812 arcs x (28 + 1) is over microlp's graph limit.
+    let file = tsplib("bays29");
+    let run = copath([
+        OsStr::new("solve"),
+        "--strategy".as_ref(),
+        "milp".as_ref(),
+        "--option".as_ref(),
+        "formulation=graph".as_ref(),
+        "--option".as_ref(),
+        "backend=microlp".as_ref(),
+        file.as_os_str(),
+    ]);
+    run.assert_code(exit::BAD_INPUT).assert_no_panic();
+    assert!(run.stdout.is_empty(), "{run:#?}");
+    run.assert_stderr_has(&[
+        "bays29",
+        "graph formulation",
+        "microlp",
+        "812 arcs",
+        "|M| = 28",
+        "formulation=closure",
+    ]);
+
+    // |M| = 110 is over microlp's closure limit (checked before the closure is computed).
+    let dir = tempdir();
+    let g = geometric(130, 4, 1);
+    let m: Vec<u32> = random_mandatory(&g, 0, 129, 110, 1);
+    let mut edges = Vec::new();
+    for u in 0..130u32 {
+        for (v, c) in g.arcs(u) {
+            if u < v {
+                edges.push((u as usize, v as usize, c));
+            }
+        }
+    }
+    let mand: Vec<usize> = m.iter().map(|&x| x as usize).collect();
+    write_json(
+        dir.path(),
+        "big.json",
+        &instance_json(130, false, &edges, 0, 129, Some(&mand)),
+    );
+    let run = copath_in(
+        dir.path(),
+        [
+            "solve",
+            "--strategy",
+            "milp",
+            "--option",
+            "backend=microlp",
+            "big.json",
+        ],
+    );
+    run.assert_code(exit::BAD_INPUT).assert_no_panic();
+    run.assert_stderr_has(&[
+        "big.json",
+        "closure formulation",
+        "|M| = 110",
+        "|M| <= 100",
+        "bnb",
+    ]);
+}
+
+#[test]
+fn library_reports_too_large_for_every_backend() {
+    // A 50 000-node graph with 10 mandatory nodes: over every graph-formulation limit.
+    let g = geometric(50_000, 4, 2);
+    let m = random_mandatory(&g, 0, 1, 10, 2);
+    let c = registry()
+        .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": m}))
+        .unwrap();
+    let inst = Instance::new("geo50k", Arc::new(g), 0, 1, vec![c]).unwrap();
+    for &b in Backend::available() {
+        let m = Milp::new(Formulation::Graph, b);
+        match copath::solve(&inst, &m, None, Limits::NONE) {
+            Err(e @ Error::TooLarge { .. }) => {
+                let msg = e.to_string();
+                assert!(
+                    msg.contains("graph formulation") && msg.contains(b.name()),
+                    "{msg}"
+                );
+                assert!(!e.is_input_error());
+            }
+            other => panic!("{b}: expected TooLarge, got {other:?}"),
+        }
+        // The closure formulation takes it: |M| = 10.
+        let r = run(&Milp::new(Formulation::Closure, b), &inst, Limits::NONE);
+        assert_eq!(r.status, Status::Optimal, "{b}: {r:?}");
+    }
+}
+
+#[test]
+fn bad_options_are_bad_input() {
+    let file = tsplib("burma14");
+    for (option, needle) in [
+        ("formulation=flow", "unknown formulation `flow`"),
+        ("backend=cplex", "unknown backend `cplex`"),
+        ("mip-gap=-0.5", "option `mip-gap`"),
+        #[cfg(not(feature = "highs"))]
+        ("backend=highs", "`highs` cargo feature"),
+    ] {
+        let run = copath([
+            OsStr::new("solve"),
+            "--strategy".as_ref(),
+            "milp".as_ref(),
+            "--option".as_ref(),
+            option.as_ref(),
+            file.as_os_str(),
+        ]);
+        run.assert_code(exit::BAD_INPUT).assert_no_panic();
+        run.assert_stderr_has(&[needle]);
+    }
+}
+
+#[test]
+fn mip_gap_is_passed_on_and_never_claims_a_proof_it_lacks() {
+    let inst = Instance::load(&tsplib("burma14")).unwrap();
+    for &b in Backend::available() {
+        let m = Milp::new(Formulation::Closure, b).with_mip_gap(0.05);
+        let r = run(&m, &inst, Limits::NONE);
+        match r.status {
+            // The backend may still prove optimality.
+            Status::Optimal => assert_eq!(r.cost, Some(3323.0), "{b}: {r:?}"),
+            Status::Feasible => {
+                let (c, lb) = (r.cost.unwrap(), r.lower_bound.unwrap());
+                assert!((3323.0..=3323.0 * 1.06).contains(&c), "{b}: {r:?}");
+                assert!(lb <= 3323.0 + 1e-6, "{b}: {r:?}");
+            }
+            other => panic!("{b}: {other} {r:?}"),
+        }
+    }
+}
