@@ -20,9 +20,9 @@ use std::sync::{Arc, LazyLock};
 use std::time::Duration;
 
 use copath::formats::json::JsonGraph;
-use copath::generate::{augv_like, random_mandatory, road_like, Rng};
+use copath::generate::{Rng, augv_like, random_mandatory, road_like};
 use copath::{Closure, Graph, Instance, Limits, NodeId, PluginOptions, Registry};
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{Criterion, criterion_group, criterion_main};
 // Referenced so their `inventory` registrations are linked into this binary.
 use copath_plugins as _;
 use copath_solvers as _;
@@ -103,8 +103,8 @@ fn closure_dp(c: &mut Criterion) {
         b.iter(|| {
             let inst = &instances[next % instances.len()];
             next += 1;
-            let report = copath::solve(black_box(inst), dp.as_ref(), None, Limits::NONE)
-                .expect("dp solves");
+            let report =
+                copath::solve(black_box(inst), dp.as_ref(), None, Limits::NONE).expect("dp solves");
             black_box(report.cost)
         });
     });
@@ -140,8 +140,13 @@ fn strategies_23_m12(c: &mut Criterion) {
             b.iter(|| {
                 let inst = &instances[next % instances.len()];
                 next += 1;
-                let report = copath::solve(black_box(inst), s.as_ref(), Some(bnd.as_ref()), Limits::NONE)
-                    .expect("solves");
+                let report = copath::solve(
+                    black_box(inst),
+                    s.as_ref(),
+                    Some(bnd.as_ref()),
+                    Limits::NONE,
+                )
+                .expect("solves");
                 black_box(report.cost)
             });
         });

@@ -10,8 +10,8 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{bail, Context};
-use copath::framework::generate::{geometric, random_mandatory, Rng};
+use anyhow::{Context, bail};
+use copath::framework::generate::{Rng, geometric, random_mandatory};
 use copath::prelude::*;
 
 fn main() -> anyhow::Result<()> {
@@ -23,7 +23,8 @@ fn main() -> anyhow::Result<()> {
     let per = args.first().copied().unwrap_or(10);
     let seed = args.get(1).copied().unwrap_or(7);
     let registry = Registry::global()?;
-    let strategy = registry.build_strategy("bnb", &PluginOptions::new().with("lower-bound", "one-tree"))?;
+    let strategy =
+        registry.build_strategy("bnb", &PluginOptions::new().with("lower-bound", "one-tree"))?;
     let bounder = registry.build_bounder("local-search", &PluginOptions::new())?;
     println!("bnb(one-tree, local-search), {per} instances per row, seed {seed}");
     println!("| nodes | |M| | median ms | max ms | median tree nodes |");
@@ -38,10 +39,22 @@ fn main() -> anyhow::Result<()> {
                 let s = rng.below(n) as NodeId;
                 let t = rng.below(n) as NodeId;
                 let mand = random_mandatory(&graph, s, t, m, seed + i);
-                let c = registry.build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
-                let inst = Instance::new(format!("n{n}-m{m}-{i}"), Arc::clone(&graph), u64::from(s), u64::from(t), vec![c])?;
+                let c = registry
+                    .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
+                let inst = Instance::new(
+                    format!("n{n}-m{m}-{i}"),
+                    Arc::clone(&graph),
+                    u64::from(s),
+                    u64::from(t),
+                    vec![c],
+                )?;
                 let t0 = Instant::now();
-                let r = copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), Limits::NONE)?;
+                let r = copath::solve(
+                    &inst,
+                    strategy.as_ref(),
+                    Some(bounder.as_ref()),
+                    Limits::NONE,
+                )?;
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
                 if r.status != Status::Optimal {
                     bail!("{}: status {}", inst.name, r.status);

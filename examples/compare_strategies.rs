@@ -10,10 +10,10 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{bail, Context};
-use copath::framework::generate::{augv_like, random_mandatory, Rng};
-use copath::prelude::*;
+use anyhow::{Context, bail};
 use copath::Dijkstra;
+use copath::framework::generate::{Rng, augv_like, random_mandatory};
+use copath::prelude::*;
 
 struct Solver {
     label: &'static str,
@@ -23,12 +23,42 @@ struct Solver {
 }
 
 const SOLVERS: &[Solver] = &[
-    Solver { label: "dp", strategy: "dp", lower_bound: None, bounder: "none" },
-    Solver { label: "bnb(pi, none)", strategy: "bnb", lower_bound: Some("pi"), bounder: "none" },
-    Solver { label: "bnb(pi, local-search)", strategy: "bnb", lower_bound: Some("pi"), bounder: "local-search" },
-    Solver { label: "bnb(one-tree, local-search)", strategy: "bnb", lower_bound: Some("one-tree"), bounder: "local-search" },
-    Solver { label: "auto", strategy: "auto", lower_bound: None, bounder: "none" },
-    Solver { label: "astar-mst", strategy: "astar-mst", lower_bound: None, bounder: "none" },
+    Solver {
+        label: "dp",
+        strategy: "dp",
+        lower_bound: None,
+        bounder: "none",
+    },
+    Solver {
+        label: "bnb(pi, none)",
+        strategy: "bnb",
+        lower_bound: Some("pi"),
+        bounder: "none",
+    },
+    Solver {
+        label: "bnb(pi, local-search)",
+        strategy: "bnb",
+        lower_bound: Some("pi"),
+        bounder: "local-search",
+    },
+    Solver {
+        label: "bnb(one-tree, local-search)",
+        strategy: "bnb",
+        lower_bound: Some("one-tree"),
+        bounder: "local-search",
+    },
+    Solver {
+        label: "auto",
+        strategy: "auto",
+        lower_bound: None,
+        bounder: "none",
+    },
+    Solver {
+        label: "astar-mst",
+        strategy: "astar-mst",
+        lower_bound: None,
+        bounder: "none",
+    },
 ];
 
 /// The paper's protocol: (start, dest) pairs among the 20% with the longest shortest paths.
@@ -56,12 +86,16 @@ fn main() -> anyhow::Result<()> {
         .map(|a| a.parse().context("arguments are numbers"))
         .collect::<anyhow::Result<_>>()?;
     let get = |i: usize, d: u64| args.get(i).copied().unwrap_or(d);
-    let (nodes, per_m, m_min, m_max, seed) = (get(0, 23), get(1, 20), get(2, 5), get(3, 12), get(4, 1));
+    let (nodes, per_m, m_min, m_max, seed) =
+        (get(0, 23), get(1, 20), get(2, 5), get(3, 12), get(4, 1));
     let graph = Arc::new(augv_like(nodes as usize, seed));
     let pairs = far_pairs(&graph);
     let registry = Registry::global()?;
     let mut rng = Rng::new(seed ^ 0x9e37_79b9);
-    println!("graph: augv_like({nodes}, seed {seed}), {} arcs; {per_m} instances per |M|", graph.arc_count());
+    println!(
+        "graph: augv_like({nodes}, seed {seed}), {} arcs; {per_m} instances per |M|",
+        graph.arc_count()
+    );
     print!("| |M| |");
     for s in SOLVERS {
         print!(" {} nodes | {} ms |", s.label, s.label);
@@ -78,8 +112,15 @@ fn main() -> anyhow::Result<()> {
         for i in 0..per_m {
             let (s, t) = pairs[rng.below(pairs.len())];
             let mand = random_mandatory(&graph, s, t, m as usize, seed + 1000 * m + i);
-            let c = registry.build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
-            let inst = Instance::new(format!("m{m}-{i}"), Arc::clone(&graph), u64::from(s), u64::from(t), vec![c])?;
+            let c = registry
+                .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
+            let inst = Instance::new(
+                format!("m{m}-{i}"),
+                Arc::clone(&graph),
+                u64::from(s),
+                u64::from(t),
+                vec![c],
+            )?;
             let mut optimum = None;
             for (j, sv) in SOLVERS.iter().enumerate() {
                 let mut o = PluginOptions::new();
@@ -93,7 +134,12 @@ fn main() -> anyhow::Result<()> {
                 let mut report = None;
                 for _ in 0..5 {
                     let t0 = Instant::now();
-                    let r = copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), Limits::NONE)?;
+                    let r = copath::solve(
+                        &inst,
+                        strategy.as_ref(),
+                        Some(bounder.as_ref()),
+                        Limits::NONE,
+                    )?;
                     times.push(t0.elapsed().as_secs_f64() * 1e3);
                     report = Some(r);
                 }
@@ -106,7 +152,11 @@ fn main() -> anyhow::Result<()> {
                 match optimum {
                     None => optimum = Some(cost),
                     Some(o) if !copath::costs_agree(o, cost) => {
-                        bail!("{} on {}: cost {cost} disagrees with {o}", sv.label, inst.name)
+                        bail!(
+                            "{} on {}: cost {cost} disagrees with {o}",
+                            sv.label,
+                            inst.name
+                        )
                     }
                     _ => {}
                 }
@@ -116,7 +166,11 @@ fn main() -> anyhow::Result<()> {
         }
         print!("| {m} |");
         for j in 0..SOLVERS.len() {
-            print!(" {} | {:.4} |", sum_nodes[j] / per_m, sum_ms[j] / per_m as f64);
+            print!(
+                " {} | {:.4} |",
+                sum_nodes[j] / per_m,
+                sum_ms[j] / per_m as f64
+            );
         }
         println!();
     }

@@ -26,17 +26,19 @@ pub use copath_solvers as solvers;
 pub use copath_framework::*;
 
 pub mod crosscheck;
-pub use crosscheck::{compare, contenders, verify_instance, CheckRow, InstanceCheck, Verdict};
+pub use crosscheck::{CheckRow, InstanceCheck, Verdict, compare, contenders, verify_instance};
 
 /// What a program needs to load, solve and inspect instances.
 pub mod prelude {
     pub use copath_framework::{
-        solve, Capabilities, Closure, Constraint, Error, Graph, GraphBuilder, Instance,
-        Limits, NodeId, PluginOptions, Problem, Registry, Result, SearchContext,
-        SearchOutcome, SearchStrategy, Solution, SolveReport, Status, UpperBoundProvider,
+        Capabilities, Closure, Constraint, Error, Graph, GraphBuilder, Instance, Limits, NodeId,
+        PluginOptions, Problem, Registry, Result, SearchContext, SearchOutcome, SearchStrategy,
+        Solution, SolveReport, Status, UpperBoundProvider, solve,
     };
     pub use copath_plugins::MandatoryNodes;
-    pub use copath_solvers::{AStarMst, Auto, BranchAndBound, HeldKarp, LocalSearch, Milp, NearestNeighbour, NoBound};
+    pub use copath_solvers::{
+        AStarMst, Auto, BranchAndBound, HeldKarp, LocalSearch, Milp, NearestNeighbour, NoBound,
+    };
 }
 
 /// The registry names every build of copath provides, by kind; a test checks that

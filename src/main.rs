@@ -43,7 +43,11 @@ mod exit {
 }
 
 #[derive(Parser, Debug)]
-#[command(name = "copath", version, about = "Provably optimal constrained path planning")]
+#[command(
+    name = "copath",
+    version,
+    about = "Provably optimal constrained path planning"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -125,7 +129,9 @@ struct VerifyArgs {
 }
 
 fn parse_seconds(s: &str) -> Result<Duration, String> {
-    let v: f64 = s.parse().map_err(|_| format!("`{s}` is not a number of seconds"))?;
+    let v: f64 = s
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of seconds"))?;
     Duration::try_from_secs_f64(v).map_err(|_| format!("`{s}` must be finite and >= 0"))
 }
 

@@ -177,7 +177,8 @@ fn symmetric_matrix(cost: &[f64], t: usize) -> bool {
     (0..t).all(|i| {
         (0..i).all(|j| {
             let (a, b) = (cost[i * t + j], cost[j * t + i]);
-            a == b || (a.is_finite() && b.is_finite() && (a - b).abs() <= 1e-9 * a.abs().max(b.abs()))
+            a == b
+                || (a.is_finite() && b.is_finite() && (a - b).abs() <= 1e-9 * a.abs().max(b.abs()))
         })
     })
 }

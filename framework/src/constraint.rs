@@ -89,7 +89,10 @@ impl Restriction {
 
     /// True when node `u` is forbidden.
     pub fn is_node_forbidden(&self, u: NodeId) -> bool {
-        self.forbidden_nodes.get(u as usize).copied().unwrap_or(false)
+        self.forbidden_nodes
+            .get(u as usize)
+            .copied()
+            .unwrap_or(false)
     }
 }
 

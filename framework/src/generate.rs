@@ -267,9 +267,17 @@ impl<'a> PointGrid<'a> {
                 hi[a] = hi[a].max(p[a]);
             }
         }
-        let extent = if n == 0 { 1.0 } else { (hi[0] - lo[0]).max(hi[1] - lo[1]) };
+        let extent = if n == 0 {
+            1.0
+        } else {
+            (hi[0] - lo[0]).max(hi[1] - lo[1])
+        };
         #[allow(clippy::cast_precision_loss)]
-        let cell = if extent > 0.0 { extent / side as f64 } else { 1.0 };
+        let cell = if extent > 0.0 {
+            extent / side as f64
+        } else {
+            1.0
+        };
         let origin = if n == 0 { [0.0, 0.0] } else { lo };
         let mut grid = PointGrid {
             points,
@@ -389,8 +397,7 @@ impl<'a> PointGrid<'a> {
             let inside = self.ring(cx, cy, r, |j, q| {
                 if j != i && accept(j) {
                     let cand = (dist2(p, q), j);
-                    if best.is_none_or(|b| cand.0.total_cmp(&b.0).then(cand.1.cmp(&b.1)).is_lt())
-                    {
+                    if best.is_none_or(|b| cand.0.total_cmp(&b.0).then(cand.1.cmp(&b.1)).is_lt()) {
                         best = Some(cand);
                     }
                 }
@@ -778,7 +785,11 @@ mod tests {
         assert_eq!(first, PINNED_STREAM);
     }
 
-    const PINNED_STREAM: [u64; 3] = [11_091_344_671_253_066_420, 13_793_997_310_169_335_082, 1_900_383_378_846_508_768];
+    const PINNED_STREAM: [u64; 3] = [
+        11_091_344_671_253_066_420,
+        13_793_997_310_169_335_082,
+        1_900_383_378_846_508_768,
+    ];
 
     #[test]
     fn rng_helpers_stay_in_range_and_are_unbiased_enough() {
@@ -787,7 +798,10 @@ mod tests {
         for _ in 0..60_000 {
             counts[r.below(6)] += 1;
         }
-        assert!(counts.iter().all(|&c| (9_000..11_000).contains(&c)), "{counts:?}");
+        assert!(
+            counts.iter().all(|&c| (9_000..11_000).contains(&c)),
+            "{counts:?}"
+        );
         assert_eq!(r.below(0), 0);
         assert_eq!(r.below(1), 0);
         for _ in 0..1000 {
@@ -842,7 +856,10 @@ mod tests {
             }
             assert_eq!(g.fingerprint(), geometric(n, k, 7).fingerprint());
         }
-        assert_ne!(geometric(500, 4, 1).fingerprint(), geometric(500, 4, 2).fingerprint());
+        assert_ne!(
+            geometric(500, 4, 1).fingerprint(),
+            geometric(500, 4, 2).fingerprint()
+        );
         assert_eq!(geometric(0, 4, 1).node_count(), 0);
     }
 
@@ -857,7 +874,10 @@ mod tests {
                 .collect();
             all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
             for &(_, v) in &all[..3] {
-                assert!(g.arc_cost(u as NodeId, v as NodeId).is_some(), "{u} misses {v}");
+                assert!(
+                    g.arc_cost(u as NodeId, v as NodeId).is_some(),
+                    "{u} misses {v}"
+                );
             }
             for (v, c) in g.arcs(u as NodeId) {
                 assert!((c - dist(xy[u], xy[v as usize])).abs() < 1e-9);
@@ -872,7 +892,10 @@ mod tests {
                 let g = augv_like(n, seed);
                 check_sound(&g, n);
                 let d = mean_degree(&g);
-                assert!((2.0..=4.0).contains(&d), "n = {n}, seed {seed}: mean degree {d}");
+                assert!(
+                    (2.0..=4.0).contains(&d),
+                    "n = {n}, seed {seed}: mean degree {d}"
+                );
                 let xy = g.coords().unwrap();
                 for u in 0..n as NodeId {
                     for (v, c) in g.arcs(u) {
@@ -882,8 +905,14 @@ mod tests {
                 }
             }
         }
-        assert_eq!(augv_like(23, 3).fingerprint(), augv_like(23, 3).fingerprint());
-        assert_ne!(augv_like(23, 3).fingerprint(), augv_like(23, 4).fingerprint());
+        assert_eq!(
+            augv_like(23, 3).fingerprint(),
+            augv_like(23, 3).fingerprint()
+        );
+        assert_ne!(
+            augv_like(23, 3).fingerprint(),
+            augv_like(23, 4).fingerprint()
+        );
         assert_eq!(augv_like(0, 3).node_count(), 0);
         assert_eq!(augv_like(1, 3).node_count(), 1);
     }
@@ -897,7 +926,11 @@ mod tests {
         assert_eq!(random_mandatory(&augv_like(23, 1), 0, 22, 12, 1), PINNED_M);
     }
 
-    const PINNED: [u64; 3] = [6_855_569_728_818_702_986, 8_733_423_153_480_409_210, 3_429_520_910_105_470_182];
+    const PINNED: [u64; 3] = [
+        6_855_569_728_818_702_986,
+        8_733_423_153_480_409_210,
+        3_429_520_910_105_470_182,
+    ];
     const PINNED_M: [NodeId; 12] = [4, 16, 13, 21, 1, 18, 5, 14, 9, 10, 19, 7];
 
     #[test]
@@ -913,7 +946,10 @@ mod tests {
             assert!(m.iter().all(|&u| u != 0 && u != 22 && u < 23));
             assert_eq!(m, random_mandatory(&g, 0, 22, k, 5));
         }
-        assert_ne!(random_mandatory(&g, 0, 22, 6, 1), random_mandatory(&g, 0, 22, 6, 2));
+        assert_ne!(
+            random_mandatory(&g, 0, 22, 6, 1),
+            random_mandatory(&g, 0, 22, 6, 2)
+        );
         // start = dest leaves n - 1 candidates.
         assert_eq!(random_mandatory(&g, 3, 3, 99, 1).len(), 22);
         assert!(random_mandatory(&GraphBuilder::new(0, false).build(), 0, 0, 3, 1).is_empty());

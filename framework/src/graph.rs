@@ -1,7 +1,7 @@
 //! Weighted graphs on petgraph's compressed sparse row storage.
 
-use petgraph::csr::Csr;
 use petgraph::Directed;
+use petgraph::csr::Csr;
 
 use crate::error::{Error, Result};
 
@@ -259,8 +259,8 @@ impl GraphBuilder {
     pub fn build(self) -> Graph {
         let mut arcs = sort_arcs(self.arcs, self.n);
         arcs.dedup_by(|later, first| (later.0, later.1) == (first.0, first.1));
-        let mut csr = Csr::from_sorted_edges(&arcs)
-            .expect("arcs are sorted and unique by construction");
+        let mut csr =
+            Csr::from_sorted_edges(&arcs).expect("arcs are sorted and unique by construction");
         // `from_sorted_edges` sizes the graph by the largest id it saw.
         while csr.node_count() < self.n {
             csr.add_node(());
@@ -312,7 +312,9 @@ pub fn check_cost(cost: f64) -> std::result::Result<(), String> {
     } else if cost.is_infinite() {
         Err(format!("cost is {cost}; costs must be finite and >= 0"))
     } else if cost < 0.0 {
-        Err(format!("cost {cost} is negative; costs must be finite and >= 0"))
+        Err(format!(
+            "cost {cost} is negative; costs must be finite and >= 0"
+        ))
     } else {
         Ok(())
     }
@@ -344,7 +346,13 @@ mod tests {
         let mut rng = crate::generate::Rng::new(5);
         let costs = [0.0, -0.0, 1.0, 2.5, 1.0];
         let arcs: Vec<(NodeId, NodeId, f64)> = (0..5000)
-            .map(|_| (rng.below(40) as NodeId, rng.below(40) as NodeId, costs[rng.below(5)]))
+            .map(|_| {
+                (
+                    rng.below(40) as NodeId,
+                    rng.below(40) as NodeId,
+                    costs[rng.below(5)],
+                )
+            })
             .collect();
         let mut expected = arcs.clone();
         expected.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)).then(a.2.total_cmp(&b.2)));
@@ -367,10 +375,30 @@ mod tests {
     #[test]
     fn bad_costs_and_ids_are_rejected() {
         let mut b = GraphBuilder::new(2, false);
-        assert!(b.add_edge(0, 2, 1.0).unwrap_err().to_string().contains("out of range"));
-        assert!(b.add_edge(0, 1, -1.0).unwrap_err().to_string().contains("negative"));
-        assert!(b.add_edge(0, 1, f64::NAN).unwrap_err().to_string().contains("NaN"));
-        assert!(b.add_edge(0, 1, f64::INFINITY).unwrap_err().to_string().contains("inf"));
+        assert!(
+            b.add_edge(0, 2, 1.0)
+                .unwrap_err()
+                .to_string()
+                .contains("out of range")
+        );
+        assert!(
+            b.add_edge(0, 1, -1.0)
+                .unwrap_err()
+                .to_string()
+                .contains("negative")
+        );
+        assert!(
+            b.add_edge(0, 1, f64::NAN)
+                .unwrap_err()
+                .to_string()
+                .contains("NaN")
+        );
+        assert!(
+            b.add_edge(0, 1, f64::INFINITY)
+                .unwrap_err()
+                .to_string()
+                .contains("inf")
+        );
     }
 
     #[test]

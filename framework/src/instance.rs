@@ -4,9 +4,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use crate::constraint::{Constraint, InstanceView};
-use crate::error::{read_text, Error, Result};
-use crate::formats::json::{json_error, JsonGraph, JsonInstance};
-use crate::formats::{read_graph, tsplib, GraphFormat};
+use crate::error::{Error, Result, read_text};
+use crate::formats::json::{JsonGraph, JsonInstance, json_error};
+use crate::formats::{GraphFormat, read_graph, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
 
@@ -69,7 +69,12 @@ impl Instance {
         }
         // Any walk a strategy builds costs at most (|M| + 1) shortest paths, each at most
         // the sum of all arc costs: if that overflows, +inf would read as "unreachable".
-        let legs: usize = inst.constraints.iter().map(|c| c.mandatory_nodes().len()).sum::<usize>() + 1;
+        let legs: usize = inst
+            .constraints
+            .iter()
+            .map(|c| c.mandatory_nodes().len())
+            .sum::<usize>()
+            + 1;
         let total: f64 = (0..inst.graph.node_count() as NodeId)
             .flat_map(|u| inst.graph.costs(u).iter().copied())
             .sum();
@@ -143,10 +148,16 @@ impl Instance {
                 read_graph(&base.join(f))?
             }
             (Some(_), Some(_)) => {
-                return Err(Error::invalid("graph", "give either `graph` or `graph_file`, not both").in_file(path));
+                return Err(Error::invalid(
+                    "graph",
+                    "give either `graph` or `graph_file`, not both",
+                )
+                .in_file(path));
             }
             (None, None) => {
-                return Err(Error::invalid("graph", "missing: give `graph` or `graph_file`").in_file(path));
+                return Err(
+                    Error::invalid("graph", "missing: give `graph` or `graph_file`").in_file(path),
+                );
             }
         };
         let registry = Registry::global()?;
@@ -157,7 +168,10 @@ impl Instance {
                 .map_err(|e| e.under_field(&format!("constraints[{i}]")).in_file(path))?;
             constraints.push(built);
         }
-        let name = raw.name.clone().unwrap_or_else(|| path.display().to_string());
+        let name = raw
+            .name
+            .clone()
+            .unwrap_or_else(|| path.display().to_string());
         Instance::new(name, Arc::new(graph), raw.start, raw.dest, constraints)
             .map_err(|e| e.in_file(path))
     }

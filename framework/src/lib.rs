@@ -46,9 +46,9 @@ pub use strategy::{
     Incumbent, PluginOptions, SearchContext, SearchOutcome, SearchStrategy, Solution,
     UpperBoundProvider,
 };
-pub use verify::{costs_agree, verify, Verified};
+pub use verify::{Verified, costs_agree, verify};
 
-/// Re-exported so plugin crates register with the same `inventory` version.
-pub use inventory;
 /// Re-exported so plugin crates use the same `dyn-clone` version.
 pub use dyn_clone;
+/// Re-exported so plugin crates register with the same `inventory` version.
+pub use inventory;

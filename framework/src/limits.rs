@@ -78,7 +78,9 @@ impl LimitClock {
     /// Whether the time budget is spent. Reads the clock: strategies call it every few
     /// dozen nodes.
     pub fn time_up(&self) -> bool {
-        self.limits.time.is_some_and(|t| self.started.elapsed() >= t)
+        self.limits
+            .time
+            .is_some_and(|t| self.started.elapsed() >= t)
     }
 
     /// Whether a search that has used `nodes` nodes must stop now.
@@ -86,7 +88,11 @@ impl LimitClock {
         if self.limits.nodes.is_some_and(|n| nodes >= n) {
             return Some(StopReason::NodeLimit);
         }
-        if self.limits.time.is_some_and(|t| self.started.elapsed() >= t) {
+        if self
+            .limits
+            .time
+            .is_some_and(|t| self.started.elapsed() >= t)
+        {
             return Some(StopReason::TimeLimit);
         }
         None

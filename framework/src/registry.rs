@@ -236,14 +236,20 @@ mod tests {
         static B: StrategyRegistration =
             StrategyRegistration::new("x", "b", |_| unreachable!("not built"));
         let e = index("strategy", [&A, &B].into_iter(), |r| r.name).unwrap_err();
-        assert_eq!(e.to_string(), "duplicate strategy name `x` registered twice");
+        assert_eq!(
+            e.to_string(),
+            "duplicate strategy name `x` registered twice"
+        );
     }
 
     #[test]
     fn unknown_names_list_known_ones() {
         let r = Registry::global().unwrap();
         let e = r.build_strategy("nope", &PluginOptions::new()).unwrap_err();
-        assert!(e.to_string().starts_with("unknown strategy `nope` (known: "));
+        assert!(
+            e.to_string()
+                .starts_with("unknown strategy `nope` (known: ")
+        );
         let e = r
             .build_constraint(&serde_json::json!({"type": "nope"}))
             .unwrap_err();

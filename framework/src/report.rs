@@ -110,7 +110,12 @@ impl SolveReport {
         let list = |v: &Option<Vec<NodeId>>| {
             v.as_ref().map_or_else(
                 || "-".to_string(),
-                |v| v.iter().map(ToString::to_string).collect::<Vec<_>>().join(" "),
+                |v| {
+                    v.iter()
+                        .map(ToString::to_string)
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                },
             )
         };
         let mut s = String::new();
@@ -121,14 +126,24 @@ impl SolveReport {
         let _ = writeln!(s, "gap          {}", num(self.gap));
         let _ = writeln!(s, "order        {}", list(&self.order));
         let _ = writeln!(s, "path         {}", list(&self.path));
-        let _ = writeln!(s, "strategy     {} (bounder {})", self.strategy, self.bounder);
+        let _ = writeln!(
+            s,
+            "strategy     {} (bounder {})",
+            self.strategy, self.bounder
+        );
         let _ = write!(
             s,
             "stats        {} nodes, closure {:.3} ms, search {:.3} ms",
             self.stats.nodes, self.stats.closure_ms, self.stats.search_ms
         );
         if let Some(r) = self.stats.stop_reason {
-            let _ = write!(s, ", stopped by {}", serde_json::to_value(r).map(|v| v.as_str().unwrap_or("").to_string()).unwrap_or_default());
+            let _ = write!(
+                s,
+                ", stopped by {}",
+                serde_json::to_value(r)
+                    .map(|v| v.as_str().unwrap_or("").to_string())
+                    .unwrap_or_default()
+            );
         }
         s
     }
@@ -162,8 +177,16 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&r.to_json_line()).unwrap();
         let keys: Vec<_> = v.as_object().unwrap().keys().cloned().collect();
         for k in [
-            "instance", "status", "cost", "lower_bound", "gap", "order", "path", "strategy",
-            "bounder", "stats",
+            "instance",
+            "status",
+            "cost",
+            "lower_bound",
+            "gap",
+            "order",
+            "path",
+            "strategy",
+            "bounder",
+            "stats",
         ] {
             assert!(keys.contains(&k.to_string()), "missing {k}");
         }

@@ -8,9 +8,9 @@ use crate::error::{Error, Result};
 use crate::instance::Instance;
 use crate::limits::Limits;
 use crate::problem::Problem;
-use crate::report::{relative_gap, SolveReport, Stats, Status};
+use crate::report::{SolveReport, Stats, Status, relative_gap};
 use crate::strategy::{
-    order_nodes, Incumbent, SearchContext, SearchStrategy, Solution, UpperBoundProvider,
+    Incumbent, SearchContext, SearchStrategy, Solution, UpperBoundProvider, order_nodes,
 };
 use crate::verify::{costs_agree, verify};
 
@@ -156,10 +156,16 @@ pub fn solve_problem(
     }
     match (outcome.status, cost.is_some()) {
         (Status::Optimal | Status::Feasible, false) => {
-            return Err(verification(format!("status {} without a solution", outcome.status)));
+            return Err(verification(format!(
+                "status {} without a solution",
+                outcome.status
+            )));
         }
         (Status::Infeasible | Status::Unknown, true) => {
-            return Err(verification(format!("status {} with a solution", outcome.status)));
+            return Err(verification(format!(
+                "status {} with a solution",
+                outcome.status
+            )));
         }
         _ => {}
     }
@@ -169,7 +175,9 @@ pub fn solve_problem(
     };
     if let (Some(c), Some(lb)) = (cost, lower_bound) {
         if lb > c && !costs_agree(lb, c) {
-            return Err(verification(format!("lower bound {lb} exceeds the cost {c}")));
+            return Err(verification(format!(
+                "lower bound {lb} exceeds the cost {c}"
+            )));
         }
     }
     let gap = match (cost, lower_bound) {

@@ -46,7 +46,8 @@ impl<'a> SearchContext<'a> {
         self.closure.ok_or_else(|| Error::BadOption {
             plugin: "search context".into(),
             option: "closure".into(),
-            message: "the closure was not computed; the plugin must return true from needs_closure".into(),
+            message: "the closure was not computed; the plugin must return true from needs_closure"
+                .into(),
         })
     }
 }

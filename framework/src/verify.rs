@@ -34,10 +34,16 @@ pub fn verify(problem: &Problem, path: &[NodeId], order: &[NodeId]) -> Result<Ve
         return Err("the path is empty".into());
     };
     if first != problem.start {
-        return Err(format!("the path starts at {first}, not at start {}", problem.start));
+        return Err(format!(
+            "the path starts at {first}, not at start {}",
+            problem.start
+        ));
     }
     if last != problem.dest {
-        return Err(format!("the path ends at {last}, not at dest {}", problem.dest));
+        return Err(format!(
+            "the path ends at {last}, not at dest {}",
+            problem.dest
+        ));
     }
     let g = &problem.graph;
     let mut cost = 0.0;
@@ -67,7 +73,9 @@ pub fn verify(problem: &Problem, path: &[NodeId], order: &[NodeId]) -> Result<Ve
     let mut pos = 0;
     for &m in order {
         if !g.contains(m) || !std::mem::replace(&mut wanted[m as usize], false) {
-            return Err(format!("the order lists {m}, which is not a mandatory node or is listed twice"));
+            return Err(format!(
+                "the order lists {m}, which is not a mandatory node or is listed twice"
+            ));
         }
         match path[pos..].iter().position(|&v| v == m) {
             Some(p) => {

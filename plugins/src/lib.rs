@@ -40,7 +40,10 @@ pub fn parse_node_list(
 ///
 /// # Errors
 /// [`copath_framework::Error::Invalid`] naming the unknown field.
-pub fn deny_unknown_fields(value: &serde_json::Value, allowed: &[&str]) -> copath_framework::Result<()> {
+pub fn deny_unknown_fields(
+    value: &serde_json::Value,
+    allowed: &[&str],
+) -> copath_framework::Result<()> {
     let obj = value
         .as_object()
         .ok_or_else(|| copath_framework::Error::invalid("constraint", "must be a JSON object"))?;

@@ -27,7 +27,9 @@ impl MandatoryNodes {
     /// [`Error::Invalid`] when `nodes` is missing or holds something other than ids.
     pub fn from_json(value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
         crate::deny_unknown_fields(value, &["nodes"])?;
-        Ok(Box::new(MandatoryNodes::new(crate::parse_node_list(value, "nodes")?)))
+        Ok(Box::new(MandatoryNodes::new(crate::parse_node_list(
+            value, "nodes",
+        )?)))
     }
 }
 

@@ -14,8 +14,8 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
 use copath_framework::{
-    Dijkstra, Error, Graph, NodeId, Problem, Result, SearchContext, SearchOutcome,
-    SearchStrategy, Solution, StopReason, StrategyRegistration,
+    Dijkstra, Error, Graph, NodeId, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Solution, StopReason, StrategyRegistration,
 };
 
 /// Largest |M| for which planning states are representable (a 64-bit set).
@@ -45,7 +45,12 @@ const NO_PARENT: u32 = u32::MAX;
 
 impl AStarMst {
     /// Distance from every node to `target` (on the reversed graph when directed).
-    fn distances_to(g: &Graph, reversed: Option<&Graph>, target: NodeId, dij: &mut Dijkstra) -> Vec<f64> {
+    fn distances_to(
+        g: &Graph,
+        reversed: Option<&Graph>,
+        target: NodeId,
+        dij: &mut Dijkstra,
+    ) -> Vec<f64> {
         dij.run(reversed.unwrap_or(g), target, &[]);
         (0..g.node_count() as NodeId).map(|u| dij.dist(u)).collect()
     }
@@ -185,7 +190,11 @@ impl SearchStrategy for AStarMst {
             expanded += 1;
             for (v, w) in g.arcs(u) {
                 let b = bit[v as usize];
-                let nmask = if b != u8::MAX { mask & !(1u64 << b) } else { mask };
+                let nmask = if b != u8::MAX {
+                    mask & !(1u64 << b)
+                } else {
+                    mask
+                };
                 let ng = gu + w;
                 let slot = index.get(&(v, nmask)).copied();
                 if let Some(s) = slot {
@@ -243,7 +252,11 @@ impl SearchStrategy for AStarMst {
                 order.push(v);
             }
         }
-        Ok(SearchOutcome::optimal(Solution::Walk { path, order }, cost, expanded))
+        Ok(SearchOutcome::optimal(
+            Solution::Walk { path, order },
+            cost,
+            expanded,
+        ))
     }
 }
 

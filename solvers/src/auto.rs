@@ -41,7 +41,11 @@ impl Auto {
 
     /// Whether `auto` runs `dp` on `k` mandatory nodes over a closure of this symmetry.
     pub fn prefers_dp(k: usize, symmetric: bool) -> bool {
-        k <= if symmetric { DP_MAX_SYMMETRIC } else { DP_MAX_ASYMMETRIC }
+        k <= if symmetric {
+            DP_MAX_SYMMETRIC
+        } else {
+            DP_MAX_ASYMMETRIC
+        }
     }
 }
 

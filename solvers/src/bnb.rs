@@ -11,12 +11,12 @@
 //! - T. Volgenant, R. Jonker, EJOR 9, 1982: 1-tree bounds with warm-started multipliers.
 
 use copath_framework::{
-    Closure, Error, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
-    Solution, StopReason, StrategyRegistration, LimitClock,
+    Closure, Error, LimitClock, PluginOptions, Result, SearchContext, SearchOutcome,
+    SearchStrategy, Solution, StopReason, StrategyRegistration,
 };
 
 use crate::bounds::one_tree::OneTreeBuffers;
-use crate::bounds::{assignment_bound, pi_bound, pi_bound_directed, LowerBoundKind, OneTree};
+use crate::bounds::{LowerBoundKind, OneTree, assignment_bound, pi_bound, pi_bound_directed};
 
 /// Depth-first branch and bound with a selectable lower bound.
 ///
@@ -65,8 +65,16 @@ impl BranchAndBound {
         };
         let d = OneTree::default();
         let one_tree = OneTree {
-            root_iterations: options.parse_or("strategy bnb", "root-iterations", d.root_iterations)?,
-            child_iterations: options.parse_or("strategy bnb", "child-iterations", d.child_iterations)?,
+            root_iterations: options.parse_or(
+                "strategy bnb",
+                "root-iterations",
+                d.root_iterations,
+            )?,
+            child_iterations: options.parse_or(
+                "strategy bnb",
+                "child-iterations",
+                d.child_iterations,
+            )?,
         };
         Ok(BranchAndBound {
             lower_bound: lb,

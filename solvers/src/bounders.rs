@@ -3,9 +3,7 @@
 //! Each proposes a service order of the mandatory terminals; the pipeline prices it
 //! through the closure, and its cost becomes the search's initial upper bound.
 
-use copath_framework::{
-    BounderRegistration, Closure, Result, SearchContext, UpperBoundProvider,
-};
+use copath_framework::{BounderRegistration, Closure, Result, SearchContext, UpperBoundProvider};
 
 /// `none`: no initial upper bound; the search starts from +∞.
 #[derive(Debug, Clone, Copy, Default)]
@@ -89,7 +87,12 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
     // Moves must gain more than rounding noise at the scale of the whole order, or
     // float error could make two moves undo each other forever.
     let scale = c.order_cost(order);
-    let tol = 1e-10 * if scale.is_finite() { scale.abs().max(1.0) } else { 1.0 };
+    let tol = 1e-10
+        * if scale.is_finite() {
+            scale.abs().max(1.0)
+        } else {
+            1.0
+        };
     let eps = |_: f64| tol;
     // A hard cap on accepted moves, as a second guard.
     let mut moves_left: usize = 1000 * (k + 1) * (k + 1);
@@ -124,7 +127,8 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
         for len in 1..=3.min(k) {
             let mut i = 1;
             while i + len <= k + 1 {
-                let (prev, first, last, next) = (seq[i - 1], seq[i], seq[i + len - 1], seq[i + len]);
+                let (prev, first, last, next) =
+                    (seq[i - 1], seq[i], seq[i + len - 1], seq[i + len]);
                 let removed = d(prev, first) + d(last, next) - d(prev, next);
                 let mut best: Option<(usize, bool, f64)> = None;
                 for p in 0..=k {
@@ -191,7 +195,11 @@ pub fn iterated(c: &Closure, order: &mut Vec<usize>, kicks: usize, seed: u64) ->
     let mut rng = copath_framework::generate::Rng::new(seed);
     let mut trial = Vec::with_capacity(k);
     for _ in 0..kicks {
-        let mut cuts = [1 + rng.below(k - 1), 1 + rng.below(k - 1), 1 + rng.below(k - 1)];
+        let mut cuts = [
+            1 + rng.below(k - 1),
+            1 + rng.below(k - 1),
+            1 + rng.below(k - 1),
+        ];
         cuts.sort_unstable();
         let [a, b, d] = cuts;
         if a == b || b == d {

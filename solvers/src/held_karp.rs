@@ -6,8 +6,8 @@
 //! - A. Osanlou et al., IROS 2019: the DP baseline over the mandatory search tree.
 
 use copath_framework::{
-    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
-    Solution, StrategyRegistration,
+    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy, Solution,
+    StrategyRegistration,
 };
 
 /// Default memory budget of the DP table: 4 GiB.
@@ -47,7 +47,9 @@ impl HeldKarp {
 
     /// Bytes the table needs for `k` mandatory nodes (`None` on overflow).
     pub fn table_bytes(k: usize) -> Option<u64> {
-        let states = 1u64.checked_shl(u32::try_from(k).ok()?)?.checked_mul(k as u64)?;
+        let states = 1u64
+            .checked_shl(u32::try_from(k).ok()?)?
+            .checked_mul(k as u64)?;
         states.checked_mul(std::mem::size_of::<f64>() as u64)
     }
 }

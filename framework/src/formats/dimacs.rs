@@ -94,7 +94,11 @@ pub fn parse(gr: &str, gr_path: &Path, co: Option<(&str, &Path)>) -> Result<Grap
                             b.set_coords(id - 1, x, y);
                         }
                         _ => {
-                            return Err(err(co_path, i + 1, "expected `v ID X Y` with ID in range".into()));
+                            return Err(err(
+                                co_path,
+                                i + 1,
+                                "expected `v ID X Y` with ID in range".into(),
+                            ));
                         }
                     }
                 }

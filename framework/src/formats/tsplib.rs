@@ -172,8 +172,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 });
             }
             "NODE_COORD_SECTION" | "DISPLAY_DATA_SECTION" => {
-                let n = dimension
-                    .ok_or_else(|| err(lineno, format!("{key} before DIMENSION")))?;
+                let n = dimension.ok_or_else(|| err(lineno, format!("{key} before DIMENSION")))?;
                 let mut c = vec![[f64::NAN; 2]; n];
                 for _ in 0..n {
                     let Some(l) = lines.get(i) else {
@@ -202,7 +201,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                     c[id - 1] = [x, y];
                 }
                 if let Some(pos) = c.iter().position(|p| p[0].is_nan()) {
-                    return Err(err(i, format!("{key} gives no coordinates for node {}", pos + 1)));
+                    return Err(err(
+                        i,
+                        format!("{key} gives no coordinates for node {}", pos + 1),
+                    ));
                 }
                 // Display data never overrides real coordinates.
                 if key == "NODE_COORD_SECTION" || coords.is_none() {
@@ -249,7 +251,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
     }
     if wtype == WeightType::Explicit {
         let format = wformat.ok_or_else(|| {
-            Error::parse(path, "EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT")
+            Error::parse(
+                path,
+                "EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT",
+            )
         })?;
         let expected = match format {
             WeightFormat::FullMatrix => n * n,
@@ -266,7 +271,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             ));
         }
         if directed && format != WeightFormat::FullMatrix {
-            return Err(Error::parse(path, "ATSP needs EDGE_WEIGHT_FORMAT FULL_MATRIX"));
+            return Err(Error::parse(
+                path,
+                "ATSP needs EDGE_WEIGHT_FORMAT FULL_MATRIX",
+            ));
         }
         b.reserve(expected);
         let mut w = weights.into_iter();
@@ -321,7 +329,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
         }
     } else {
         let c = coords.ok_or_else(|| {
-            Error::parse(path, format!("EDGE_WEIGHT_TYPE {wtype:?} needs a NODE_COORD_SECTION"))
+            Error::parse(
+                path,
+                format!("EDGE_WEIGHT_TYPE {wtype:?} needs a NODE_COORD_SECTION"),
+            )
         })?;
         b.reserve(n * (n - 1) / 2);
         for u in 0..n {
@@ -384,7 +395,8 @@ mod tests {
             e.to_string(),
             "t.tsp: line 3: unsupported EDGE_WEIGHT_TYPE `XRAY1` (supported: EUC_2D, CEIL_2D, GEO, ATT, EXPLICIT)"
         );
-        let e = p("DIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n").unwrap_err();
+        let e =
+            p("DIMENSION: 2\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n").unwrap_err();
         assert!(e.to_string().contains("ends early"), "{e}");
         let e = p("DIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\n0 1 1\n")
             .unwrap_err();

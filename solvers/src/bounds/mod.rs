@@ -43,7 +43,9 @@ impl std::str::FromStr for LowerBoundKind {
             "none" => Ok(LowerBoundKind::None),
             "pi" => Ok(LowerBoundKind::Pi),
             "one-tree" => Ok(LowerBoundKind::OneTree),
-            other => Err(format!("unknown lower bound `{other}` (known: none, pi, one-tree)")),
+            other => Err(format!(
+                "unknown lower bound `{other}` (known: none, pi, one-tree)"
+            )),
         }
     }
 }

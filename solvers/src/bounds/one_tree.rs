@@ -104,7 +104,11 @@ impl OneTree {
         d.extend_from_slice(rem);
         let m = d.len();
         let target = |i: usize| if i < 2 { 1 } else { 2 };
-        let iterations = if root { self.root_iterations } else { self.child_iterations };
+        let iterations = if root {
+            self.root_iterations
+        } else {
+            self.child_iterations
+        };
         let round = |x: f64| if integral { (x - 1e-6).ceil() } else { x };
         let mut best = f64::NEG_INFINITY;
         let mut mu = if root { 2.0 } else { 1.0 };
@@ -119,7 +123,11 @@ impl OneTree {
         for i in 0..m {
             for j in 0..m {
                 let excluded = i == j || (i < 2 && j < 2);
-                buf.base.push(if excluded { f64::INFINITY } else { c.cost(d[i], d[j]) });
+                buf.base.push(if excluded {
+                    f64::INFINITY
+                } else {
+                    c.cost(d[i], d[j])
+                });
             }
         }
         buf.lam.clear();
@@ -222,7 +230,11 @@ impl OneTree {
             if mu < 1e-4 || norm2 == 0.0 {
                 break;
             }
-            let goal = if ub.is_finite() { ub } else { best.abs() * 1.05 + 1.0 };
+            let goal = if ub.is_finite() {
+                ub
+            } else {
+                best.abs() * 1.05 + 1.0
+            };
             let step = mu * (goal - value).max(1e-9 * goal.abs().max(1.0)) / norm2;
             for i in 0..m {
                 buf.lam[i] += step * f64::from(buf.degree[i] - target(i));
