@@ -11,8 +11,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use copath::Dijkstra;
-use copath::framework::generate::{Rng, augv_like, random_mandatory};
+use copath::framework::generate::{Rng, augv_like, far_pairs, random_mandatory};
 use copath::prelude::*;
 
 struct Solver {
@@ -61,24 +60,6 @@ const SOLVERS: &[Solver] = &[
     },
 ];
 
-/// The paper's protocol: (start, dest) pairs among the 20% with the longest shortest paths.
-fn far_pairs(g: &Graph) -> Vec<(NodeId, NodeId)> {
-    let n = g.node_count() as NodeId;
-    let mut pairs = Vec::new();
-    let mut dij = Dijkstra::new(g.node_count());
-    for s in 0..n {
-        dij.run(g, s, &[]);
-        for t in 0..n {
-            if s != t && dij.dist(t).is_finite() {
-                pairs.push((dij.dist(t), s, t));
-            }
-        }
-    }
-    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
-    pairs.truncate((pairs.len() / 5).max(1));
-    pairs.into_iter().map(|(_, s, t)| (s, t)).collect()
-}
-
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();
     let args: Vec<u64> = std::env::args()
@@ -89,7 +70,7 @@ fn main() -> anyhow::Result<()> {
     let (nodes, per_m, m_min, m_max, seed) =
         (get(0, 23), get(1, 20), get(2, 5), get(3, 12), get(4, 1));
     let graph = Arc::new(augv_like(nodes as usize, seed));
-    let pairs = far_pairs(&graph);
+    let pairs = far_pairs(&graph, 0.2);
     let registry = Registry::global()?;
     let mut rng = Rng::new(seed ^ 0x9e37_79b9);
     println!(

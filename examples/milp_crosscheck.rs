@@ -17,29 +17,10 @@
 use std::sync::Arc;
 
 use anyhow::{Context, bail};
-use copath::Dijkstra;
 use copath::crosscheck::{Contender, Outcome, Verdict, verify_instance};
-use copath::framework::generate::{Rng, augv_like, geometric, random_mandatory};
+use copath::framework::generate::{Rng, augv_like, far_pairs, geometric, random_mandatory};
 use copath::prelude::*;
 use copath::solvers::milp::{Backend, Formulation, Milp};
-
-/// The (start, dest) pairs among the 20% with the longest shortest paths.
-fn far_pairs(g: &Graph) -> Vec<(NodeId, NodeId)> {
-    let n = g.node_count() as NodeId;
-    let mut pairs = Vec::new();
-    let mut dij = Dijkstra::new(g.node_count());
-    for s in 0..n {
-        dij.run(g, s, &[]);
-        for t in 0..n {
-            if s != t && dij.dist(t).is_finite() {
-                pairs.push((dij.dist(t), s, t));
-            }
-        }
-    }
-    pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
-    pairs.truncate((pairs.len() / 5).max(1));
-    pairs.into_iter().map(|(_, s, t)| (s, t)).collect()
-}
 
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();
@@ -88,7 +69,7 @@ fn main() -> anyhow::Result<()> {
         time: Some(std::time::Duration::from_secs(secs)),
         nodes: None,
     };
-    let pairs = far_pairs(&graph);
+    let pairs = far_pairs(&graph, 0.2);
     let mut rng = Rng::new(seed ^ 0x9e37_79b9);
     println!(
         "graph: {kind}({nodes}, seed {seed}), {} arcs; {per_m} instances per |M|; time limit {secs} s per solve; bnb with local-search",

@@ -955,3 +955,47 @@ mod tests {
         assert!(random_mandatory(&GraphBuilder::new(0, false).build(), 0, 0, 3, 1).is_empty());
     }
 }
+
+/// The paper's protocol for drawing start and destination: the `fraction` (the paper:
+/// 0.2) of ordered pairs `(s, t)`, `s ≠ t`, with the longest shortest paths, longest
+/// first (at least one pair when any is connected).
+///
+/// # Complexity
+/// One Dijkstra per node: O(V (V + E) log V).
+pub fn far_pairs(g: &Graph, fraction: f64) -> Vec<(NodeId, NodeId)> {
+    let n = g.node_count();
+    let mut pairs = Vec::new();
+    let mut dij = crate::Dijkstra::new(n);
+    for s in 0..n as NodeId {
+        dij.run(g, s, &[]);
+        for t in 0..n as NodeId {
+            if s != t && dij.dist(t).is_finite() {
+                pairs.push((dij.dist(t), s, t));
+            }
+        }
+    }
+    // Longest first; ties in a fixed order so the result is deterministic.
+    pairs.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let keep = ((pairs.len() as f64 * fraction.clamp(0.0, 1.0)) as usize).max(1);
+    pairs.truncate(keep);
+    pairs.into_iter().map(|(_, s, t)| (s, t)).collect()
+}
+
+#[cfg(test)]
+mod far_pair_tests {
+    use super::*;
+    use crate::GraphBuilder;
+
+    #[test]
+    fn keeps_the_longest_fifth() {
+        // A path 0-1-2-3-4 with unit costs: 20 ordered pairs, the 4 longest are the
+        // ends (distance 4) and the pairs at distance 3.
+        let mut b = GraphBuilder::new(5, false);
+        for i in 0..4 {
+            b.add_edge(i, i + 1, 1.0).unwrap();
+        }
+        let p = far_pairs(&b.build(), 0.2);
+        assert_eq!(p, vec![(0, 4), (4, 0), (0, 3), (1, 4)]);
+    }
+}
