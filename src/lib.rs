@@ -45,6 +45,8 @@ pub mod prelude {
 /// each is registered, so a plugin crate that is not linked is caught.
 pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "mandatory"),
+    ("constraint", "forbidden-nodes"),
+    ("constraint", "forbidden-edges"),
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),

@@ -318,17 +318,32 @@ fn list_cmd() -> u8 {
             return exit::INTERNAL;
         }
     };
-    let mut text = String::from("constraints:\n");
-    for r in registry.constraints() {
-        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
-    }
-    text.push_str("bounders:\n");
-    for r in registry.bounders() {
-        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
-    }
-    text.push_str("strategies:\n");
-    for r in registry.strategies() {
-        text.push_str(&format!("  {:<14} {}\n", r.name, r.about));
+    let sections: [(&str, Vec<(&str, &str)>); 3] = [
+        (
+            "constraints",
+            registry.constraints().map(|r| (r.name, r.about)).collect(),
+        ),
+        (
+            "bounders",
+            registry.bounders().map(|r| (r.name, r.about)).collect(),
+        ),
+        (
+            "strategies",
+            registry.strategies().map(|r| (r.name, r.about)).collect(),
+        ),
+    ];
+    // One column width for every section, so the descriptions line up.
+    let width = sections
+        .iter()
+        .flat_map(|(_, rows)| rows.iter().map(|(n, _)| n.len()))
+        .max()
+        .unwrap_or(0);
+    let mut text = String::new();
+    for (title, rows) in &sections {
+        text.push_str(&format!("{title}:\n"));
+        for (name, about) in rows {
+            text.push_str(&format!("  {name:<width$}  {about}\n"));
+        }
     }
     if emit(text.trim_end_matches('\n')) {
         exit::SOLVED

@@ -16,6 +16,8 @@ mod common;
 mod bad_input;
 #[path = "it/dp_props.rs"]
 mod dp_props;
+#[path = "it/forbidden.rs"]
+mod forbidden;
 #[path = "it/memory.rs"]
 mod memory;
 #[path = "it/milp.rs"]

@@ -5,8 +5,10 @@
 //! (`use copath_plugins as _;`), or the linker drops the registrations.
 #![deny(missing_docs)]
 
+pub mod forbidden;
 pub mod mandatory;
 
+pub use forbidden::{ForbiddenEdges, ForbiddenNodes};
 pub use mandatory::MandatoryNodes;
 
 /// Parses the `nodes` array of a constraint object into node ids (range is checked

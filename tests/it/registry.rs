@@ -35,10 +35,16 @@ fn builtin_plugins_build_by_name() {
                 assert_eq!(b.name(), name);
             }
             "constraint" => {
-                let c = r
-                    .build_constraint(&serde_json::json!({"type": name, "nodes": []}))
-                    .expect("constraint builds");
+                // The smallest valid object of each built-in type.
+                let body = match name {
+                    "forbidden-edges" => serde_json::json!({"type": name, "edges": []}),
+                    _ => serde_json::json!({"type": name, "nodes": []}),
+                };
+                let c = r.build_constraint(&body).expect("constraint builds");
                 assert_eq!(c.kind(), name);
+                // Its JSON form builds the same constraint again.
+                let again = r.build_constraint(&c.to_json()).expect("round trip builds");
+                assert_eq!(again.to_json(), c.to_json());
             }
             other => panic!("unknown kind `{other}`"),
         }
