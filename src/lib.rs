@@ -47,6 +47,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "mandatory"),
     ("constraint", "forbidden-nodes"),
     ("constraint", "forbidden-edges"),
+    ("constraint", "budget"),
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),

@@ -14,6 +14,8 @@ mod common;
 
 #[path = "it/bad_input.rs"]
 mod bad_input;
+#[path = "it/budget.rs"]
+mod budget;
 #[path = "it/dp_props.rs"]
 mod dp_props;
 #[path = "it/forbidden.rs"]

@@ -28,6 +28,20 @@ fn check_permutation(order: &[usize], k: usize) -> std::result::Result<(), Strin
     Ok(())
 }
 
+/// True when `cost` exceeds the problem's budget (beyond rounding).
+fn over_budget(problem: &Problem, cost: f64) -> bool {
+    problem
+        .rules
+        .budget
+        .is_some_and(|b| cost > b && !costs_agree(cost, b))
+}
+
+/// The cost of `path` on `g`, or `None` when a step is not an arc (verification then
+/// reports it).
+fn walk_cost(g: &crate::Graph, path: &[crate::NodeId]) -> Option<f64> {
+    path.windows(2).map(|w| g.arc_cost(w[0], w[1])).sum()
+}
+
 /// Refuses strategies that cannot honour a constraint of the problem.
 ///
 /// # Errors
@@ -113,7 +127,11 @@ pub fn solve_problem(
             let cost = c.order_cost(&order);
             if cost.is_finite() {
                 upper_bound = Some(cost);
-                incumbent = Some(Incumbent { order, cost });
+                // An order over the budget is no solution; it must not become the
+                // search's incumbent.
+                if !over_budget(problem, cost) {
+                    incumbent = Some(Incumbent { order, cost });
+                }
             }
         }
     }
@@ -123,10 +141,10 @@ pub fn solve_problem(
         incumbent: incumbent.as_ref(),
         clock: &clock,
     };
-    let outcome = strategy.solve(&ctx)?;
+    let mut outcome = strategy.solve(&ctx)?;
     let search_ms = t1.elapsed().as_secs_f64() * 1e3;
 
-    let (path, order) = match &outcome.solution {
+    let (mut path, mut order) = match &outcome.solution {
         None => (None, None),
         Some(Solution::Order(o)) => {
             let c = closure
@@ -140,6 +158,30 @@ pub fn solve_problem(
         }
         Some(Solution::Walk { path, order }) => (Some(path.clone()), Some(order.clone())),
     };
+
+    // A cost budget is enforced here for every strategy: an exact optimum above it
+    // proves that no path fits; a limited search's solution above it is no solution.
+    if let Some(p) = &path {
+        if walk_cost(&problem.graph, p).is_some_and(|c| over_budget(problem, c)) {
+            outcome.status = match outcome.status {
+                Status::Optimal => Status::Infeasible,
+                _ if outcome
+                    .lower_bound
+                    .is_some_and(|lb| over_budget(problem, lb)) =>
+                {
+                    Status::Infeasible
+                }
+                _ => Status::Unknown,
+            };
+            if outcome.status == Status::Infeasible {
+                outcome.lower_bound = None;
+            }
+            outcome.solution = None;
+            outcome.cost = None;
+            path = None;
+            order = None;
+        }
+    }
 
     let mut cost = None;
     if let (Some(p), Some(o)) = (&path, &order) {

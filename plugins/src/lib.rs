@@ -5,9 +5,11 @@
 //! (`use copath_plugins as _;`), or the linker drops the registrations.
 #![deny(missing_docs)]
 
+pub mod budget;
 pub mod forbidden;
 pub mod mandatory;
 
+pub use budget::Budget;
 pub use forbidden::{ForbiddenEdges, ForbiddenNodes};
 pub use mandatory::MandatoryNodes;
 

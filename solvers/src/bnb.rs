@@ -286,6 +286,12 @@ impl SearchStrategy for BranchAndBound {
             s.ub = inc.cost;
             s.best = Some(inc.order.clone());
         }
+        // A budget is an upper bound from the start: branches that cannot stay within
+        // it are pruned. The slack (above the pruning tolerance, within the pipeline's
+        // 1e-6 cost agreement) keeps a solution of exactly the budget.
+        if let Some(b) = ctx.problem.rules.budget {
+            s.ub = s.ub.min(b + 1e-7 * b.abs().max(1.0));
+        }
         let mut rem: Vec<usize> = (1..=k).collect();
         s.dfs(0, 0.0, &mut rem, 0.0, 0);
         let incumbent = s.best.clone().map(|o| (Solution::Order(o), s.ub));

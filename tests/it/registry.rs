@@ -38,6 +38,7 @@ fn builtin_plugins_build_by_name() {
                 // The smallest valid object of each built-in type.
                 let body = match name {
                     "forbidden-edges" => serde_json::json!({"type": name, "edges": []}),
+                    "budget" => serde_json::json!({"type": name, "max": 10.0}),
                     _ => serde_json::json!({"type": name, "nodes": []}),
                 };
                 let c = r.build_constraint(&body).expect("constraint builds");
