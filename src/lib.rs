@@ -48,6 +48,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "forbidden-nodes"),
     ("constraint", "forbidden-edges"),
     ("constraint", "budget"),
+    ("constraint", "precedence"),
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),

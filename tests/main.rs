@@ -24,6 +24,8 @@ mod forbidden;
 mod memory;
 #[path = "it/milp.rs"]
 mod milp;
+#[path = "it/precedence.rs"]
+mod precedence;
 #[path = "it/registry.rs"]
 mod registry;
 #[path = "it/semantics.rs"]

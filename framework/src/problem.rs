@@ -25,6 +25,9 @@ pub struct Problem {
     pub mandatory: Vec<NodeId>,
     /// Precedence pairs and budget.
     pub rules: OrderRules,
+    /// For each terminal index (0 = start, `1..=k` mandatory, `k + 1` = dest): the
+    /// terminal indices that must be served before it, from [`OrderRules::precedence`].
+    pub predecessors: Vec<Vec<usize>>,
     /// Union of what the constraints require of a strategy.
     pub requires: Capabilities,
     /// The constraints, for checks and custom hooks.
@@ -52,6 +55,20 @@ impl Problem {
             c.order_rules(&mut rules);
             requires = requires | c.requires();
         }
+        let mut terminal_of = std::collections::HashMap::new();
+        for (i, &m) in mandatory.iter().enumerate() {
+            terminal_of.insert(m, i + 1);
+        }
+        let mut predecessors = vec![Vec::new(); mandatory.len() + 2];
+        for &(a, b) in &rules.precedence {
+            // Constraints make both ends mandatory; pairs naming anything else are
+            // rejected on load.
+            if let (Some(&ta), Some(&tb)) = (terminal_of.get(&a), terminal_of.get(&b)) {
+                if !predecessors[tb].contains(&ta) {
+                    predecessors[tb].push(ta);
+                }
+            }
+        }
         let graph = if restriction.is_empty() {
             Arc::clone(g)
         } else {
@@ -67,9 +84,23 @@ impl Problem {
             dest: instance.dest,
             mandatory,
             rules,
+            predecessors,
             requires,
             constraints: instance.constraints.clone(),
         }
+    }
+
+    /// Whether a service order of mandatory terminal indices respects every precedence
+    /// pair.
+    pub fn respects_precedence(&self, order: &[usize]) -> bool {
+        let mut served = vec![false; self.predecessors.len()];
+        for &i in order {
+            if self.predecessors[i].iter().any(|&p| !served[p]) {
+                return false;
+            }
+            served[i] = true;
+        }
+        true
     }
 
     /// The terminals in closure order: start, the mandatory nodes, dest.

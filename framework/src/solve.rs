@@ -127,9 +127,9 @@ pub fn solve_problem(
             let cost = c.order_cost(&order);
             if cost.is_finite() {
                 upper_bound = Some(cost);
-                // An order over the budget is no solution; it must not become the
-                // search's incumbent.
-                if !over_budget(problem, cost) {
+                // An order over the budget or against a precedence pair is no
+                // solution; it must not become the search's incumbent.
+                if !over_budget(problem, cost) && problem.respects_precedence(&order) {
                     incumbent = Some(Incumbent { order, cost });
                 }
             }

@@ -108,31 +108,7 @@ impl ForbiddenEdges {
     /// [`Error::Invalid`] when `edges` is missing or is not a list of `[from, to]` pairs.
     pub fn from_json(value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
         crate::deny_unknown_fields(value, &["edges"])?;
-        let arr = value
-            .get("edges")
-            .ok_or_else(|| Error::invalid("edges", "missing"))?
-            .as_array()
-            .ok_or_else(|| Error::invalid("edges", "must be an array of [from, to] pairs"))?;
-        let mut edges = Vec::with_capacity(arr.len());
-        for (i, e) in arr.iter().enumerate() {
-            let pair = e
-                .as_array()
-                .filter(|p| p.len() == 2)
-                .and_then(|p| {
-                    let id = |v: &serde_json::Value| {
-                        v.as_u64()
-                            .and_then(|x| u32::try_from(x).ok().filter(|&x| x < u32::MAX))
-                    };
-                    Some((id(&p[0])?, id(&p[1])?))
-                })
-                .ok_or_else(|| {
-                    Error::invalid(
-                        format!("edges[{i}]"),
-                        format!("`{e}` is not a [from, to] pair of node ids"),
-                    )
-                })?;
-            edges.push(pair);
-        }
+        let edges = crate::parse_pair_list(value, "edges")?;
         Ok(Box::new(ForbiddenEdges::new(edges)))
     }
 

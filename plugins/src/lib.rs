@@ -8,10 +8,12 @@
 pub mod budget;
 pub mod forbidden;
 pub mod mandatory;
+pub mod precedence;
 
 pub use budget::Budget;
 pub use forbidden::{ForbiddenEdges, ForbiddenNodes};
 pub use mandatory::MandatoryNodes;
+pub use precedence::Precedence;
 
 /// Parses the `nodes` array of a constraint object into node ids (range is checked
 /// later, against the graph, by `validate`).
@@ -35,6 +37,41 @@ pub fn parse_node_list(
                 .and_then(|x| u32::try_from(x).ok().filter(|&x| x < u32::MAX))
                 .ok_or_else(|| {
                     Error::invalid(format!("{field}[{i}]"), format!("`{v}` is not a node id"))
+                })
+        })
+        .collect()
+}
+
+/// Parses a `field` array of `[a, b]` node pairs (range is checked later, by
+/// `validate`).
+///
+/// # Errors
+/// [`copath_framework::Error::Invalid`] naming the entry at fault.
+pub fn parse_pair_list(
+    value: &serde_json::Value,
+    field: &str,
+) -> copath_framework::Result<Vec<(copath_framework::NodeId, copath_framework::NodeId)>> {
+    use copath_framework::Error;
+    let arr = value
+        .get(field)
+        .ok_or_else(|| Error::invalid(field, "missing"))?
+        .as_array()
+        .ok_or_else(|| Error::invalid(field, "must be an array of [a, b] pairs"))?;
+    let id = |v: &serde_json::Value| {
+        v.as_u64()
+            .and_then(|x| u32::try_from(x).ok().filter(|&x| x < u32::MAX))
+    };
+    arr.iter()
+        .enumerate()
+        .map(|(i, e)| {
+            e.as_array()
+                .filter(|p| p.len() == 2)
+                .and_then(|p| Some((id(&p[0])?, id(&p[1])?)))
+                .ok_or_else(|| {
+                    Error::invalid(
+                        format!("{field}[{i}]"),
+                        format!("`{e}` is not an [a, b] pair of node ids"),
+                    )
                 })
         })
         .collect()

@@ -61,6 +61,10 @@ impl SearchStrategy for AStarMst {
         "astar-mst"
     }
 
+    fn capabilities(&self) -> copath_framework::Capabilities {
+        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+    }
+
     fn check_size(&self, problem: &Problem) -> Result<()> {
         let k = problem.mandatory.len();
         if k > MAX_MANDATORY {
@@ -85,6 +89,23 @@ impl SearchStrategy for AStarMst {
         for (i, &m) in p.mandatory.iter().enumerate() {
             bit[m as usize] = i as u8;
         }
+        // Precedence: arriving at mandatory node b serves it only when none of the
+        // nodes that must come first is still unserved; otherwise it is a visit. Serving
+        // as soon as allowed is never worse (it only enables later services).
+        let mut need = vec![0u64; k];
+        for (j, nd) in need.iter_mut().enumerate() {
+            for &pr in &p.predecessors[j + 1] {
+                *nd |= 1 << (pr - 1);
+            }
+        }
+        let serve = |mask: u64, v: NodeId| -> u64 {
+            let b = bit[v as usize];
+            if b != u8::MAX && need[b as usize] & mask == 0 {
+                mask & !(1u64 << b)
+            } else {
+                mask
+            }
+        };
         let reversed = g.is_directed().then(|| g.reversed());
         let mut dij = Dijkstra::new(n);
         let to_mand: Vec<Vec<f64>> = p
@@ -189,12 +210,7 @@ impl SearchStrategy for AStarMst {
             }
             expanded += 1;
             for (v, w) in g.arcs(u) {
-                let b = bit[v as usize];
-                let nmask = if b != u8::MAX {
-                    mask & !(1u64 << b)
-                } else {
-                    mask
-                };
+                let nmask = serve(mask, v);
                 let ng = gu + w;
                 let slot = index.get(&(v, nmask)).copied();
                 if let Some(s) = slot {
@@ -242,15 +258,15 @@ impl SearchStrategy for AStarMst {
             at = records[at as usize].parent;
         }
         path.reverse();
-        // The service order: each mandatory node where the walk first drops it.
+        // The service order: replay the walk with the same serving rule.
         let mut left = full;
         let mut order = Vec::with_capacity(k);
         for &v in &path {
-            let b = bit[v as usize];
-            if b != u8::MAX && left >> b & 1 == 1 {
-                left &= !(1u64 << b);
+            let after = serve(left, v);
+            if after != left {
                 order.push(v);
             }
+            left = after;
         }
         Ok(SearchOutcome::optimal(
             Solution::Walk { path, order },

@@ -54,6 +54,10 @@ impl SearchStrategy for Auto {
         "auto"
     }
 
+    fn capabilities(&self) -> copath_framework::Capabilities {
+        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+    }
+
     fn check_size(&self, _problem: &Problem) -> Result<()> {
         // bnb takes any size; dp is only chosen where it fits.
         Ok(())
@@ -78,7 +82,7 @@ impl SearchStrategy for Auto {
             if ctx.incumbent.is_none() {
                 let mut order = nearest_order(c);
                 let cost = iterated(c, &mut order, default_kicks(k), 0x5eed);
-                if cost.is_finite() {
+                if cost.is_finite() && ctx.problem.respects_precedence(&order) {
                     own = Incumbent { order, cost };
                     sub.incumbent = Some(&own);
                 }

@@ -106,6 +106,10 @@ struct Search<'a> {
     /// Multipliers per depth (one-tree), indexed by terminal.
     lambdas: Vec<Vec<f64>>,
     buffers: OneTreeBuffers,
+    /// Precedence: the terminals that must be served before each terminal.
+    preds: &'a [Vec<usize>],
+    /// Whether each terminal is served on the current branch.
+    served: Vec<bool>,
 }
 
 impl Search<'_> {
@@ -168,7 +172,9 @@ impl Search<'_> {
                     &mut self.buffers,
                 );
                 self.lambdas[depth] = lambda;
-                if let Some(tail) = r.completion {
+                // A completion from the relaxation may break a precedence pair; it is
+                // then no solution (the bound stays valid).
+                if let Some(tail) = r.completion.filter(|t| self.completion_ok(t)) {
                     let mut cost = g;
                     let mut at = v;
                     for &x in &tail {
@@ -182,6 +188,18 @@ impl Search<'_> {
                 r.bound
             }
         }
+    }
+
+    /// Whether serving `tail` next, in order, respects precedence.
+    fn completion_ok(&self, tail: &[usize]) -> bool {
+        let mut extra: Vec<usize> = Vec::with_capacity(tail.len());
+        tail.iter().all(|&x| {
+            let ok = self.preds[x]
+                .iter()
+                .all(|&p| self.served[p] || extra.contains(&p));
+            extra.push(x);
+            ok
+        })
     }
 
     fn dfs(&mut self, v: usize, g: f64, rem: &mut Vec<usize>, parent_bound: f64, depth: usize) {
@@ -225,13 +243,15 @@ impl Search<'_> {
             if cv.is_infinite() || self.prunes(g + cv) {
                 break;
             }
-            if self.prunes(child_bound) {
+            if self.prunes(child_bound) || self.preds[r].iter().any(|&p| !self.served[p]) {
                 continue;
             }
             let pos = rem.iter().position(|&x| x == r).unwrap_or(0);
             rem.swap_remove(pos);
             self.path.push(r);
+            self.served[r] = true;
             self.dfs(r, g + cv, rem, child_bound, depth + 1);
+            self.served[r] = false;
             self.path.pop();
             rem.push(r);
             let last = rem.len() - 1;
@@ -259,6 +279,10 @@ impl SearchStrategy for BranchAndBound {
         "bnb"
     }
 
+    fn capabilities(&self) -> copath_framework::Capabilities {
+        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+    }
+
     fn uses_bounder(&self) -> bool {
         true
     }
@@ -281,7 +305,10 @@ impl SearchStrategy for BranchAndBound {
             open_bound: f64::INFINITY,
             lambdas: Vec::new(),
             buffers: OneTreeBuffers::default(),
+            preds: &ctx.problem.predecessors,
+            served: vec![false; c.len()],
         };
+        s.served[0] = true;
         if let Some(inc) = ctx.incumbent {
             s.ub = inc.cost;
             s.best = Some(inc.order.clone());

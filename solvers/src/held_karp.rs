@@ -73,6 +73,10 @@ impl SearchStrategy for HeldKarp {
         "dp"
     }
 
+    fn capabilities(&self) -> copath_framework::Capabilities {
+        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+    }
+
     fn check_size(&self, problem: &Problem) -> Result<()> {
         let k = problem.mandatory.len();
         let need = HeldKarp::table_bytes(k).filter(|&b| k < 63 && b <= self.memory_bytes);
@@ -112,6 +116,13 @@ impl SearchStrategy for HeldKarp {
                 into[j * k + i] = c.cost(i + 1, j + 1);
             }
         }
+        // Precedence: bit i of need[j] = mandatory i must be served before j.
+        let mut need = vec![0u64; k];
+        for (j, n) in need.iter_mut().enumerate() {
+            for &p in &ctx.problem.predecessors[j + 1] {
+                *n |= 1 << (p - 1);
+            }
+        }
         let full: u64 = (1u64 << k) - 1;
         let mut best = vec![f64::INFINITY; (1usize << k) * k];
         let mut nodes: u64 = 0;
@@ -124,12 +135,17 @@ impl SearchStrategy for HeldKarp {
             let row = s as usize * k;
             if s.is_power_of_two() {
                 let j = s.trailing_zeros() as usize;
-                best[row + j] = c.cost(0, j + 1);
+                if need[j] == 0 {
+                    best[row + j] = c.cost(0, j + 1);
+                }
                 nodes += 1;
                 continue;
             }
             for j in bits(s) {
                 let prev = s & !(1 << j);
+                if need[j] & !prev != 0 {
+                    continue; // j cannot be served last: a predecessor is not in prev
+                }
                 let prow = prev as usize * k;
                 let col = &into[j * k..j * k + k];
                 let mut v = f64::INFINITY;

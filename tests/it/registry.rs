@@ -39,6 +39,7 @@ fn builtin_plugins_build_by_name() {
                 let body = match name {
                     "forbidden-edges" => serde_json::json!({"type": name, "edges": []}),
                     "budget" => serde_json::json!({"type": name, "max": 10.0}),
+                    "precedence" => serde_json::json!({"type": name, "pairs": []}),
                     _ => serde_json::json!({"type": name, "nodes": []}),
                 };
                 let c = r.build_constraint(&body).expect("constraint builds");

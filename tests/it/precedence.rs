@@ -1,0 +1,307 @@
+//! `precedence`: every strategy that supports it against a brute force over the orders
+//! that respect the pairs; MILP refuses it clearly; bad inputs and cycles.
+
+use std::ffi::OsStr;
+use std::path::Path;
+
+use copath::{Limits, PluginOptions, Status};
+use proptest::prelude::*;
+
+use crate::common::{
+    close, copath, exit, floyd_warshall, instance_json, registry, tempdir, write_json,
+};
+
+type Edge = (usize, usize, f64);
+
+#[derive(Debug, Clone)]
+struct Case {
+    n: usize,
+    directed: bool,
+    edges: Vec<Edge>,
+    start: usize,
+    dest: usize,
+    mandatory: Vec<usize>,
+    pairs: Vec<(usize, usize)>,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (3usize..=9, any::<bool>(), any::<u64>()).prop_map(|(n, directed, seed)| {
+        let mut rng = crate::common::Rng::new(seed);
+        let m = rng.below(3 * n) + n;
+        let edges: Vec<Edge> = (0..m)
+            .map(|_| (rng.below(n), rng.below(n), (rng.below(20)) as f64 * 0.5))
+            .collect();
+        let start = rng.below(n);
+        let dest = rng.below(n);
+        let inner: Vec<usize> = (0..n).filter(|&u| u != start && u != dest).collect();
+        let mandatory: Vec<usize> = (0..rng.below(4))
+            .map(|_| inner[rng.below(inner.len())])
+            .collect();
+        let mut pairs = Vec::new();
+        if inner.len() >= 2 {
+            for _ in 0..rng.below(4) {
+                let a = inner[rng.below(inner.len())];
+                let b = inner[rng.below(inner.len())];
+                if a != b {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        Case {
+            n,
+            directed,
+            edges,
+            start,
+            dest,
+            mandatory,
+            pairs,
+        }
+    })
+}
+
+impl Case {
+    fn json(&self) -> serde_json::Value {
+        let mut v = instance_json(
+            self.n,
+            self.directed,
+            &self.edges,
+            self.start,
+            self.dest,
+            Some(&self.mandatory),
+        );
+        let pairs: Vec<[usize; 2]> = self.pairs.iter().map(|&(a, b)| [a, b]).collect();
+        v["constraints"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"type": "precedence", "pairs": pairs}));
+        v
+    }
+
+    /// The best cost over the service orders that respect every pair.
+    fn optimum(&self) -> f64 {
+        let d = floyd_warshall(self.n, self.directed, &self.edges);
+        let mut serve: Vec<usize> = Vec::new();
+        for &u in self
+            .mandatory
+            .iter()
+            .chain(self.pairs.iter().flat_map(|p| [&p.0, &p.1]))
+        {
+            if !serve.contains(&u) {
+                serve.push(u);
+            }
+        }
+        let mut best = f64::INFINITY;
+        let mut order = Vec::new();
+        let mut used = vec![false; serve.len()];
+        fn go(
+            c: &Case,
+            d: &[Vec<f64>],
+            serve: &[usize],
+            used: &mut [bool],
+            order: &mut Vec<usize>,
+            best: &mut f64,
+        ) {
+            if order.len() == serve.len() {
+                let mut at = c.start;
+                let mut cost = 0.0;
+                for &x in order.iter() {
+                    cost += d[at][x];
+                    at = x;
+                }
+                *best = best.min(cost + d[at][c.dest]);
+                return;
+            }
+            for i in 0..serve.len() {
+                let x = serve[i];
+                // x may come next only when everything that must precede it is placed.
+                if used[i] || c.pairs.iter().any(|&(a, b)| b == x && !order.contains(&a)) {
+                    continue;
+                }
+                used[i] = true;
+                order.push(x);
+                go(c, d, serve, used, order, best);
+                order.pop();
+                used[i] = false;
+            }
+        }
+        go(self, &d, &serve, &mut used, &mut order, &mut best);
+        best
+    }
+}
+
+const STRATEGIES: &[(&str, &[(&str, &str)], &str)] = &[
+    ("dp", &[], "none"),
+    ("auto", &[], "none"),
+    ("bnb", &[("lower-bound", "pi")], "local-search"),
+    ("bnb", &[("lower-bound", "one-tree")], "local-search"),
+    ("bnb", &[("lower-bound", "none")], "nearest"),
+    ("astar-mst", &[], "none"),
+];
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    #[test]
+    fn every_strategy_serves_in_precedence_order(c in case()) {
+        let inst = copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
+        let optimum = c.optimum();
+        for &(name, opts, bounder) in STRATEGIES {
+            let mut o = PluginOptions::new();
+            for &(k, v) in opts {
+                o.set(k, v);
+            }
+            let s = registry().build_strategy(name, &o).unwrap();
+            let b = registry().build_bounder(bounder, &o).unwrap();
+            let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), Limits::NONE)
+                .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
+            if optimum.is_finite() {
+                prop_assert_eq!(r.status, Status::Optimal, "{} {:?}: {:?}", name, opts, r);
+                prop_assert!(close(r.cost.unwrap(), optimum), "{} {:?}: {:?} vs {}", name, opts, r.cost, optimum);
+                let order: Vec<usize> = r.order.unwrap().iter().map(|&v| v as usize).collect();
+                for &(a, b) in &c.pairs {
+                    let pa = order.iter().position(|&x| x == a);
+                    let pb = order.iter().position(|&x| x == b);
+                    prop_assert!(pa < pb, "{}: {} must be served before {} in {:?}", name, a, b, order);
+                }
+            } else {
+                prop_assert_eq!(r.status, Status::Infeasible, "{} {:?}: {:?}", name, opts, r);
+            }
+        }
+    }
+}
+
+fn solve(v: &serde_json::Value, extra: &[&str]) -> crate::common::Run {
+    let dir = tempdir();
+    let f = write_json(dir.path(), "i.json", v);
+    let mut args: Vec<&OsStr> = vec![OsStr::new("solve")];
+    args.extend(extra.iter().map(OsStr::new));
+    args.push(f.as_os_str());
+    copath(args)
+}
+
+/// A line 0 - 1 - 2 - 3 - 4 from 0 to 4; serving 3 before 1 costs a detour.
+fn line(pairs: serde_json::Value) -> serde_json::Value {
+    let mut v = instance_json(
+        5,
+        false,
+        &[(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 4, 1.0)],
+        0,
+        4,
+        Some(&[]),
+    );
+    v["constraints"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({"type": "precedence", "pairs": pairs}));
+    v
+}
+
+#[test]
+fn passing_through_is_not_serving() {
+    // 3 before 1: the walk passes 1 on the way to 3, then must come back for it.
+    let r = solve(&line(serde_json::json!([[3, 1]])), &[]);
+    r.assert_code(exit::SOLVED);
+    let rep = r.report();
+    assert_eq!(rep["cost"].as_f64(), Some(8.0), "{rep}");
+    assert_eq!(rep["order"], serde_json::json!([3, 1]));
+}
+
+#[test]
+fn a_cycle_of_pairs_is_infeasible() {
+    let r = solve(&line(serde_json::json!([[1, 3], [3, 2], [2, 1]])), &[]);
+    r.assert_code(exit::INFEASIBLE).assert_no_panic();
+    assert_eq!(r.report()["status"], "infeasible");
+}
+
+#[test]
+fn milp_says_it_does_not_support_precedence() {
+    let r = solve(&line(serde_json::json!([[3, 1]])), &["--strategy", "milp"]);
+    r.assert_code(exit::BAD_INPUT).assert_no_panic();
+    r.assert_stderr_has(&["milp", "precedence", "does not support"]);
+}
+
+#[test]
+fn bad_pairs_are_bad_input() {
+    for (pairs, needles) in [
+        (
+            serde_json::json!([[0, 2]]),
+            vec!["constraints[1].pairs[0][0]", "start"],
+        ),
+        (
+            serde_json::json!([[2, 4]]),
+            vec!["pairs[0][1]", "destination"],
+        ),
+        (serde_json::json!([[2, 2]]), vec!["pairs[0]", "itself"]),
+        (
+            serde_json::json!([[2, 9]]),
+            vec!["pairs[0][1]", "out of range"],
+        ),
+        (serde_json::json!([[2]]), vec!["pairs[0]", "pair"]),
+    ] {
+        let r = solve(&line(pairs), &[]);
+        r.assert_code(exit::BAD_INPUT).assert_no_panic();
+        r.assert_stderr_has(&needles);
+    }
+}
+
+/// Found by the property test: astar-mst once served every mandatory node at its first
+/// visit, ignoring the pairs; the pipeline's verification caught it.
+#[test]
+fn astar_serves_only_when_the_predecessors_are_served() {
+    let edges: &[Edge] = &[
+        (7, 6, 3.0),
+        (8, 7, 1.0),
+        (6, 0, 3.0),
+        (3, 1, 9.0),
+        (0, 2, 6.0),
+        (8, 0, 4.0),
+        (1, 5, 0.0),
+        (8, 8, 5.5),
+        (4, 8, 4.5),
+        (4, 2, 7.5),
+        (0, 6, 7.0),
+        (2, 5, 4.5),
+        (5, 6, 2.0),
+        (7, 2, 8.0),
+        (4, 3, 8.5),
+        (2, 5, 0.0),
+        (1, 1, 0.5),
+        (5, 5, 1.0),
+        (2, 1, 7.0),
+        (6, 3, 1.0),
+        (6, 2, 2.0),
+        (5, 5, 0.5),
+        (7, 0, 4.5),
+        (7, 8, 4.5),
+        (5, 8, 2.5),
+        (0, 8, 6.0),
+        (2, 5, 3.0),
+        (4, 6, 0.5),
+        (1, 4, 6.5),
+        (7, 8, 9.0),
+        (3, 0, 9.5),
+        (4, 8, 4.5),
+        (4, 3, 6.5),
+        (6, 6, 1.5),
+    ];
+    let c = Case {
+        n: 9,
+        directed: false,
+        edges: edges.to_vec(),
+        start: 8,
+        dest: 7,
+        mandatory: vec![6, 5, 6],
+        pairs: vec![(6, 2), (5, 6)],
+    };
+    let inst =
+        copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
+    for name in ["astar-mst", "dp", "bnb"] {
+        let s = registry()
+            .build_strategy(name, &PluginOptions::new())
+            .unwrap();
+        let r = copath::solve(&inst, s.as_ref(), None, Limits::NONE).unwrap();
+        assert_eq!(r.status, Status::Optimal, "{name}");
+        assert!(close(r.cost.unwrap(), c.optimum()), "{name}: {r:?}");
+        assert_eq!(r.order, Some(vec![5, 6, 2]), "{name}");
+    }
+}
