@@ -31,5 +31,7 @@ fi
 
 echo "== cargo test --workspace --release"
 cargo test --workspace --release
+echo "== cargo run --release --example custom_constraint"
+cargo run --release --example custom_constraint
 echo "== cargo test --workspace --release --features highs"
 cargo test --workspace --release --features highs

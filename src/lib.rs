@@ -49,6 +49,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "forbidden-edges"),
     ("constraint", "budget"),
     ("constraint", "precedence"),
+    ("constraint", "ordered"),
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),

@@ -8,11 +8,13 @@
 pub mod budget;
 pub mod forbidden;
 pub mod mandatory;
+pub mod ordered;
 pub mod precedence;
 
 pub use budget::Budget;
 pub use forbidden::{ForbiddenEdges, ForbiddenNodes};
 pub use mandatory::MandatoryNodes;
+pub use ordered::Ordered;
 pub use precedence::Precedence;
 
 /// Parses the `nodes` array of a constraint object into node ids (range is checked

@@ -1,4 +1,4 @@
-//! `precedence`: every strategy that supports it against a brute force over the orders
+//! `precedence` and `ordered`: every strategy that supports it against a brute force over the orders
 //! that respect the pairs; MILP refuses it clearly; bad inputs and cycles.
 
 use std::ffi::OsStr;
@@ -303,5 +303,87 @@ fn astar_serves_only_when_the_predecessors_are_served() {
         assert_eq!(r.status, Status::Optimal, "{name}");
         assert!(close(r.cost.unwrap(), c.optimum()), "{name}: {r:?}");
         assert_eq!(r.order, Some(vec![5, 6, 2]), "{name}");
+    }
+}
+
+#[test]
+fn ordered_is_a_chain_of_precedence_pairs() {
+    // On random instances, `ordered [a, b, c]` and pairs (a, b), (b, c) agree.
+    let mut rng = crate::common::Rng::new(77);
+    for _ in 0..60 {
+        let n = 6 + rng.below(4);
+        let edges: Vec<Edge> = (0..3 * n)
+            .map(|_| (rng.below(n), rng.below(n), 1.0 + rng.below(9) as f64))
+            .collect();
+        let (start, dest) = (0, 1);
+        let mut seq: Vec<usize> = Vec::new();
+        while seq.len() < 3 {
+            let u = 2 + rng.below(n - 2);
+            if !seq.contains(&u) {
+                seq.push(u);
+            }
+        }
+        let c = Case {
+            n,
+            directed: rng.below(2) == 1,
+            edges,
+            start,
+            dest,
+            mandatory: vec![2 + rng.below(n - 2)],
+            pairs: vec![(seq[0], seq[1]), (seq[1], seq[2])],
+        };
+        let mut v = instance_json(c.n, c.directed, &c.edges, start, dest, Some(&c.mandatory));
+        v["constraints"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"type": "ordered", "nodes": seq}));
+        let inst = copath::Instance::from_json_str(&v.to_string(), Path::new("o.json")).unwrap();
+        let optimum = c.optimum();
+        for name in ["dp", "bnb", "astar-mst"] {
+            let s = registry()
+                .build_strategy(name, &PluginOptions::new())
+                .unwrap();
+            let r = copath::solve(&inst, s.as_ref(), None, Limits::NONE).unwrap();
+            if optimum.is_finite() {
+                assert_eq!(r.status, Status::Optimal, "{name}");
+                assert!(
+                    close(r.cost.unwrap(), optimum),
+                    "{name}: {r:?} vs {optimum}"
+                );
+                let order: Vec<usize> = r.order.unwrap().iter().map(|&x| x as usize).collect();
+                let served: Vec<usize> = order.into_iter().filter(|x| seq.contains(x)).collect();
+                assert_eq!(served, seq, "{name}");
+            } else {
+                assert_eq!(r.status, Status::Infeasible, "{name}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_ordered_lists_are_bad_input() {
+    for (nodes, needles) in [
+        (
+            serde_json::json!([2, 3, 2]),
+            vec!["constraints[1].nodes[2]", "twice"],
+        ),
+        (serde_json::json!([4, 2]), vec!["nodes[0]", "destination"]),
+        (serde_json::json!([2, 11]), vec!["nodes[1]", "out of range"]),
+    ] {
+        let mut v = instance_json(
+            5,
+            false,
+            &[(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0), (3, 4, 1.0)],
+            0,
+            4,
+            Some(&[]),
+        );
+        v["constraints"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"type": "ordered", "nodes": nodes}));
+        let r = solve(&v, &[]);
+        r.assert_code(exit::BAD_INPUT).assert_no_panic();
+        r.assert_stderr_has(&needles);
     }
 }

@@ -40,6 +40,7 @@ fn builtin_plugins_build_by_name() {
                     "forbidden-edges" => serde_json::json!({"type": name, "edges": []}),
                     "budget" => serde_json::json!({"type": name, "max": 10.0}),
                     "precedence" => serde_json::json!({"type": name, "pairs": []}),
+                    "ordered" => serde_json::json!({"type": name, "nodes": []}),
                     _ => serde_json::json!({"type": name, "nodes": []}),
                 };
                 let c = r.build_constraint(&body).expect("constraint builds");
