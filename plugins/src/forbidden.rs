@@ -7,17 +7,6 @@ use copath_framework::{
     SolutionView,
 };
 
-fn out_of_range(field: String, u: NodeId, g: &Graph) -> Error {
-    let n = g.node_count();
-    Error::invalid(
-        field,
-        format!(
-            "node {u} is out of range (the graph has {n} nodes, ids 0..{})",
-            n.saturating_sub(1)
-        ),
-    )
-}
-
 /// The path may not pass through any node of `nodes`.
 ///
 /// JSON: `{"type": "forbidden-nodes", "nodes": [4, 7]}`. Forbidding the start or the
@@ -57,9 +46,7 @@ impl Constraint for ForbiddenNodes {
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
         for (i, &u) in self.nodes.iter().enumerate() {
-            if !instance.graph.contains(u) {
-                return Err(out_of_range(format!("nodes[{i}]"), u, instance.graph));
-            }
+            crate::check_node(|| format!("nodes[{i}]"), u, instance, false)?;
             for (what, end) in [("start", instance.start), ("dest", instance.dest)] {
                 if u == end {
                     return Err(Error::invalid(
@@ -133,9 +120,7 @@ impl Constraint for ForbiddenEdges {
         let g = instance.graph;
         for (i, &(a, b)) in self.edges.iter().enumerate() {
             for (j, u) in [a, b].into_iter().enumerate() {
-                if !g.contains(u) {
-                    return Err(out_of_range(format!("edges[{i}][{j}]"), u, g));
-                }
+                crate::check_node(|| format!("edges[{i}][{j}]"), u, instance, false)?;
             }
             if g.arc_cost(a, b).is_none() {
                 return Err(Error::invalid(

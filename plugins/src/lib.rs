@@ -79,6 +79,36 @@ pub fn parse_pair_list(
         .collect()
 }
 
+/// Checks that `u` is a node of the instance's graph and, when `service` is set, that it
+/// is neither the start nor the destination (which are not ordered services).
+///
+/// # Errors
+/// [`copath_framework::Error::Invalid`] on `field`, naming the node.
+pub fn check_node(
+    field: impl FnOnce() -> String,
+    u: copath_framework::NodeId,
+    instance: copath_framework::InstanceView<'_>,
+    service: bool,
+) -> copath_framework::Result<()> {
+    let n = instance.graph.node_count();
+    if !instance.graph.contains(u) {
+        return Err(copath_framework::Error::invalid(
+            field(),
+            format!(
+                "node {u} is out of range (the graph has {n} nodes, ids 0..{})",
+                n.saturating_sub(1)
+            ),
+        ));
+    }
+    if service && (u == instance.start || u == instance.dest) {
+        return Err(copath_framework::Error::invalid(
+            field(),
+            format!("node {u} is the start or the destination, which are not ordered services"),
+        ));
+    }
+    Ok(())
+}
+
 /// Rejects fields of a constraint object other than `type` and `allowed`.
 ///
 /// # Errors

@@ -1,7 +1,7 @@
 //! The `mandatory` constraint: the path serves every node of a set M, in any order.
 
 use copath_framework::{
-    Constraint, ConstraintRegistration, Error, InstanceView, NodeId, Result, SolutionView,
+    Constraint, ConstraintRegistration, InstanceView, NodeId, Result, SolutionView,
 };
 
 /// The path must pass through every node of `nodes`, in any order.
@@ -43,17 +43,8 @@ impl Constraint for MandatoryNodes {
     }
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
-        let n = instance.graph.node_count();
-        for (i, &m) in self.nodes.iter().enumerate() {
-            if !instance.graph.contains(m) {
-                return Err(Error::invalid(
-                    format!("nodes[{i}]"),
-                    format!(
-                        "node {m} is out of range (the graph has {n} nodes, ids 0..{})",
-                        n.saturating_sub(1)
-                    ),
-                ));
-            }
+        for (i, &u) in self.nodes.iter().enumerate() {
+            crate::check_node(|| format!("nodes[{i}]"), u, instance, false)?;
         }
         Ok(())
     }

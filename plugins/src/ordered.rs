@@ -44,28 +44,13 @@ impl Constraint for Ordered {
     }
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
-        let n = instance.graph.node_count();
         for (i, &u) in self.nodes.iter().enumerate() {
-            let field = format!("nodes[{i}]");
-            if !instance.graph.contains(u) {
-                return Err(Error::invalid(
-                    field,
-                    format!(
-                        "node {u} is out of range (the graph has {n} nodes, ids 0..{})",
-                        n.saturating_sub(1)
-                    ),
-                ));
-            }
-            if u == instance.start || u == instance.dest {
-                return Err(Error::invalid(
-                    field,
-                    format!(
-                        "node {u} is the start or the destination, which are not ordered services"
-                    ),
-                ));
-            }
+            crate::check_node(|| format!("nodes[{i}]"), u, instance, true)?;
             if self.nodes[..i].contains(&u) {
-                return Err(Error::invalid(field, format!("node {u} is listed twice")));
+                return Err(Error::invalid(
+                    format!("nodes[{i}]"),
+                    format!("node {u} is listed twice"),
+                ));
             }
         }
         Ok(())

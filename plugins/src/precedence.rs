@@ -54,27 +54,9 @@ impl Constraint for Precedence {
     }
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
-        let n = instance.graph.node_count();
         for (i, &(a, b)) in self.pairs.iter().enumerate() {
             for (j, u) in [a, b].into_iter().enumerate() {
-                let field = format!("pairs[{i}][{j}]");
-                if !instance.graph.contains(u) {
-                    return Err(Error::invalid(
-                        field,
-                        format!(
-                            "node {u} is out of range (the graph has {n} nodes, ids 0..{})",
-                            n.saturating_sub(1)
-                        ),
-                    ));
-                }
-                if u == instance.start || u == instance.dest {
-                    return Err(Error::invalid(
-                        field,
-                        format!(
-                            "node {u} is the start or the destination, which are not ordered services"
-                        ),
-                    ));
-                }
+                crate::check_node(|| format!("pairs[{i}][{j}]"), u, instance, true)?;
             }
             if a == b {
                 return Err(Error::invalid(
