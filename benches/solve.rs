@@ -65,7 +65,6 @@ fn spread_terminals(g: &Graph) -> Vec<NodeId> {
 
 /// A handful of 23-node instances with 12 mandatory nodes, from fixed seeds.
 fn augv_instances() -> Vec<Instance> {
-    let registry = Registry::global().expect("plugins register");
     (0..5u64)
         .map(|seed| {
             let g = Arc::new(augv_like(23, seed));
@@ -76,17 +75,8 @@ fn augv_instances() -> Vec<Instance> {
                 dest = (start + 11) % 23;
             }
             let m = random_mandatory(&g, start, dest, 12, seed);
-            let c = registry
-                .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": m}))
-                .expect("mandatory is registered");
-            Instance::new(
-                format!("augv-23-seed{seed}"),
-                g,
-                u64::from(start),
-                u64::from(dest),
-                vec![c],
-            )
-            .expect("a valid instance")
+            copath::mandatory_instance(format!("augv-23-seed{seed}"), g, start, dest, m)
+                .expect("a valid instance")
         })
         .collect()
 }

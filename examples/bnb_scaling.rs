@@ -39,14 +39,12 @@ fn main() -> anyhow::Result<()> {
                 let s = rng.below(n) as NodeId;
                 let t = rng.below(n) as NodeId;
                 let mand = random_mandatory(&graph, s, t, m, seed + i);
-                let c = registry
-                    .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
-                let inst = Instance::new(
+                let inst = copath::mandatory_instance(
                     format!("n{n}-m{m}-{i}"),
                     Arc::clone(&graph),
-                    u64::from(s),
-                    u64::from(t),
-                    vec![c],
+                    s,
+                    t,
+                    mand,
                 )?;
                 let t0 = Instant::now();
                 let r = copath::solve(

@@ -93,15 +93,8 @@ fn main() -> anyhow::Result<()> {
         for i in 0..per_m {
             let (s, t) = pairs[rng.below(pairs.len())];
             let mand = random_mandatory(&graph, s, t, m as usize, seed + 1000 * m + i);
-            let c = registry
-                .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mand}))?;
-            let inst = Instance::new(
-                format!("m{m}-{i}"),
-                Arc::clone(&graph),
-                u64::from(s),
-                u64::from(t),
-                vec![c],
-            )?;
+            let inst =
+                copath::mandatory_instance(format!("m{m}-{i}"), Arc::clone(&graph), s, t, mand)?;
             let mut optimum = None;
             for (j, sv) in SOLVERS.iter().enumerate() {
                 let mut o = PluginOptions::new();

@@ -60,6 +60,22 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("strategy", "milp"),
 ];
 
+/// An instance from `start` to `dest` on `graph` that serves `mandatory`: the common
+/// case of the paper's protocol, for programs that generate instances.
+///
+/// # Errors
+/// As [`Instance::new`]: a node out of range.
+pub fn mandatory_instance(
+    name: impl Into<String>,
+    graph: std::sync::Arc<Graph>,
+    start: NodeId,
+    dest: NodeId,
+    mandatory: Vec<NodeId>,
+) -> Result<Instance> {
+    let c: Box<dyn Constraint> = Box::new(copath_plugins::MandatoryNodes::new(mandatory));
+    Instance::new(name, graph, u64::from(start), u64::from(dest), vec![c])
+}
+
 /// Forces the plugin crates to be linked, so their `inventory` registrations run.
 /// Call it (or reference the crates) in every binary.
 pub fn link_plugins() {

@@ -149,6 +149,20 @@ fn parse_option(s: &str) -> Result<(String, String), String> {
     }
 }
 
+/// The `--option KEY=VALUE` pairs as plugin options.
+fn plugin_options(pairs: &[(String, String)]) -> PluginOptions {
+    let mut options = PluginOptions::new();
+    for (k, v) in pairs {
+        options.set(k, v.clone());
+    }
+    options
+}
+
+/// The value, or `None` after printing the error.
+fn or_report<T>(r: Result<T, Error>) -> Option<T> {
+    r.map_err(|e| eprintln!("copath: error: {e}")).ok()
+}
+
 fn error_code(e: &Error) -> u8 {
     if matches!(e, Error::Verification { .. } | Error::Backend { .. }) {
         exit::INTERNAL
@@ -173,26 +187,15 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
             return exit::INTERNAL;
         }
     };
-    let mut options = PluginOptions::new();
-    for (k, v) in &args.options {
-        options.set(k, v.clone());
-    }
+    let mut options = plugin_options(&args.options);
     if let Some(lb) = &args.lower_bound {
         options.set("lower-bound", lb.clone());
     }
-    let strategy = match registry.build_strategy(&args.strategy, &options) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return exit::BAD_INPUT;
-        }
+    let Some(strategy) = or_report(registry.build_strategy(&args.strategy, &options)) else {
+        return exit::BAD_INPUT;
     };
-    let bounder = match registry.build_bounder(&args.bounder, &options) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return exit::BAD_INPUT;
-        }
+    let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
+        return exit::BAD_INPUT;
     };
     let limits = Limits {
         time: args.time_limit,
@@ -243,10 +246,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             return exit::INTERNAL;
         }
     };
-    let mut options = PluginOptions::new();
-    for (k, v) in &args.options {
-        options.set(k, v.clone());
-    }
+    let options = plugin_options(&args.options);
     let lineup = match copath::contenders(registry, &options) {
         Ok(mut l) => {
             l.retain(|c| {
@@ -260,12 +260,8 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             return exit::BAD_INPUT;
         }
     };
-    let bounder = match registry.build_bounder(&args.bounder, &options) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return exit::BAD_INPUT;
-        }
+    let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
+        return exit::BAD_INPUT;
     };
     let limits = Limits {
         time: Some(args.time_limit),
