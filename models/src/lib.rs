@@ -1,9 +1,27 @@
 //! # copath-models
 //!
-//! Learned models for copath. The graph convolutional network bounder of Osanlou et
-//! al. (IROS 2019) lives behind the `gcn` feature (libtorch through `tch`); the default
-//! build has no learned model and needs no C++ toolchain.
+//! Learned models for copath: the graph convolutional network of Osanlou et al.
+//! (IROS 2019), its self-supervised training data (the paper's Algorithm 1), and the
+//! `gcn` upper-bound provider.
+//!
+//! - [`data`]: backwards Dijkstra over planning states from every termination state;
+//!   each settled state yields a correct-by-construction training pair.
+//! - [`model`]: the network's weights, its file format, and a pure-Rust forward pass
+//!   (no libtorch needed to *use* a model).
+//! - [`bounder`]: the `gcn` bounder (recursive next-node prediction).
+//! - `train` (feature `gcn`): training with libtorch through `tch`, and a libtorch
+//!   forward pass used to cross-check the pure-Rust one.
 #![deny(missing_docs)]
+
+pub mod bounder;
+pub mod data;
+pub mod model;
+#[cfg(feature = "gcn")]
+pub mod train;
+
+pub use bounder::GcnBounder;
+pub use data::{DataConfig, Dataset, Sample};
+pub use model::{GcnModel, Hyper, ModelFile, ModelMeta};
 
 /// Keeps this crate in the link of binaries that depend on it, so that plugins it
 /// registers with `inventory` are seen.

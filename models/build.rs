@@ -1,0 +1,11 @@
+//! With feature `gcn`, embeds libtorch's library directory (`$LIBTORCH/lib`) as an
+//! rpath of this package's test binaries, so they run without `LD_LIBRARY_PATH`.
+fn main() {
+    println!("cargo:rerun-if-env-changed=LIBTORCH");
+    if std::env::var_os("CARGO_FEATURE_GCN").is_some() {
+        if let Some(dir) = std::env::var_os("LIBTORCH") {
+            let lib = std::path::Path::new(&dir).join("lib");
+            println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
+        }
+    }
+}

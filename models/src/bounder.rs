@@ -1,0 +1,162 @@
+//! The `gcn` upper-bound provider: the paper's recursive next-node prediction.
+//!
+//! From `(start, dest, M)` the model predicts the first mandatory node `q₁`, then from
+//! `(q₁, dest, M ∖ {q₁})` the next, and so on; each prediction is masked to the
+//! remaining mandatory nodes (and, under precedence, to those whose predecessors are
+//! served). The pipeline prices the order through the closure; its cost is the
+//! search's initial upper bound.
+//!
+//! # Constraint channels
+//! A model's input channels beyond `start`, `dest`, `mandatory` are named after the
+//! constraint that defines them ([`channels`]). At inference each model channel is
+//! filled from the instance's constraint of that name, or with zeros when the instance
+//! has none; channels the instance defines but the model was not trained with are
+//! ignored: the model then predicts as if the constraint were absent. That is always
+//! safe, because the order is only an upper bound: the pipeline prices it on the
+//! restricted closure and drops it when it is infeasible.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use copath_framework::{
+    BounderRegistration, Error, Graph, PluginOptions, Problem, Result, SearchContext,
+    UpperBoundProvider,
+};
+
+use crate::model::{BASE_CHANNELS, GcnModel, ModelFile, Scratch};
+
+/// The node feature channels the constraints of `problem` define, named `kind` (or
+/// `kind.i` when a constraint type defines several channels, or several constraints
+/// of one type do).
+pub fn channels(problem: &Problem, graph: &Graph) -> Vec<(String, Vec<f32>)> {
+    let mut raw: Vec<(String, Vec<f32>)> = Vec::new();
+    for c in &problem.constraints {
+        for ch in c.node_features(graph) {
+            raw.push((c.kind().to_string(), ch));
+        }
+    }
+    let mut out = Vec::with_capacity(raw.len());
+    for (i, (kind, values)) in raw.iter().enumerate() {
+        let same = raw.iter().filter(|(k, _)| k == kind).count();
+        let name = if same == 1 {
+            kind.clone()
+        } else {
+            let nth = raw[..i].iter().filter(|(k, _)| k == kind).count();
+            format!("{kind}.{nth}")
+        };
+        out.push((name, values.clone()));
+    }
+    out
+}
+
+/// The `gcn` bounder.
+#[derive(Debug, Clone)]
+pub struct GcnBounder {
+    file: Arc<ModelFile>,
+    /// The model instantiated for the last graph seen (by fingerprint).
+    cache: Arc<Mutex<Option<(u64, Arc<GcnModel>)>>>,
+}
+
+impl GcnBounder {
+    /// Reads the model named by option `model`.
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] without `model`; the file's read errors.
+    pub fn from_options(options: &PluginOptions) -> Result<GcnBounder> {
+        let path = options.get("model").ok_or_else(|| Error::BadOption {
+            plugin: "bounder gcn".into(),
+            option: "model".into(),
+            message: "the gcn bounder needs a trained model: `--model FILE` (made by `copath train`)"
+                .into(),
+        })?;
+        Ok(GcnBounder::new(ModelFile::read(&PathBuf::from(path))?))
+    }
+
+    /// A bounder for a model file read by the caller.
+    pub fn new(file: ModelFile) -> GcnBounder {
+        GcnBounder {
+            file: Arc::new(file),
+            cache: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// The model for `graph` (checked against the training graph's fingerprint).
+    ///
+    /// # Errors
+    /// When the model was trained for another graph.
+    pub fn model_for(&self, graph: &Graph) -> Result<Arc<GcnModel>> {
+        let fp = graph.fingerprint();
+        let mut cache = self.cache.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((f, m)) = cache.as_ref() {
+            if *f == fp {
+                return Ok(Arc::clone(m));
+            }
+        }
+        let m = Arc::new(self.file.for_graph(graph)?);
+        *cache = Some((fp, Arc::clone(&m)));
+        Ok(m)
+    }
+}
+
+/// The recursive order for `problem` as mandatory terminal indices (`1..=k`), or `None`
+/// when precedence leaves no candidate (a cyclic instance).
+pub fn predict_order(model: &GcnModel, problem: &Problem, scratch: &mut Scratch) -> Option<Vec<usize>> {
+    let k = problem.mandatory.len();
+    let inst_channels = channels(problem, &problem.original);
+    let n = model.nodes();
+    let extra: Vec<Vec<f32>> = model.meta().channels[BASE_CHANNELS.len()..]
+        .iter()
+        .map(|name| {
+            inst_channels
+                .iter()
+                .find(|(c, _)| c == name)
+                .map_or_else(|| vec![0.0; n], |(_, v)| v.clone())
+        })
+        .collect();
+    let mut index_of = vec![usize::MAX; n];
+    let mut remaining = 0u64;
+    for (i, &m) in problem.mandatory.iter().enumerate() {
+        index_of[m as usize] = i + 1;
+        remaining |= 1 << m;
+    }
+    let mut served = vec![false; k + 2];
+    served[0] = true;
+    let mut order = Vec::with_capacity(k);
+    let mut at = problem.start;
+    while remaining != 0 {
+        let mut candidates = 0u64;
+        for v in crate::data::bits(remaining) {
+            let t = index_of[v as usize];
+            if problem.predecessors[t].iter().all(|&p| served[p]) {
+                candidates |= 1 << v;
+            }
+        }
+        let v = model.predict(scratch, at, problem.dest, remaining, candidates, &extra)?;
+        let t = index_of[v as usize];
+        order.push(t);
+        served[t] = true;
+        remaining &= !(1u64 << v);
+        at = v;
+    }
+    Some(order)
+}
+
+impl UpperBoundProvider for GcnBounder {
+    fn name(&self) -> &str {
+        "gcn"
+    }
+
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
+        let model = self.model_for(&ctx.problem.original)?;
+        let mut scratch = Scratch::default();
+        Ok(predict_order(&model, ctx.problem, &mut scratch))
+    }
+}
+
+copath_framework::inventory::submit! {
+    BounderRegistration::new(
+        "gcn",
+        "the paper's GCN: recursive next-node prediction (option `model`, a file from `copath train`)",
+        |o| Ok(Box::new(GcnBounder::from_options(o)?)),
+    )
+}

@@ -1,0 +1,523 @@
+//! Training the GCN with libtorch (through `tch`), and a libtorch forward pass.
+//!
+//! [`train`] generates data with [`crate::data::generate`] (the paper's Algorithm 1),
+//! splits it into shuffled training and validation sets, and trains the paper's
+//! network ([`crate::model`]) with Adam on the NLL of the log-softmax, in batches, for
+//! a number of epochs or until a wall-time budget is spent. After every epoch the
+//! validation top-1 accuracy is measured the way the bounder predicts (argmax over the
+//! remaining mandatory nodes); the weights of the best epoch are kept.
+//!
+//! Deterministic for a seed as long as no time limit cuts the data generation or the
+//! training short (libtorch's CPU kernels are run with the thread count it chooses;
+//! reductions may differ in the last bits across machines).
+
+use std::time::{Duration, Instant};
+
+use copath_framework::generate::Rng;
+use copath_framework::{Error, Graph, Result};
+use tch::nn::{self, OptimizerConfig};
+use tch::{Device, Kind, Tensor};
+
+use crate::data::{self, DataConfig, Dataset, Sample};
+use crate::model::{
+    BASE_CHANNELS, FORMAT, GcnModel, Hyper, LayerParams, ModelMeta, Params, TrainingInfo,
+};
+
+/// The libtorch version copath's `tch` binds.
+pub const LIBTORCH_VERSION: &str = "2.15.0";
+
+/// What to train and for how long.
+#[derive(Debug, Clone)]
+pub struct TrainConfig {
+    /// Model and optimiser hyperparameters.
+    pub hyper: Hyper,
+    /// Data generation budget (its `time_limit` is set from `time_limit` when absent).
+    pub data: DataConfig,
+    /// Maximum epochs. Default 200.
+    pub epochs: usize,
+    /// Wall-time budget of the whole run (data and training), if any.
+    pub time_limit: Option<Duration>,
+    /// Share of `time_limit` the data generation may use when it has no limit of its
+    /// own. Default 0.25.
+    pub data_share: f64,
+    /// Fraction of the samples held out for validation. Default 0.1.
+    pub val_fraction: f64,
+    /// At most this many validation samples. Default 20 000.
+    pub max_val: usize,
+    /// Seed of the initialisation and the shuffling.
+    pub seed: u64,
+    /// Progress bars and a line per epoch on stderr.
+    pub progress: bool,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            hyper: Hyper::default(),
+            data: DataConfig::default(),
+            epochs: 200,
+            time_limit: None,
+            data_share: 0.25,
+            val_fraction: 0.1,
+            max_val: 20_000,
+            seed: 1,
+            progress: false,
+        }
+    }
+}
+
+/// One epoch's figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpochStats {
+    /// 1-based.
+    pub epoch: usize,
+    /// Mean training loss.
+    pub loss: f64,
+    /// Validation top-1 accuracy (masked to the remaining mandatory nodes).
+    pub val_accuracy: f64,
+    /// Training samples processed in this epoch.
+    pub samples: usize,
+    /// Seconds spent training in this epoch (validation excluded).
+    pub seconds: f64,
+}
+
+/// How a training run went.
+#[derive(Debug, Clone)]
+pub struct TrainReport {
+    /// The data generation.
+    pub data: Dataset,
+    /// Per epoch.
+    pub epochs: Vec<EpochStats>,
+    /// The epoch whose weights were kept.
+    pub best_epoch: usize,
+    /// Its validation accuracy.
+    pub best_accuracy: f64,
+    /// A uniform guess's accuracy on the validation set.
+    pub baseline_accuracy: f64,
+    /// Training samples and validation samples.
+    pub split: (usize, usize),
+    /// Training samples per second (forward + backward), over all epochs.
+    pub samples_per_sec: f64,
+    /// Whether the time budget ended training before `epochs`.
+    pub timed_out: bool,
+    /// Total wall time.
+    pub elapsed: Duration,
+}
+
+/// The network in libtorch.
+#[derive(Debug)]
+pub struct Net {
+    adj: Tensor,
+    convs: Vec<(nn::Linear, nn::BatchNorm)>,
+    fc: nn::Linear,
+    dropout: f64,
+    nodes: i64,
+    hidden: i64,
+    channels: i64,
+}
+
+impl Net {
+    /// Builds the network's variables under `vs` for a graph with dense normalised
+    /// adjacency `adj` (`n × n`).
+    pub fn new(vs: &nn::Path<'_>, adj: &[f32], n: usize, channels: usize, hyper: &Hyper) -> Net {
+        let (n64, h, c) = (n as i64, hyper.hidden as i64, channels as i64);
+        let adj = Tensor::from_slice(adj).view([n64, n64]);
+        let mut convs = Vec::with_capacity(hyper.layers);
+        let mut width = c;
+        let layers = vs / "layers";
+        for l in 0..hyper.layers {
+            let p = &layers / l;
+            let lin = nn::linear(&p, width, h, nn::LinearConfig {
+                bias: false,
+                ..Default::default()
+            });
+            let bn = nn::batch_norm1d(&p / "bn", h, nn::BatchNormConfig {
+                momentum: 1.0 - hyper.bn_decay,
+                eps: hyper.bn_eps,
+                ..Default::default()
+            });
+            convs.push((lin, bn));
+            width = h;
+        }
+        let fc = nn::linear(vs / "fc", n64 * h, n64, nn::LinearConfig::default());
+        Net {
+            adj,
+            convs,
+            fc,
+            dropout: hyper.dropout,
+            nodes: n64,
+            hidden: h,
+            channels: c,
+        }
+    }
+
+    /// Logits `[B, |V|]` for inputs `[B, |V|, C]`.
+    pub fn forward(&self, x: &Tensor, train: bool) -> Tensor {
+        let b = x.size()[0];
+        let mut h = x.shallow_clone();
+        for (lin, bn) in &self.convs {
+            let z = self.adj.matmul(&h).apply(lin);
+            let z = z
+                .view([b * self.nodes, self.hidden])
+                .apply_t(bn, train)
+                .view([b, self.nodes, self.hidden]);
+            h = z.relu().dropout(self.dropout, train);
+        }
+        h.view([b, self.nodes * self.hidden]).apply(&self.fc)
+    }
+
+    /// Input channels.
+    pub fn channels(&self) -> i64 {
+        self.channels
+    }
+}
+
+fn tch_error(e: tch::TchError) -> Error {
+    Error::Backend {
+        strategy: "gcn".into(),
+        backend: "libtorch".into(),
+        message: e.to_string(),
+    }
+}
+
+fn flat(t: &Tensor) -> Result<Vec<f32>> {
+    Vec::<f32>::try_from(&t.detach().to_kind(Kind::Float).contiguous().view([-1])).map_err(tch_error)
+}
+
+/// The parameters of `vs` (built by [`Net::new`]) in copath's layout.
+///
+/// # Errors
+/// When a variable is missing (a bug) or cannot be read.
+pub fn export_params(vs: &nn::VarStore, n: usize, channels: usize, hyper: &Hyper) -> Result<Params> {
+    let vars = vs.variables();
+    let get = |name: &str| -> Result<Vec<f32>> {
+        let t = vars.get(name).ok_or_else(|| Error::Backend {
+            strategy: "gcn".into(),
+            backend: "libtorch".into(),
+            message: format!("variable `{name}` missing from the network"),
+        })?;
+        flat(t)
+    };
+    let mut layers = Vec::with_capacity(hyper.layers);
+    let mut width = channels;
+    for l in 0..hyper.layers {
+        layers.push(LayerParams {
+            weight: get(&format!("layers.{l}.weight"))?,
+            input: width,
+            output: hyper.hidden,
+            bn_weight: get(&format!("layers.{l}.bn.weight"))?,
+            bn_bias: get(&format!("layers.{l}.bn.bias"))?,
+            bn_mean: get(&format!("layers.{l}.bn.running_mean"))?,
+            bn_var: get(&format!("layers.{l}.bn.running_var"))?,
+        });
+        width = hyper.hidden;
+    }
+    let _ = n;
+    Ok(Params {
+        layers,
+        fc_weight: get("fc.weight")?,
+        fc_bias: get("fc.bias")?,
+    })
+}
+
+/// A libtorch copy of `model`, in eval mode: the reference the pure-Rust forward pass
+/// is checked against, and a second inference path for measurements.
+#[derive(Debug)]
+pub struct TchGcn {
+    _vs: nn::VarStore,
+    net: Net,
+    nodes: usize,
+}
+
+impl TchGcn {
+    /// Copies `model`'s weights into a libtorch network.
+    ///
+    /// # Errors
+    /// When libtorch refuses a copy.
+    pub fn new(model: &GcnModel) -> Result<TchGcn> {
+        let meta = model.meta();
+        let mut vs = nn::VarStore::new(Device::Cpu);
+        let net = Net::new(&vs.root(), model.adjacency(), meta.nodes, meta.channels.len(), &meta.hyper);
+        let p = model.params();
+        let mut pairs: Vec<(String, &Vec<f32>)> = Vec::new();
+        for (l, lp) in p.layers.iter().enumerate() {
+            pairs.push((format!("layers.{l}.weight"), &lp.weight));
+            pairs.push((format!("layers.{l}.bn.weight"), &lp.bn_weight));
+            pairs.push((format!("layers.{l}.bn.bias"), &lp.bn_bias));
+            pairs.push((format!("layers.{l}.bn.running_mean"), &lp.bn_mean));
+            pairs.push((format!("layers.{l}.bn.running_var"), &lp.bn_var));
+        }
+        pairs.push(("fc.weight".into(), &p.fc_weight));
+        pairs.push(("fc.bias".into(), &p.fc_bias));
+        let vars = vs.variables();
+        tch::no_grad(|| -> Result<()> {
+            for (name, values) in pairs {
+                let mut t = vars.get(&name).ok_or_else(|| Error::Backend {
+                    strategy: "gcn".into(),
+                    backend: "libtorch".into(),
+                    message: format!("variable `{name}` missing"),
+                })?.shallow_clone();
+                let src = Tensor::from_slice(values).view(t.size().as_slice());
+                t.f_copy_(&src).map_err(tch_error)?;
+            }
+            Ok(())
+        })?;
+        vs.freeze();
+        Ok(TchGcn {
+            _vs: vs,
+            net,
+            nodes: meta.nodes,
+        })
+    }
+
+    /// Logits of every node for one state (base channels only).
+    pub fn logits(&self, start: u32, dest: u32, mandatory: u64) -> Vec<f32> {
+        let sample = Sample {
+            start: start as u8,
+            dest: dest as u8,
+            mandatory,
+            next: 0,
+            cost: 0.0,
+        };
+        let (x, _, _) = batch(&[sample], self.nodes, self.net.channels() as usize);
+        let out = tch::no_grad(|| self.net.forward(&x, false));
+        flat(&out).unwrap_or_default()
+    }
+}
+
+/// Inputs `[B, |V|, C]`, labels `[B]` and the additive mask `[B, |V|]` (0 for the
+/// remaining mandatory nodes, -1e9 elsewhere) of a batch.
+fn batch(samples: &[Sample], n: usize, c: usize) -> (Tensor, Tensor, Tensor) {
+    let b = samples.len();
+    let mut x = vec![0f32; b * n * c];
+    let mut mask = vec![-1e9f32; b * n];
+    let mut y = Vec::with_capacity(b);
+    for (i, s) in samples.iter().enumerate() {
+        let base = i * n * c;
+        x[base + s.start as usize * c] = 1.0;
+        x[base + s.dest as usize * c + 1] = 1.0;
+        for v in data::bits(s.mandatory) {
+            x[base + v as usize * c + 2] = 1.0;
+            mask[i * n + v as usize] = 0.0;
+        }
+        y.push(i64::from(s.next));
+    }
+    let (b, n, c) = (b as i64, n as i64, c as i64);
+    (
+        Tensor::from_slice(&x).view([b, n, c]),
+        Tensor::from_slice(&y),
+        Tensor::from_slice(&mask).view([b, n]),
+    )
+}
+
+/// Masked top-1 accuracy of `net` on `samples`.
+fn accuracy(net: &Net, samples: &[Sample], n: usize, c: usize) -> f64 {
+    if samples.is_empty() {
+        return 0.0;
+    }
+    let mut correct = 0i64;
+    for chunk in samples.chunks(2048) {
+        let (x, y, mask) = batch(chunk, n, c);
+        let hits = tch::no_grad(|| {
+            let pred = (net.forward(&x, false) + mask).argmax(-1, false);
+            pred.eq_tensor(&y).to_kind(Kind::Int64).sum(Kind::Int64).int64_value(&[])
+        });
+        correct += hits;
+    }
+    correct as f64 / samples.len() as f64
+}
+
+fn progress(show: bool, total: u64, what: &str) -> indicatif::ProgressBar {
+    if !show {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
+        "{what} [{{elapsed_precise}}] {{bar:40}} {{human_pos}}/{{human_len}} samples ({{per_sec}}) {{msg}}"
+    )) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Generates data on `graph` and trains a model for it.
+///
+/// # Errors
+/// When the graph does not fit the GCN, yields no samples, or libtorch fails.
+pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainReport)> {
+    let began = Instant::now();
+    data::check_graph(graph)?;
+    let hyper = &config.hyper;
+    if hyper.batch == 0 || hyper.hidden == 0 || hyper.layers == 0 {
+        return Err(Error::BadOption {
+            plugin: "train".into(),
+            option: "batch/hidden/layers".into(),
+            message: "must be positive".into(),
+        });
+    }
+    let deadline = config.time_limit.map(|t| began + t);
+    let mut data_cfg = config.data.clone();
+    if data_cfg.time_limit.is_none() {
+        data_cfg.time_limit = config.time_limit.map(|t| t.mul_f64(config.data_share.clamp(0.0, 1.0)));
+    }
+    data_cfg.progress = config.progress;
+    let dataset = data::generate(graph, &data_cfg)?;
+    if config.progress {
+        eprintln!(
+            "data: {} samples from {} settled states in {:.1} s ({:.0} states/s){}",
+            dataset.samples.len(),
+            dataset.settled,
+            dataset.elapsed.as_secs_f64(),
+            dataset.states_per_sec(),
+            if dataset.timed_out { ", stopped by the time limit" } else { "" }
+        );
+    }
+    if dataset.samples.len() < 2 {
+        return Err(Error::Invalid {
+            context: String::new(),
+            field: "graph".into(),
+            message: "the data generation produced fewer than 2 samples (raise --states)".into(),
+        });
+    }
+    let n = graph.node_count();
+    let c = BASE_CHANNELS.len();
+    let mut rng = Rng::new(config.seed);
+    let mut order: Vec<usize> = (0..dataset.samples.len()).collect();
+    rng.shuffle(&mut order);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let n_val = ((order.len() as f64 * config.val_fraction.clamp(0.0, 0.5)).round() as usize)
+        .clamp(1, config.max_val.max(1))
+        .min(order.len() - 1);
+    let val: Vec<Sample> = order[..n_val].iter().map(|&i| dataset.samples[i]).collect();
+    let mut train_set: Vec<Sample> = order[n_val..].iter().map(|&i| dataset.samples[i]).collect();
+    let baseline = val.iter().map(|s| 1.0 / s.size() as f64).sum::<f64>() / val.len() as f64;
+
+    #[allow(clippy::cast_possible_wrap)]
+    tch::manual_seed(config.seed as i64);
+    let vs = nn::VarStore::new(Device::Cpu);
+    let adj = crate::model::normalized_adjacency(graph);
+    let net = Net::new(&vs.root(), &adj, n, c, hyper);
+    let mut opt = nn::Adam::default().build(&vs, hyper.lr).map_err(tch_error)?;
+
+    let mut epochs = Vec::new();
+    let mut best: Option<(f64, usize, Params)> = None;
+    let mut timed_out = false;
+    let mut trained = 0usize;
+    let mut train_secs = 0.0;
+    for epoch in 1..=config.epochs {
+        rng.shuffle(&mut train_set);
+        let bar = progress(config.progress, train_set.len() as u64, &format!("epoch {epoch:>3}"));
+        let t0 = Instant::now();
+        let (mut loss_sum, mut batches, mut seen) = (0.0, 0usize, 0usize);
+        for chunk in train_set.chunks(hyper.batch) {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                timed_out = true;
+                break;
+            }
+            let (x, y, mask) = batch(chunk, n, c);
+            let mut logits = net.forward(&x, true);
+            if hyper.masked_loss {
+                logits = logits + mask;
+            }
+            let loss = logits.log_softmax(-1, Kind::Float).nll_loss(&y);
+            opt.backward_step(&loss);
+            loss_sum += loss.double_value(&[]);
+            batches += 1;
+            seen += chunk.len();
+            bar.inc(chunk.len() as u64);
+            if batches % 50 == 0 {
+                bar.set_message(format!("loss {:.3}", loss_sum / batches as f64));
+            }
+        }
+        let seconds = t0.elapsed().as_secs_f64();
+        bar.finish_and_clear();
+        if seen == 0 {
+            break;
+        }
+        trained += seen;
+        train_secs += seconds;
+        let acc = accuracy(&net, &val, n, c);
+        let loss = loss_sum / batches.max(1) as f64;
+        let improved = best.as_ref().is_none_or(|(b, _, _)| acc > *b);
+        if improved {
+            best = Some((acc, epoch, export_params(&vs, n, c, hyper)?));
+        }
+        if config.progress {
+            eprintln!(
+                "epoch {epoch:>3}: loss {loss:.4}, validation top-1 {:.2}% (uniform guess {:.2}%), {:.0} samples/s{}",
+                100.0 * acc,
+                100.0 * baseline,
+                seen as f64 / seconds.max(1e-9),
+                if improved { ", best so far" } else { "" }
+            );
+        }
+        epochs.push(EpochStats {
+            epoch,
+            loss,
+            val_accuracy: acc,
+            samples: seen,
+            seconds,
+        });
+        if timed_out {
+            break;
+        }
+    }
+    let (best_accuracy, best_epoch, params) = match best {
+        Some(b) => b,
+        None => (accuracy(&net, &val, n, c), 0, export_params(&vs, n, c, hyper)?),
+    };
+    let meta = ModelMeta {
+        format: FORMAT.into(),
+        graph_fingerprint: format!("{:016x}", graph.fingerprint()),
+        nodes: n,
+        directed: graph.is_directed(),
+        channels: GcnModel::base_channels(),
+        hyper: hyper.clone(),
+        training: TrainingInfo {
+            origin: "train".into(),
+            seed: config.seed,
+            train_samples: train_set.len(),
+            val_samples: val.len(),
+            epochs: epochs.len(),
+            best_epoch,
+            val_accuracy: best_accuracy,
+            baseline_accuracy: baseline,
+            libtorch: LIBTORCH_VERSION.into(),
+            copath: env!("CARGO_PKG_VERSION").into(),
+        },
+    };
+    let model = GcnModel::from_parts(graph, meta, params)?;
+    let report = TrainReport {
+        data: dataset,
+        best_epoch,
+        best_accuracy,
+        baseline_accuracy: baseline,
+        split: (train_set.len(), val.len()),
+        samples_per_sec: if train_secs > 0.0 { trained as f64 / train_secs } else { 0.0 },
+        timed_out,
+        elapsed: began.elapsed(),
+        epochs,
+    };
+    Ok((model, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn libtorch_and_native_forward_passes_agree() {
+        let g = copath_framework::generate::augv_like(12, 5);
+        let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 3).unwrap();
+        let reference = TchGcn::new(&model).unwrap();
+        let mut scratch = crate::model::Scratch::default();
+        for (s, d, m) in [(0u32, 11u32, 0b0110_0110_0000u64), (3, 3, 0b1111_0000_0110), (5, 1, 0b1)] {
+            let a = model.logits(&mut scratch, s, d, m, &[]);
+            let b = reference.logits(s, d, m);
+            assert_eq!(a.len(), b.len());
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-4 * (1.0 + y.abs()), "{x} vs {y}");
+            }
+        }
+    }
+}
