@@ -53,6 +53,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),
+    ("bounder", "gcn"),
     ("strategy", "auto"),
     ("strategy", "dp"),
     ("strategy", "bnb"),

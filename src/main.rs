@@ -8,6 +8,8 @@ use std::time::Duration;
 use clap::{Parser, Subcommand, ValueEnum};
 use copath::{Error, Instance, Limits, PluginOptions, Registry, SolveReport, Status};
 
+mod train_cmd;
+
 /// Exit codes of `copath`, documented in the README.
 mod exit {
     /// Every instance solved (optimal, or feasible within limits).
@@ -62,6 +64,9 @@ enum Command {
     /// Cross-check: solve each instance with every exact strategy (and both MILP
     /// formulations), print a table, fail on any disagreement.
     Verify(VerifyArgs),
+    /// Generate the paper's self-supervised data on a graph and train the GCN bounder
+    /// for it (needs the `gcn` feature).
+    Train(train_cmd::TrainArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,6 +92,10 @@ struct SolveArgs {
     /// `--option lower-bound=NAME`.
     #[arg(long, value_name = "NAME")]
     lower_bound: Option<String>,
+    /// Model file of the `gcn` bounder (from `copath train`); shorthand for
+    /// `--option model=FILE`.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
     /// Wall-time limit per instance, in seconds.
     #[arg(long, value_parser = parse_seconds)]
     time_limit: Option<Duration>,
@@ -114,6 +123,9 @@ struct VerifyArgs {
     /// Upper-bound provider for the strategies that use one (see `copath list`).
     #[arg(long, default_value = "none")]
     bounder: String,
+    /// Model file of the `gcn` bounder; shorthand for `--option model=FILE`.
+    #[arg(long, value_name = "FILE")]
+    model: Option<PathBuf>,
     /// Plugin option KEY=VALUE for every strategy (repeatable), e.g.
     /// `--option backend=microlp`; `formulation` is set per `milp` row.
     #[arg(long = "option", value_name = "KEY=VALUE", value_parser = parse_option)]
@@ -191,6 +203,9 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     if let Some(lb) = &args.lower_bound {
         options.set("lower-bound", lb.clone());
     }
+    if let Some(model) = &args.model {
+        options.set("model", model.display().to_string());
+    }
     let Some(strategy) = or_report(registry.build_strategy(&args.strategy, &options)) else {
         return exit::BAD_INPUT;
     };
@@ -246,7 +261,10 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             return exit::INTERNAL;
         }
     };
-    let options = plugin_options(&args.options);
+    let mut options = plugin_options(&args.options);
+    if let Some(model) = &args.model {
+        options.set("model", model.display().to_string());
+    }
     let lineup = match copath::contenders(registry, &options) {
         Ok(mut l) => {
             l.retain(|c| {
@@ -369,6 +387,7 @@ fn main() -> ExitCode {
         Command::Solve(args) => solve_cmd(args),
         Command::List => list_cmd(),
         Command::Verify(args) => verify_cmd(args),
+        Command::Train(args) => train_cmd::run(args),
     };
     ExitCode::from(code)
 }

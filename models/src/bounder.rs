@@ -27,10 +27,14 @@ use crate::model::{BASE_CHANNELS, GcnModel, ModelFile, Scratch};
 
 /// The node feature channels the constraints of `problem` define, named `kind` (or
 /// `kind.i` when a constraint type defines several channels, or several constraints
-/// of one type do).
+/// of one type do). The `mandatory` constraint's channel is left out: the model's own
+/// `mandatory` channel holds the *remaining* mandatory nodes of each prediction.
 pub fn channels(problem: &Problem, graph: &Graph) -> Vec<(String, Vec<f32>)> {
     let mut raw: Vec<(String, Vec<f32>)> = Vec::new();
     for c in &problem.constraints {
+        if BASE_CHANNELS.contains(&c.kind()) {
+            continue;
+        }
         for ch in c.node_features(graph) {
             raw.push((c.kind().to_string(), ch));
         }

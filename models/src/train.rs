@@ -48,6 +48,11 @@ pub struct TrainConfig {
     pub seed: u64,
     /// Progress bars and a line per epoch on stderr.
     pub progress: bool,
+    /// libtorch's intra-op threads. Default 1: its OpenMP workers spin-wait, and on a
+    /// machine whose cores are busy with anything else (a build, the data generation
+    /// of another run) two threads on two cores ran 50× slower than one in copath's
+    /// measurements; raise it on an idle many-core machine.
+    pub threads: usize,
 }
 
 impl Default for TrainConfig {
@@ -62,6 +67,7 @@ impl Default for TrainConfig {
             max_val: 20_000,
             seed: 1,
             progress: false,
+            threads: 1,
         }
     }
 }
@@ -392,8 +398,11 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut train_set: Vec<Sample> = order[n_val..].iter().map(|&i| dataset.samples[i]).collect();
     let baseline = val.iter().map(|s| 1.0 / s.size() as f64).sum::<f64>() / val.len() as f64;
 
-    #[allow(clippy::cast_possible_wrap)]
-    tch::manual_seed(config.seed as i64);
+    #[allow(clippy::cast_possible_wrap, clippy::cast_possible_truncation)]
+    {
+        tch::set_num_threads(config.threads.max(1) as i32);
+        tch::manual_seed(config.seed as i64);
+    }
     let vs = nn::VarStore::new(Device::Cpu);
     let adj = crate::model::normalized_adjacency(graph);
     let net = Net::new(&vs.root(), &adj, n, c, hyper);

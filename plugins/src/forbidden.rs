@@ -59,6 +59,17 @@ impl Constraint for ForbiddenNodes {
         Ok(())
     }
 
+    /// One channel for learned models: 1 at a forbidden node, 0 elsewhere.
+    fn node_features(&self, graph: &Graph) -> Vec<Vec<f32>> {
+        let mut channel = vec![0.0; graph.node_count()];
+        for &u in &self.nodes {
+            if let Some(v) = channel.get_mut(u as usize) {
+                *v = 1.0;
+            }
+        }
+        vec![channel]
+    }
+
     fn restrict(&self, graph: &Graph, restriction: &mut Restriction) {
         for &u in &self.nodes {
             restriction.forbid_node(graph.node_count(), u);

@@ -23,7 +23,20 @@ fn every_builtin_is_registered() {
 #[test]
 fn builtin_plugins_build_by_name() {
     let r = registry();
-    let options = copath::PluginOptions::new();
+    // The gcn bounder reads its model when it is built.
+    let dir = crate::common::tempdir();
+    let model_path = dir.path().join("m.safetensors");
+    let g = copath::framework::generate::augv_like(6, 1);
+    copath::models::GcnModel::random(
+        &g,
+        copath::models::Hyper::default(),
+        &copath::models::GcnModel::base_channels(),
+        1,
+    )
+    .unwrap()
+    .save(&model_path)
+    .unwrap();
+    let options = copath::PluginOptions::new().with("model", model_path.display().to_string());
     for &(kind, name) in copath::BUILTIN_PLUGINS {
         match kind {
             "strategy" => {

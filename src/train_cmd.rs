@@ -1,0 +1,187 @@
+//! `copath train`: generates the paper's self-supervised data on a graph and trains
+//! the GCN for it (feature `gcn`).
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use copath::{Error, Graph};
+
+/// Arguments of `copath train`.
+#[derive(clap::Args, Debug)]
+pub struct TrainArgs {
+    /// The graph to train for: a graph file (JSON, TSPLIB `.tsp`, DIMACS `.gr`) or an
+    /// instance JSON (its graph is used).
+    #[arg(long)]
+    pub graph: PathBuf,
+    /// Where to write the model (safetensors; written only when training succeeds).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Budget of settled planning states for the data generation (Algorithm 1), shared
+    /// equally by the destinations.
+    #[arg(long, default_value_t = 1_000_000)]
+    pub states: u64,
+    /// Maximum training epochs.
+    #[arg(long, default_value_t = 200)]
+    pub epochs: usize,
+    /// Wall-time budget of the whole run (data generation and training), in seconds;
+    /// the data generation takes at most `--data-share` of it. The best checkpoint so
+    /// far is kept when it runs out.
+    #[arg(long, value_parser = super::parse_seconds)]
+    pub time_limit: Option<Duration>,
+    /// Share of `--time-limit` the data generation may use.
+    #[arg(long, default_value_t = 0.25)]
+    pub data_share: f64,
+    /// Seed of the weight initialisation and the shuffling.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Samples per batch.
+    #[arg(long, default_value_t = 128)]
+    pub batch: usize,
+    /// Adam's learning rate (the paper's 1e-4).
+    #[arg(long, default_value_t = 1e-4)]
+    pub lr: f64,
+    /// Width of each graph convolution (the paper's 100).
+    #[arg(long, default_value_t = 100)]
+    pub hidden: usize,
+    /// Number of graph convolutions (the paper's 3).
+    #[arg(long, default_value_t = 3)]
+    pub layers: usize,
+    /// Dropout after each convolution (the paper's 0.1).
+    #[arg(long, default_value_t = 0.1)]
+    pub dropout: f64,
+    /// Softmax over the remaining mandatory nodes in the loss, instead of over every
+    /// node as in the paper.
+    #[arg(long)]
+    pub masked_loss: bool,
+    /// Fraction of the samples held out for validation.
+    #[arg(long, default_value_t = 0.1)]
+    pub val_fraction: f64,
+    /// libtorch threads for training (1 is robust on shared cores: libtorch's OpenMP
+    /// workers spin-wait and slow down badly when another process uses a core).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// No progress bars or per-epoch lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Reads the graph of a graph file or of an instance file.
+#[cfg_attr(not(feature = "gcn"), allow(dead_code))]
+pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
+    let is_instance = path.extension().is_some_and(|e| e == "json")
+        && std::fs::read_to_string(path).ok().is_some_and(|text| {
+            serde_json::from_str::<serde_json::Value>(&text).is_ok_and(|v| {
+                v.get("graph").is_some() || v.get("graph_file").is_some()
+            })
+        });
+    if is_instance {
+        let inst = copath::Instance::load(path)?;
+        Ok((*inst.graph).clone())
+    } else {
+        copath::framework::formats::read_graph(path)
+    }
+}
+
+/// Runs `copath train`; returns the exit code.
+#[cfg(feature = "gcn")]
+pub fn run(args: &TrainArgs) -> u8 {
+    use copath::models::train::{TrainConfig, train};
+    use copath::models::{DataConfig, Hyper};
+
+    for (name, ok) in [
+        ("--data-share", (0.0..=1.0).contains(&args.data_share)),
+        ("--val-fraction", args.val_fraction > 0.0 && args.val_fraction <= 0.5),
+        ("--dropout", (0.0..1.0).contains(&args.dropout)),
+        ("--lr", args.lr.is_finite() && args.lr > 0.0),
+        ("--batch", args.batch > 0),
+        ("--hidden", args.hidden > 0),
+        ("--layers", args.layers > 0),
+        ("--epochs", args.epochs > 0),
+        ("--states", args.states > 0),
+        ("--threads", args.threads > 0 && args.threads <= 1024),
+    ] {
+        if !ok {
+            eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
+            return super::exit::USAGE;
+        }
+    }
+    let graph = match read_training_graph(&args.graph) {
+        Ok(g) => g,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return super::exit::BAD_INPUT;
+        }
+    };
+    let config = TrainConfig {
+        hyper: Hyper {
+            hidden: args.hidden,
+            layers: args.layers,
+            dropout: args.dropout,
+            lr: args.lr,
+            batch: args.batch,
+            masked_loss: args.masked_loss,
+            ..Hyper::default()
+        },
+        data: DataConfig {
+            states: args.states,
+            time_limit: None,
+            progress: !args.quiet,
+        },
+        epochs: args.epochs,
+        time_limit: args.time_limit,
+        data_share: args.data_share,
+        val_fraction: args.val_fraction,
+        seed: args.seed,
+        progress: !args.quiet,
+        threads: args.threads,
+        ..TrainConfig::default()
+    };
+    let (model, report) = match train(&graph, &config) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("copath: error: {}: {e}", args.graph.display());
+            return super::error_code(&e);
+        }
+    };
+    if let Err(e) = model.save(&args.out) {
+        eprintln!("copath: error: {e}");
+        return super::exit::BAD_INPUT;
+    }
+    let summary = serde_json::json!({
+        "model": args.out.display().to_string(),
+        "graph": args.graph.display().to_string(),
+        "nodes": graph.node_count(),
+        "samples": report.data.samples.len(),
+        "settled_states": report.data.settled,
+        "data_seconds": report.data.elapsed.as_secs_f64(),
+        "states_per_sec": report.data.states_per_sec(),
+        "data_timed_out": report.data.timed_out,
+        "samples_by_size": report.data.size_histogram(),
+        "train_samples": report.split.0,
+        "val_samples": report.split.1,
+        "epochs": report.epochs.len(),
+        "best_epoch": report.best_epoch,
+        "val_accuracy": report.best_accuracy,
+        "baseline_accuracy": report.baseline_accuracy,
+        "train_samples_per_sec": report.samples_per_sec,
+        "timed_out": report.timed_out,
+        "seconds": report.elapsed.as_secs_f64(),
+    });
+    if super::emit(&summary.to_string()) {
+        super::exit::SOLVED
+    } else {
+        super::exit::INTERNAL
+    }
+}
+
+/// Runs `copath train`; without the `gcn` feature there is no libtorch to train with.
+#[cfg(not(feature = "gcn"))]
+pub fn run(args: &TrainArgs) -> u8 {
+    let _ = args;
+    eprintln!(
+        "copath: error: this copath was built without the `gcn` feature, so it cannot train; \
+         run `eval \"$(scripts/setup-libtorch.sh --env)\"` and build with \
+         `cargo build --release --features gcn` (models it writes work in every build)"
+    );
+    super::exit::BAD_INPUT
+}

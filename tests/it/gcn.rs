@@ -1,0 +1,318 @@
+//! The GCN: Algorithm 1's samples against `dp`, the model file (save → load, another
+//! graph, damaged files), the `gcn` bounder's orders, and — with feature `gcn` —
+//! training through the CLI.
+
+use std::sync::Arc;
+
+use copath::framework::generate::{Rng, augv_like};
+use copath::models::bounder::predict_order;
+use copath::models::data::{DataConfig, generate};
+use copath::models::model::Scratch;
+use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
+use copath::{Graph, Limits, PluginOptions, Problem, Status};
+
+use crate::common::{close, copath, exit, registry, tempdir, write};
+
+fn optimum(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
+    let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
+    let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
+    let r = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
+    assert_eq!(r.status, Status::Optimal);
+    r.cost.unwrap()
+}
+
+fn shortest(graph: &Graph, s: u32, t: u32) -> f64 {
+    let mut dij = copath::Dijkstra::new(graph.node_count());
+    dij.run(graph, s, &[]);
+    dij.dist(t)
+}
+
+#[test]
+fn algorithm_1_samples_are_optimal_by_dp() {
+    for (n, seed, directed_seed) in [(11usize, 3u64, false), (13, 8, true)] {
+        let g = if directed_seed {
+            // A directed graph: the AUGV graph with one direction of some edges dropped.
+            let base = augv_like(n, seed);
+            let mut b = copath::GraphBuilder::new(n, true);
+            let mut rng = Rng::new(seed);
+            for u in 0..n as u32 {
+                for (v, c) in base.arcs(u) {
+                    if u < v || rng.chance(0.7) {
+                        b.add_edge(u as usize, v as usize, c).unwrap();
+                    }
+                }
+            }
+            b.build()
+        } else {
+            augv_like(n, seed)
+        };
+        let g = Arc::new(g);
+        let data = generate(
+            &g,
+            &DataConfig {
+                states: 40_000,
+                ..DataConfig::default()
+            },
+        )
+        .unwrap();
+        assert!(data.samples.len() > 10_000, "{} samples", data.samples.len());
+        let mut rng = Rng::new(seed ^ 77);
+        for _ in 0..150 {
+            let s = data.samples[rng.below(data.samples.len())];
+            let m = s.mandatory_nodes();
+            let opt = optimum(&g, u32::from(s.start), u32::from(s.dest), m.clone());
+            assert!(close(opt, s.cost), "{s:?}: dp says {opt}");
+            // The label starts an optimal order: going there first costs nothing extra.
+            let rest: Vec<u32> = m.into_iter().filter(|&v| v != u32::from(s.next)).collect();
+            let via = shortest(&g, u32::from(s.start), u32::from(s.next))
+                + optimum(&g, u32::from(s.next), u32::from(s.dest), rest);
+            assert!(close(via, opt), "{s:?}: via the label {via}, optimum {opt}");
+        }
+    }
+}
+
+fn problem_on(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> (copath::Instance, Problem) {
+    let inst = copath::mandatory_instance("p", Arc::clone(graph), s, d, m).unwrap();
+    let p = Problem::new(&inst);
+    (inst, p)
+}
+
+#[test]
+fn save_load_gives_identical_predictions() {
+    let g = Arc::new(augv_like(15, 2));
+    let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 11).unwrap();
+    let dir = tempdir();
+    let path = dir.path().join("m.safetensors");
+    model.save(&path).unwrap();
+    let back = GcnModel::load(&path, &g).unwrap();
+    let mut rng = Rng::new(5);
+    let (mut a, mut b) = (Scratch::default(), Scratch::default());
+    for _ in 0..50 {
+        let s = rng.below(15) as u32;
+        let d = rng.below(15) as u32;
+        let m = copath::framework::generate::random_mandatory(&g, s, d, 6, rng.next_u64());
+        let set = m.iter().fold(0u64, |acc, &v| acc | 1 << v);
+        let la = model.logits(&mut a, s, d, set, &[]);
+        let lb = back.logits(&mut b, s, d, set, &[]);
+        assert_eq!(
+            la.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+            lb.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
+        );
+        let (_, p) = problem_on(&g, s, d, m);
+        assert_eq!(predict_order(&model, &p, &mut a), predict_order(&back, &p, &mut b));
+    }
+}
+
+#[test]
+fn gcn_orders_are_permutations_and_never_beat_the_optimum() {
+    let g = Arc::new(augv_like(14, 9));
+    let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 4).unwrap();
+    let dir = tempdir();
+    let path = dir.path().join("m.safetensors");
+    model.save(&path).unwrap();
+    let bounder = GcnBounder::new(ModelFile::read(&path).unwrap());
+    let bnb = registry()
+        .build_strategy("bnb", &PluginOptions::new().with("lower-bound", "pi"))
+        .unwrap();
+    let mut rng = Rng::new(21);
+    for k in [1usize, 3, 6, 9] {
+        let s = rng.below(14) as u32;
+        let d = rng.below(14) as u32;
+        let m = copath::framework::generate::random_mandatory(&g, s, d, k, rng.next_u64());
+        let (inst, p) = problem_on(&g, s, d, m.clone());
+        let mut order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
+        order.sort_unstable();
+        assert_eq!(order, (1..=p.mandatory.len()).collect::<Vec<_>>());
+        let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+        assert_eq!(r.status, Status::Optimal);
+        let ub = r.stats.upper_bound.expect("the gcn order is priced");
+        assert!(ub + 1e-9 >= r.cost.unwrap(), "bound {ub} below optimum {:?}", r.cost);
+        assert!(close(r.cost.unwrap(), optimum(&g, s, d, m)));
+    }
+}
+
+#[test]
+fn precedence_masks_the_predictions() {
+    let g = Arc::new(augv_like(12, 6));
+    let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 8).unwrap();
+    let text = serde_json::json!({
+        "graph": copath::framework::formats::json::JsonGraph::from_graph(&g),
+        "start": 0, "dest": 11,
+        "constraints": [
+            {"type": "mandatory", "nodes": [2, 4, 6, 8]},
+            {"type": "ordered", "nodes": [8, 6, 4, 2]}
+        ]
+    })
+    .to_string();
+    let inst = copath::Instance::from_json_str(&text, std::path::Path::new("ordered")).unwrap();
+    let p = Problem::new(&inst);
+    let order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
+    let nodes: Vec<u32> = order.iter().map(|&i| p.mandatory[i - 1]).collect();
+    assert_eq!(nodes, vec![8, 6, 4, 2]);
+}
+
+#[test]
+fn constraint_channels_reach_models_that_have_them() {
+    let g = Arc::new(augv_like(12, 6));
+    let mut channels = GcnModel::base_channels();
+    channels.push("forbidden-nodes".into());
+    let with = GcnModel::random(&g, Hyper::default(), &channels, 8).unwrap();
+    let without = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 8).unwrap();
+    let inst_json = |forbidden: bool| {
+        let mut cs = vec![serde_json::json!({"type": "mandatory", "nodes": [2, 4, 6]})];
+        if forbidden {
+            cs.push(serde_json::json!({"type": "forbidden-nodes", "nodes": [5, 7]}));
+        }
+        serde_json::json!({
+            "graph": copath::framework::formats::json::JsonGraph::from_graph(&g),
+            "start": 0, "dest": 11, "constraints": cs
+        })
+        .to_string()
+    };
+    let p_plain = Problem::new(&copath::Instance::from_json_str(&inst_json(false), std::path::Path::new("a")).unwrap());
+    let p_forb = Problem::new(&copath::Instance::from_json_str(&inst_json(true), std::path::Path::new("b")).unwrap());
+    let ch = copath::models::bounder::channels(&p_forb, &p_forb.original);
+    assert_eq!(ch.len(), 1);
+    assert_eq!(ch[0].0, "forbidden-nodes");
+    assert_eq!(ch[0].1.iter().filter(|&&v| v == 1.0).count(), 2);
+    let mut s = Scratch::default();
+    let set = (1u64 << 2) | (1 << 4) | (1 << 6);
+    // The model with the channel sees it ...
+    let a = with.logits(&mut s, 0, 11, set, &[vec![0.0; 12]]);
+    let b = with.logits(&mut s, 0, 11, set, &[ch[0].1.clone()]);
+    assert_ne!(a, b);
+    // ... and a model without it predicts as if the constraint were absent.
+    assert_eq!(
+        predict_order(&without, &p_plain, &mut s),
+        predict_order(&without, &p_forb, &mut s)
+    );
+}
+
+#[test]
+fn cli_refuses_missing_damaged_and_foreign_models() {
+    let dir = tempdir();
+    let g15 = augv_like(15, 1);
+    let g16 = augv_like(16, 1);
+    let instance = |g: &Graph| {
+        serde_json::json!({
+            "graph": copath::framework::formats::json::JsonGraph::from_graph(g),
+            "start": 0, "dest": 3,
+            "constraints": [{"type": "mandatory", "nodes": [5, 7, 9]}]
+        })
+    };
+    let inst = crate::common::write_json(dir.path(), "i.json", &instance(&g15));
+    // No model.
+    copath(["solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn"])
+        .assert_code(exit::BAD_INPUT)
+        .assert_no_panic()
+        .assert_stderr_has(&["model", "copath train"]);
+    // Not a model.
+    let junk = write(dir.path(), "junk.safetensors", b"not a model at all");
+    copath([
+        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        junk.to_str().unwrap(),
+    ])
+    .assert_code(exit::BAD_INPUT)
+    .assert_no_panic()
+    .assert_stderr_has(&["junk.safetensors", "not a copath GCN model"]);
+    // A model of another graph.
+    let other = GcnModel::random(&g16, Hyper::default(), &GcnModel::base_channels(), 1).unwrap();
+    let path = dir.path().join("other.safetensors");
+    other.save(&path).unwrap();
+    copath([
+        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        path.to_str().unwrap(),
+    ])
+    .assert_code(exit::BAD_INPUT)
+    .assert_no_panic()
+    .assert_stderr_has(&["trained for another graph"]);
+    // The right one works, and the report says which bounder ran.
+    let own = GcnModel::random(&g15, Hyper::default(), &GcnModel::base_channels(), 1).unwrap();
+    let path = dir.path().join("own.safetensors");
+    own.save(&path).unwrap();
+    let run = copath([
+        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        path.to_str().unwrap(),
+    ]);
+    run.assert_code(exit::SOLVED);
+    let r = run.report();
+    assert_eq!(r["status"], "optimal");
+    assert_eq!(r["bounder"], "gcn");
+    assert!(r["stats"]["upper_bound"].as_f64().unwrap() + 1e-9 >= r["cost"].as_f64().unwrap());
+}
+
+#[cfg(not(feature = "gcn"))]
+#[test]
+fn train_without_the_feature_says_how_to_get_it() {
+    let dir = tempdir();
+    let g = augv_like(8, 1);
+    let graph = crate::common::write_json(
+        dir.path(),
+        "g.json",
+        &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g)).unwrap(),
+    );
+    let out = dir.path().join("m.safetensors");
+    copath([
+        "train", "--graph", graph.to_str().unwrap(), "--out", out.to_str().unwrap(),
+    ])
+    .assert_code(exit::BAD_INPUT)
+    .assert_no_panic()
+    .assert_stderr_has(&["gcn", "feature"]);
+    assert!(!out.exists());
+}
+
+#[cfg(feature = "gcn")]
+mod training {
+    use super::*;
+    use copath::models::train::TchGcn;
+
+    #[test]
+    fn training_a_small_graph_beats_the_uniform_guess_and_bounds_validly() {
+        let dir = tempdir();
+        let g = Arc::new(augv_like(10, 1));
+        let graph = crate::common::write_json(
+            dir.path(),
+            "g.json",
+            &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g))
+                .unwrap(),
+        );
+        let out = dir.path().join("m.safetensors");
+        let run = copath([
+            "train", "--graph", graph.to_str().unwrap(), "--out", out.to_str().unwrap(),
+            "--states", "30000", "--epochs", "8", "--time-limit", "60", "--seed", "3", "--quiet",
+        ]);
+        run.assert_code(exit::SOLVED).assert_no_panic();
+        let summary = run.report();
+        let acc = summary["val_accuracy"].as_f64().unwrap();
+        let base = summary["baseline_accuracy"].as_f64().unwrap();
+        assert!(acc > base + 0.2, "validation accuracy {acc} vs uniform {base}");
+        let model = GcnModel::load(&out, &g).unwrap();
+        assert_eq!(model.meta().training.origin, "train");
+        assert!((model.meta().training.val_accuracy - acc).abs() < 1e-12);
+        // The libtorch forward pass and the pure-Rust one agree on the trained weights.
+        let reference = TchGcn::new(&model).unwrap();
+        let mut s = Scratch::default();
+        let mut rng = Rng::new(2);
+        for _ in 0..20 {
+            let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
+            let m = copath::framework::generate::random_mandatory(&g, a, b, 4, rng.next_u64());
+            let set = m.iter().fold(0u64, |acc, &v| acc | 1 << v);
+            let x = model.logits(&mut s, a, b, set, &[]);
+            let y = reference.logits(a, b, set);
+            for (p, q) in x.iter().zip(&y) {
+                assert!((p - q).abs() <= 1e-3 * (1.0 + q.abs()), "{p} vs {q}");
+            }
+        }
+        // Its bound is never below the optimum.
+        let bounder = GcnBounder::new(ModelFile::read(&out).unwrap());
+        let bnb = registry().build_strategy("bnb", &PluginOptions::new()).unwrap();
+        for k in [2usize, 4, 7] {
+            let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
+            let m = copath::framework::generate::random_mandatory(&g, a, b, k, rng.next_u64());
+            let inst = copath::mandatory_instance("t", Arc::clone(&g), a, b, m.clone()).unwrap();
+            let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+            assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
+            assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
+        }
+    }
+}
