@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite, as the README's quick start and CI run it:
-#   1. the default, pure-Rust build (microlp is the MILP backend);
-#   2. the same suite with `--features highs` (the HiGHS backend, built from source).
+#   1. the default, pure-Rust build (microlp is the MILP backend, the GCN runs in pure
+#      Rust, training is off);
+#   2. the same suite with every feature: `highs` (the HiGHS backend, built from
+#      source) and `gcn` (training through libtorch, assembled from PyPI wheels by
+#      scripts/setup-libtorch.sh into .libtorch/).
 # Both use the release profile, so they share every dependency build.
 #
 # HiGHS needs cmake and libclang to build. When either is missing and apt-get is
@@ -33,5 +36,7 @@ echo "== cargo test --workspace --release"
 cargo test --workspace --release
 echo "== cargo run --release --example custom_constraint"
 cargo run --release --example custom_constraint
-echo "== cargo test --workspace --release --features highs"
-cargo test --workspace --release --features highs
+echo "== scripts/setup-libtorch.sh"
+eval "$(scripts/setup-libtorch.sh --env)"
+echo "== cargo test --workspace --release --features highs,gcn"
+cargo test --workspace --release --features highs,gcn

@@ -174,17 +174,35 @@ pub struct GcnModel {
     params: Params,
     adj_dense: Vec<f32>,
     adj: SparseAdj,
+    /// Closed neighbourhood of each node in `Â`, as a bit set.
+    reach: Vec<u64>,
     folded: Vec<Folded>,
+    /// Identifies the model to [`Scratch`] buffers.
+    id: u64,
 }
 
-/// Reusable buffers of the forward pass.
+/// The state of the forward pass between calls: the last input and every layer's
+/// activations, so that the next call recomputes only the rows its input change can
+/// reach.
+///
+/// The recursive ordering changes two input rows per call (the old and the new
+/// current node), and a change in row `v` reaches layer `l` only within `l` hops of
+/// `v`. Each row is recomputed from scratch with the same operations as a full pass,
+/// so the output is bit-for-bit that of a full pass.
 #[derive(Debug, Clone, Default)]
 pub struct Scratch {
+    /// The model these buffers belong to ([`GcnModel`]'s id); 0 = none.
+    model: u64,
     x: Vec<f32>,
-    h: Vec<f32>,
+    /// `Â x` (`|V| × C`).
     t: Vec<f32>,
-    z: Vec<f32>,
+    /// `h_{l-1} W_l` per layer (unused for layer 0).
+    y: Vec<Vec<f32>>,
+    /// Layer outputs.
+    h: Vec<Vec<f32>>,
 }
+
+static NEXT_MODEL_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 /// `Â = D̃^{-½}(A + I)D̃^{-½}` of `graph`, symmetrised and unweighted, dense `|V|×|V|`.
 pub fn normalized_adjacency(graph: &Graph) -> Vec<f32> {
@@ -335,12 +353,21 @@ impl GcnModel {
             .collect();
         let adj_dense = normalized_adjacency(graph);
         let adj = sparse(&adj_dense, n);
+        let reach = (0..n)
+            .map(|u| {
+                adj.cols[adj.start[u]..adj.start[u + 1]]
+                    .iter()
+                    .fold(0u64, |m, &v| m | 1 << v)
+            })
+            .collect();
         Ok(GcnModel {
             meta,
             params,
             adj_dense,
             adj,
+            reach,
             folded,
+            id: NEXT_MODEL_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         })
     }
 
@@ -523,72 +550,93 @@ impl GcnModel {
         }
     }
 
-    /// The last hidden layer (`|V|×hidden`) for one state, in `s.h`.
+    /// Nodes within one hop (in `Â`) of `rows`.
+    fn spread(&self, rows: u64) -> u64 {
+        crate::data::bits(rows).fold(0, |m, v| m | self.reach[v as usize])
+    }
+
+    /// Runs the layers for one state; the last layer's output is `s.h.last()`.
     fn hidden(&self, s: &mut Scratch, start: NodeId, dest: NodeId, mandatory: u64, extra: &[Vec<f32>]) {
         let n = self.meta.nodes;
-        let mut x = std::mem::take(&mut s.x);
+        let c = self.channels();
+        let layers = self.folded.len();
+        let all = if n == 64 { u64::MAX } else { (1u64 << n) - 1 };
+        let mut x = Vec::with_capacity(n * c);
         self.fill_input(&mut x, start, dest, mandatory, extra);
-        s.h.clear();
-        s.h.extend_from_slice(&x);
+        let fresh = s.model != self.id || s.x.len() != x.len();
+        let changed_x = if fresh {
+            s.model = self.id;
+            s.t = vec![0.0; n * c];
+            s.y = self.folded.iter().map(|f| vec![0.0; n * f.output]).collect();
+            s.h = self.folded.iter().map(|f| vec![0.0; n * f.output]).collect();
+            all
+        } else {
+            (0..n).fold(0u64, |m, v| {
+                if x[v * c..(v + 1) * c] == s.x[v * c..(v + 1) * c] { m } else { m | 1 << v }
+            })
+        };
         s.x = x;
-        for (l, f) in self.folded.iter().enumerate() {
+        if changed_x == 0 {
+            return;
+        }
+        // Layer 0: (Â x) W + b; x is narrow and mostly zeros.
+        let rows = self.spread(changed_x);
+        let f = &self.folded[0];
+        for i in crate::data::bits(rows).map(|v| v as usize) {
+            let t = &mut s.t[i * c..(i + 1) * c];
+            t.fill(0.0);
+            for k in self.adj.start[i]..self.adj.start[i + 1] {
+                let (j, a) = (self.adj.cols[k], self.adj.vals[k]);
+                for (o, &xv) in t.iter_mut().zip(&s.x[j * c..(j + 1) * c]) {
+                    *o += a * xv;
+                }
+            }
+            let out = &mut s.h[0][i * f.output..(i + 1) * f.output];
+            out.fill(0.0);
+            for (ch, &tv) in s.t[i * c..(i + 1) * c].iter().enumerate() {
+                if tv != 0.0 {
+                    axpy(out, tv, &f.w[ch * f.output..(ch + 1) * f.output]);
+                }
+            }
+            bias_relu(out, &f.b);
+        }
+        let mut changed = rows;
+        // Layers 1..: Â (h W) + b, skipping the zeros ReLU left in h.
+        for l in 1..layers {
+            let f = &self.folded[l];
             let (fin, fout) = (f.input, f.output);
-            s.z.clear();
-            s.z.resize(n * fout, 0.0);
-            if l == 0 {
-                // (Â x) W: x is mostly zeros, and narrow.
-                s.t.clear();
-                s.t.resize(n * fin, 0.0);
-                for i in 0..n {
-                    let row = &mut s.t[i * fin..(i + 1) * fin];
-                    for k in self.adj.start[i]..self.adj.start[i + 1] {
-                        let (j, a) = (self.adj.cols[k], self.adj.vals[k]);
-                        for (o, &hv) in row.iter_mut().zip(&s.h[j * fin..(j + 1) * fin]) {
-                            *o += a * hv;
-                        }
-                    }
-                }
-                for i in 0..n {
-                    let out = &mut s.z[i * fout..(i + 1) * fout];
-                    for (c, &tv) in s.t[i * fin..(i + 1) * fin].iter().enumerate() {
-                        if tv != 0.0 {
-                            axpy(out, tv, &f.w[c * fout..(c + 1) * fout]);
-                        }
-                    }
-                }
-            } else {
-                // Â (h W), skipping the zeros ReLU left in h.
-                s.t.clear();
-                s.t.resize(n * fout, 0.0);
-                for i in 0..n {
-                    let out = &mut s.t[i * fout..(i + 1) * fout];
-                    for (c, &hv) in s.h[i * fin..(i + 1) * fin].iter().enumerate() {
-                        if hv != 0.0 {
-                            axpy(out, hv, &f.w[c * fout..(c + 1) * fout]);
-                        }
-                    }
-                }
-                for i in 0..n {
-                    let out = &mut s.z[i * fout..(i + 1) * fout];
-                    for k in self.adj.start[i]..self.adj.start[i + 1] {
-                        let (j, a) = (self.adj.cols[k], self.adj.vals[k]);
-                        axpy(out, a, &s.t[j * fout..(j + 1) * fout]);
+            let (before, after) = s.h.split_at_mut(l);
+            let h_in = &before[l - 1];
+            let y = &mut s.y[l];
+            for i in crate::data::bits(changed).map(|v| v as usize) {
+                let out = &mut y[i * fout..(i + 1) * fout];
+                out.fill(0.0);
+                for (ch, &hv) in h_in[i * fin..(i + 1) * fin].iter().enumerate() {
+                    if hv != 0.0 {
+                        axpy(out, hv, &f.w[ch * fout..(ch + 1) * fout]);
                     }
                 }
             }
-            for row in s.z.chunks_exact_mut(fout) {
-                for (v, &b) in row.iter_mut().zip(&f.b) {
-                    *v = (*v + b).max(0.0);
+            let rows = self.spread(changed);
+            let h_out = &mut after[0];
+            for i in crate::data::bits(rows).map(|v| v as usize) {
+                let out = &mut h_out[i * fout..(i + 1) * fout];
+                out.fill(0.0);
+                for k in self.adj.start[i]..self.adj.start[i + 1] {
+                    let (j, a) = (self.adj.cols[k], self.adj.vals[k]);
+                    axpy(out, a, &y[j * fout..(j + 1) * fout]);
                 }
+                bias_relu(out, &f.b);
             }
-            std::mem::swap(&mut s.h, &mut s.z);
+            changed = rows;
         }
     }
 
     /// The logit of every node for state `(start, dest, mandatory)`.
     pub fn logits(&self, s: &mut Scratch, start: NodeId, dest: NodeId, mandatory: u64, extra: &[Vec<f32>]) -> Vec<f32> {
         self.hidden(s, start, dest, mandatory, extra);
-        (0..self.meta.nodes).map(|j| self.logit(&s.h, j)).collect()
+        let h = s.h.last().map_or(&[][..], Vec::as_slice);
+        (0..self.meta.nodes).map(|j| self.logit(h, j)).collect()
     }
 
     fn logit(&self, h: &[f32], j: usize) -> f32 {
@@ -615,9 +663,10 @@ impl GcnModel {
             return Some(candidates.trailing_zeros());
         }
         self.hidden(s, start, dest, mandatory, extra);
+        let h = s.h.last().map_or(&[][..], Vec::as_slice);
         let mut best: Option<(f32, NodeId)> = None;
         for v in crate::data::bits(candidates) {
-            let l = self.logit(&s.h, v as usize);
+            let l = self.logit(h, v as usize);
             if best.is_none_or(|(b, _)| l > b) {
                 best = Some((l, v));
             }
@@ -736,6 +785,13 @@ fn check_fingerprint(meta: &ModelMeta, graph: &Graph) -> Result<()> {
 }
 
 #[inline]
+fn bias_relu(out: &mut [f32], b: &[f32]) {
+    for (v, &bb) in out.iter_mut().zip(b) {
+        *v = (*v + bb).max(0.0);
+    }
+}
+
+#[inline]
 fn axpy(out: &mut [f32], a: f32, x: &[f32]) {
     for (o, &v) in out.iter_mut().zip(x) {
         *o += a * v;
@@ -801,6 +857,22 @@ mod tests {
             for v in 0..10 {
                 assert_eq!(a[u * 10 + v], a[v * 10 + u]);
             }
+        }
+    }
+
+    #[test]
+    fn incremental_passes_equal_fresh_ones_bit_for_bit() {
+        let g = copath_framework::generate::augv_like(20, 3);
+        let m = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 9).unwrap();
+        let mut reused = Scratch::default();
+        let mut rng = copath_framework::generate::Rng::new(4);
+        for _ in 0..200 {
+            #[allow(clippy::cast_possible_truncation)]
+            let (s, d) = (rng.below(20) as NodeId, rng.below(20) as NodeId);
+            let set = rng.next_u64() & ((1 << 20) - 1) & !(1 << s) & !(1 << d);
+            let a = m.logits(&mut reused, s, d, set, &[]);
+            let b = m.logits(&mut Scratch::default(), s, d, set, &[]);
+            assert_eq!(a, b);
         }
     }
 
