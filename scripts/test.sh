@@ -37,6 +37,8 @@ cargo test --workspace --release
 echo "== cargo run --release --example custom_constraint"
 cargo run --release --example custom_constraint
 echo "== scripts/setup-libtorch.sh"
-eval "$(scripts/setup-libtorch.sh --env)"
+# An assignment, so that a failing setup stops the script (set -e).
+libtorch_env="$(scripts/setup-libtorch.sh --env)"
+eval "$libtorch_env"
 echo "== cargo test --workspace --release --features highs,gcn"
 cargo test --workspace --release --features highs,gcn
