@@ -162,6 +162,34 @@ fn json_load(c: &mut Criterion) {
 }
 
 /// Seconds-long iterations: criterion's minimum of 10 samples, one iteration each.
+/// The GCN's recursive order (11 forward passes) at |M| = 12 on 23 nodes, pure Rust.
+/// The weights are random (untrained), which costs the same multiplications; ReLU
+/// sparsity, which the forward pass exploits, differs somewhat from a trained model's
+/// (examples/gcn_bench.rs times a trained one).
+fn gcn_23_m12(c: &mut Criterion) {
+    use copath::models::bounder::predict_order;
+    use copath::models::model::Scratch;
+    use copath::models::{GcnModel, Hyper};
+    let instances = augv_instances();
+    let setups: Vec<(GcnModel, copath::Problem)> = instances
+        .iter()
+        .map(|inst| {
+            let model = GcnModel::random(&inst.graph, Hyper::default(), &GcnModel::base_channels(), 1)
+                .expect("23 nodes fit");
+            (model, copath::Problem::new(inst))
+        })
+        .collect();
+    let mut scratch = Scratch::default();
+    let mut next = 0;
+    c.bench_function("gcn_order_23_m12", |b| {
+        b.iter(|| {
+            let (model, p) = &setups[next % setups.len()];
+            next += 1;
+            black_box(predict_order(model, black_box(p), &mut scratch))
+        });
+    });
+}
+
 fn large_config() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -169,7 +197,7 @@ fn large_config() -> Criterion {
         .measurement_time(Duration::from_secs(10))
 }
 
-criterion_group!(small, closure_dp, strategies_23_m12);
+criterion_group!(small, closure_dp, strategies_23_m12, gcn_23_m12);
 criterion_group! {
     name = large;
     config = large_config();

@@ -44,6 +44,9 @@ pub struct TrainConfig {
     pub val_fraction: f64,
     /// At most this many validation samples. Default 20 000.
     pub max_val: usize,
+    /// Validate (and keep the best weights) every this many training samples, besides
+    /// the end of each epoch. Default 250 000.
+    pub eval_every: usize,
     /// Seed of the initialisation and the shuffling.
     pub seed: u64,
     /// Progress bars and a line per epoch on stderr.
@@ -65,6 +68,7 @@ impl Default for TrainConfig {
             data_share: 0.25,
             val_fraction: 0.1,
             max_val: 20_000,
+            eval_every: 250_000,
             seed: 1,
             progress: false,
             threads: 1,
@@ -72,18 +76,19 @@ impl Default for TrainConfig {
     }
 }
 
-/// One epoch's figures.
+/// The figures of one validation checkpoint (every [`TrainConfig::eval_every`]
+/// samples and at the end of each epoch).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpochStats {
-    /// 1-based.
+    /// The epoch (1-based) the checkpoint falls in.
     pub epoch: usize,
-    /// Mean training loss.
+    /// Mean training loss since the previous checkpoint.
     pub loss: f64,
     /// Validation top-1 accuracy (masked to the remaining mandatory nodes).
     pub val_accuracy: f64,
-    /// Training samples processed in this epoch.
+    /// Training samples processed since the previous checkpoint.
     pub samples: usize,
-    /// Seconds spent training in this epoch (validation excluded).
+    /// Seconds spent training since the previous checkpoint (validation excluded).
     pub seconds: f64,
 }
 
@@ -92,9 +97,9 @@ pub struct EpochStats {
 pub struct TrainReport {
     /// The data generation.
     pub data: Dataset,
-    /// Per epoch.
+    /// Per validation checkpoint.
     pub epochs: Vec<EpochStats>,
-    /// The epoch whose weights were kept.
+    /// The epoch of the checkpoint whose weights were kept.
     pub best_epoch: usize,
     /// Its validation accuracy.
     pub best_accuracy: f64,
@@ -412,64 +417,80 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut best: Option<(f64, usize, Params)> = None;
     let mut timed_out = false;
     let mut trained = 0usize;
-    let mut train_secs = 0.0;
-    for epoch in 1..=config.epochs {
+    let mut train_secs = 0.0f64;
+    // Validate every `eval_every` training samples and at the end of every epoch.
+    let eval_every = config.eval_every.max(1);
+    let mut since_eval = 0usize;
+    let mut window = (0.0f64, 0usize, 0usize, 0.0f64); // loss sum, batches, samples, seconds
+    'epochs: for epoch in 1..=config.epochs {
         rng.shuffle(&mut train_set);
         let bar = progress(config.progress, train_set.len() as u64, &format!("epoch {epoch:>3}"));
-        let t0 = Instant::now();
-        let (mut loss_sum, mut batches, mut seen) = (0.0, 0usize, 0usize);
-        for chunk in train_set.chunks(hyper.batch) {
+        let chunks: Vec<&[Sample]> = train_set.chunks(hyper.batch).collect();
+        for (b_i, chunk) in chunks.iter().enumerate() {
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 timed_out = true;
-                break;
             }
-            let (x, y, mask) = batch(chunk, n, c);
-            let mut logits = net.forward(&x, true);
-            if hyper.masked_loss {
-                logits = logits + mask;
+            let last = b_i + 1 == chunks.len();
+            if !timed_out {
+                let t0 = Instant::now();
+                let (x, y, mask) = batch(chunk, n, c);
+                let mut logits = net.forward(&x, true);
+                if hyper.masked_loss {
+                    logits = logits + mask;
+                }
+                let loss = logits.log_softmax(-1, Kind::Float).nll_loss(&y);
+                opt.backward_step(&loss);
+                window.0 += loss.double_value(&[]);
+                window.1 += 1;
+                window.2 += chunk.len();
+                window.3 += t0.elapsed().as_secs_f64();
+                since_eval += chunk.len();
+                bar.inc(chunk.len() as u64);
+                if window.1 % 50 == 0 {
+                    bar.set_message(format!(
+                        "loss {:.3}, best validation top-1 {}",
+                        window.0 / window.1 as f64,
+                        best.as_ref().map_or("-".to_string(), |b| format!("{:.2}%", 100.0 * b.0))
+                    ));
+                }
             }
-            let loss = logits.log_softmax(-1, Kind::Float).nll_loss(&y);
-            opt.backward_step(&loss);
-            loss_sum += loss.double_value(&[]);
-            batches += 1;
-            seen += chunk.len();
-            bar.inc(chunk.len() as u64);
-            if batches % 50 == 0 {
-                bar.set_message(format!("loss {:.3}", loss_sum / batches as f64));
+            if window.2 > 0 && (since_eval >= eval_every || last || timed_out) {
+                since_eval = 0;
+                trained += window.2;
+                train_secs += window.3;
+                let acc = accuracy(&net, &val, n, c);
+                let loss = window.0 / window.1.max(1) as f64;
+                let improved = best.as_ref().is_none_or(|(b, _, _)| acc > *b);
+                if improved {
+                    best = Some((acc, epoch, export_params(&vs, n, c, hyper)?));
+                }
+                if config.progress {
+                    bar.suspend(|| {
+                        eprintln!(
+                            "epoch {epoch:>3} ({:>5.1}%): loss {loss:.4}, validation top-1 {:.2}% (uniform guess {:.2}%), {:.0} samples/s{}",
+                            100.0 * (b_i + 1) as f64 / chunks.len() as f64,
+                            100.0 * acc,
+                            100.0 * baseline,
+                            window.2 as f64 / window.3.max(1e-9),
+                            if improved { ", best so far" } else { "" }
+                        );
+                    });
+                }
+                epochs.push(EpochStats {
+                    epoch,
+                    loss,
+                    val_accuracy: acc,
+                    samples: window.2,
+                    seconds: window.3,
+                });
+                window = (0.0, 0, 0, 0.0);
+            }
+            if timed_out {
+                bar.finish_and_clear();
+                break 'epochs;
             }
         }
-        let seconds = t0.elapsed().as_secs_f64();
         bar.finish_and_clear();
-        if seen == 0 {
-            break;
-        }
-        trained += seen;
-        train_secs += seconds;
-        let acc = accuracy(&net, &val, n, c);
-        let loss = loss_sum / batches.max(1) as f64;
-        let improved = best.as_ref().is_none_or(|(b, _, _)| acc > *b);
-        if improved {
-            best = Some((acc, epoch, export_params(&vs, n, c, hyper)?));
-        }
-        if config.progress {
-            eprintln!(
-                "epoch {epoch:>3}: loss {loss:.4}, validation top-1 {:.2}% (uniform guess {:.2}%), {:.0} samples/s{}",
-                100.0 * acc,
-                100.0 * baseline,
-                seen as f64 / seconds.max(1e-9),
-                if improved { ", best so far" } else { "" }
-            );
-        }
-        epochs.push(EpochStats {
-            epoch,
-            loss,
-            val_accuracy: acc,
-            samples: seen,
-            seconds,
-        });
-        if timed_out {
-            break;
-        }
     }
     let (best_accuracy, best_epoch, params) = match best {
         Some(b) => b,
@@ -487,7 +508,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             seed: config.seed,
             train_samples: train_set.len(),
             val_samples: val.len(),
-            epochs: epochs.len(),
+            epochs: epochs.last().map_or(0, |e| e.epoch),
             best_epoch,
             val_accuracy: best_accuracy,
             baseline_accuracy: baseline,
