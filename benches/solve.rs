@@ -174,8 +174,9 @@ fn gcn_23_m12(c: &mut Criterion) {
     let setups: Vec<(GcnModel, copath::Problem)> = instances
         .iter()
         .map(|inst| {
-            let model = GcnModel::random(&inst.graph, Hyper::default(), &GcnModel::base_channels(), 1)
-                .expect("23 nodes fit");
+            let model =
+                GcnModel::random(&inst.graph, Hyper::default(), &GcnModel::base_channels(), 1)
+                    .expect("23 nodes fit");
             (model, copath::Problem::new(inst))
         })
         .collect();

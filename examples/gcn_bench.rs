@@ -28,10 +28,13 @@ fn main() -> anyhow::Result<()> {
         bail!("usage: gcn_bench GRAPH MODEL [INSTANCES_PER_M] [M_MIN] [M_MAX] [SEED]");
     }
     let num = |i: usize, d: u64| -> anyhow::Result<u64> {
-        args.get(i).map_or(Ok(d), |a| a.parse().context("arguments 3.. are numbers"))
+        args.get(i)
+            .map_or(Ok(d), |a| a.parse().context("arguments 3.. are numbers"))
     };
     let (per_m, m_min, m_max, seed) = (num(2, 20)?, num(3, 5)?, num(4, 12)?, num(5, 1)?);
-    let graph = Arc::new(copath::framework::formats::read_graph(&PathBuf::from(&args[0]))?);
+    let graph = Arc::new(copath::framework::formats::read_graph(&PathBuf::from(
+        &args[0],
+    ))?);
     let file = ModelFile::read(&PathBuf::from(&args[1]))?;
     let model = file.for_graph(&graph)?;
     let bounder = GcnBounder::new(file);
@@ -90,12 +93,14 @@ fn main() -> anyhow::Result<()> {
     let none = registry.build_bounder("none", &pi)?;
     let ls = registry.build_bounder("local-search", &pi)?;
     for m in m_min..=m_max.min(graph.node_count() as u64 - 2) {
-        let (mut opt_sum, mut gcn_gap, mut ls_gap, mut gcn_vs_ls, mut gcn_ms) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut opt_sum, mut gcn_gap, mut ls_gap, mut gcn_vs_ls, mut gcn_ms) =
+            (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut nodes = [0u64; 4];
         for i in 0..per_m {
             let (s, d) = pairs[rng.below(pairs.len())];
             let mand = random_mandatory(&graph, s, d, m as usize, seed + 1000 * m + i);
-            let inst = copath::mandatory_instance(format!("m{m}-{i}"), Arc::clone(&graph), s, d, mand)?;
+            let inst =
+                copath::mandatory_instance(format!("m{m}-{i}"), Arc::clone(&graph), s, d, mand)?;
             let opt = copath::solve(&inst, auto.as_ref(), None, Limits::NONE)?;
             let optimum = opt.cost.context("auto solves")?;
             let runs = [
@@ -107,8 +112,15 @@ fn main() -> anyhow::Result<()> {
             let mut ubs = [f64::NAN; 4];
             for (j, (strategy, b)) in runs.into_iter().enumerate() {
                 let r = copath::solve(&inst, strategy, Some(b), Limits::NONE)?;
-                if r.status != Status::Optimal || !copath::costs_agree(r.cost.unwrap_or(f64::NAN), optimum) {
-                    bail!("run {j} on {}: {} {:?} vs optimum {optimum}", inst.name, r.status, r.cost);
+                if r.status != Status::Optimal
+                    || !copath::costs_agree(r.cost.unwrap_or(f64::NAN), optimum)
+                {
+                    bail!(
+                        "run {j} on {}: {} {:?} vs optimum {optimum}",
+                        inst.name,
+                        r.status,
+                        r.cost
+                    );
                 }
                 nodes[j] += r.stats.nodes;
                 ubs[j] = r.stats.upper_bound.unwrap_or(f64::NAN);

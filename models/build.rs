@@ -2,10 +2,10 @@
 //! rpath of this package's test binaries, so they run without `LD_LIBRARY_PATH`.
 fn main() {
     println!("cargo:rerun-if-env-changed=LIBTORCH");
-    if std::env::var_os("CARGO_FEATURE_GCN").is_some() {
-        if let Some(dir) = std::env::var_os("LIBTORCH") {
-            let lib = std::path::Path::new(&dir).join("lib");
-            println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
-        }
+    if let Some(dir) =
+        std::env::var_os("LIBTORCH").filter(|_| std::env::var_os("CARGO_FEATURE_GCN").is_some())
+    {
+        let lib = std::path::Path::new(&dir).join("lib");
+        println!("cargo:rustc-link-arg=-Wl,-rpath,{}", lib.display());
     }
 }

@@ -70,9 +70,8 @@ pub struct TrainArgs {
 pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
     let is_instance = path.extension().is_some_and(|e| e == "json")
         && std::fs::read_to_string(path).ok().is_some_and(|text| {
-            serde_json::from_str::<serde_json::Value>(&text).is_ok_and(|v| {
-                v.get("graph").is_some() || v.get("graph_file").is_some()
-            })
+            serde_json::from_str::<serde_json::Value>(&text)
+                .is_ok_and(|v| v.get("graph").is_some() || v.get("graph_file").is_some())
         });
     if is_instance {
         let inst = copath::Instance::load(path)?;
@@ -90,7 +89,10 @@ pub fn run(args: &TrainArgs) -> u8 {
 
     for (name, ok) in [
         ("--data-share", (0.0..=1.0).contains(&args.data_share)),
-        ("--val-fraction", args.val_fraction > 0.0 && args.val_fraction <= 0.5),
+        (
+            "--val-fraction",
+            args.val_fraction > 0.0 && args.val_fraction <= 0.5,
+        ),
         ("--dropout", (0.0..1.0).contains(&args.dropout)),
         ("--lr", args.lr.is_finite() && args.lr > 0.0),
         ("--batch", args.batch > 0),

@@ -53,12 +53,15 @@ pub fn channels(problem: &Problem, graph: &Graph) -> Vec<(String, Vec<f32>)> {
     out
 }
 
+/// A model instantiated for the graph with this fingerprint.
+type Instantiated = (u64, Arc<GcnModel>);
+
 /// The `gcn` bounder.
 #[derive(Debug, Clone)]
 pub struct GcnBounder {
     file: Arc<ModelFile>,
     /// The model instantiated for the last graph seen (by fingerprint).
-    cache: Arc<Mutex<Option<(u64, Arc<GcnModel>)>>>,
+    cache: Arc<Mutex<Option<Instantiated>>>,
 }
 
 impl GcnBounder {
@@ -70,8 +73,9 @@ impl GcnBounder {
         let path = options.get("model").ok_or_else(|| Error::BadOption {
             plugin: "bounder gcn".into(),
             option: "model".into(),
-            message: "the gcn bounder needs a trained model: `--model FILE` (made by `copath train`)"
-                .into(),
+            message:
+                "the gcn bounder needs a trained model: `--model FILE` (made by `copath train`)"
+                    .into(),
         })?;
         Ok(GcnBounder::new(ModelFile::read(&PathBuf::from(path))?))
     }
@@ -90,11 +94,12 @@ impl GcnBounder {
     /// When the model was trained for another graph.
     pub fn model_for(&self, graph: &Graph) -> Result<Arc<GcnModel>> {
         let fp = graph.fingerprint();
-        let mut cache = self.cache.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
-        if let Some((f, m)) = cache.as_ref() {
-            if *f == fp {
-                return Ok(Arc::clone(m));
-            }
+        let mut cache = self
+            .cache
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, m)) = cache.as_ref().filter(|(f, _)| *f == fp) {
+            return Ok(Arc::clone(m));
         }
         let m = Arc::new(self.file.for_graph(graph)?);
         *cache = Some((fp, Arc::clone(&m)));
@@ -104,7 +109,11 @@ impl GcnBounder {
 
 /// The recursive order for `problem` as mandatory terminal indices (`1..=k`), or `None`
 /// when precedence leaves no candidate (a cyclic instance).
-pub fn predict_order(model: &GcnModel, problem: &Problem, scratch: &mut Scratch) -> Option<Vec<usize>> {
+pub fn predict_order(
+    model: &GcnModel,
+    problem: &Problem,
+    scratch: &mut Scratch,
+) -> Option<Vec<usize>> {
     let k = problem.mandatory.len();
     let inst_channels = channels(problem, &problem.original);
     let n = model.nodes();

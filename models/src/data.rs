@@ -117,7 +117,11 @@ impl Dataset {
     /// Settled states per second.
     pub fn states_per_sec(&self) -> f64 {
         let s = self.elapsed.as_secs_f64();
-        if s > 0.0 { self.settled as f64 / s } else { 0.0 }
+        if s > 0.0 {
+            self.settled as f64 / s
+        } else {
+            0.0
+        }
     }
 
     /// How many samples have each `|M|` (index = |M|).
@@ -251,12 +255,12 @@ fn backwards(
     let d8 = d as u8;
 
     let push = |entries: &mut Vec<Entry>,
-                    index: &mut FxHashMap<u128, u32>,
-                    heap: &mut BinaryHeap<Reverse<(u64, u32)>>,
-                    node: u8,
-                    set: u64,
-                    cost: f64,
-                    label: u8| {
+                index: &mut FxHashMap<u128, u32>,
+                heap: &mut BinaryHeap<Reverse<(u64, u32)>>,
+                node: u8,
+                set: u64,
+                cost: f64,
+                label: u8| {
         match index.entry(key(node, set)) {
             std::collections::hash_map::Entry::Occupied(o) => {
                 let e = &mut entries[*o.get() as usize];
@@ -324,13 +328,29 @@ fn backwards(
             let next_cost = cost + c;
             // (p, d, M): p must not be in M, and it must not be the end state F_d.
             if set & p_bit == 0 && !(set == 0 && p == d) {
-                push(&mut entries, &mut index, &mut heap, p8, set, next_cost, label);
+                push(
+                    &mut entries,
+                    &mut index,
+                    &mut heap,
+                    p8,
+                    set,
+                    next_cost,
+                    label,
+                );
             }
             // (p, d, M ∪ {s}): s is served on arrival; s ≠ d, p ∉ M ∪ {s}.
             if s != d8 {
                 let bigger = set | s_bit;
                 if bigger & p_bit == 0 {
-                    push(&mut entries, &mut index, &mut heap, p8, bigger, next_cost, s);
+                    push(
+                        &mut entries,
+                        &mut index,
+                        &mut heap,
+                        p8,
+                        bigger,
+                        next_cost,
+                        s,
+                    );
                 }
             }
         }
@@ -344,6 +364,7 @@ fn backwards(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
     use copath_framework::GraphBuilder;

@@ -218,7 +218,14 @@ pub fn normalized_adjacency(graph: &Graph) -> Vec<f32> {
         }
     }
     let deg: Vec<f64> = (0..n)
-        .map(|u| f64::from(a[u * n..(u + 1) * n].iter().map(|&x| u32::from(x)).sum::<u32>()))
+        .map(|u| {
+            f64::from(
+                a[u * n..(u + 1) * n]
+                    .iter()
+                    .map(|&x| u32::from(x))
+                    .sum::<u32>(),
+            )
+        })
         .collect();
     let mut out = vec![0f32; n * n];
     for u in 0..n {
@@ -318,8 +325,15 @@ impl GcnModel {
             .flat_map(|p| [&p.weight, &p.bn_weight, &p.bn_bias, &p.bn_mean, &p.bn_var])
             .chain([&params.fc_weight, &params.fc_bias])
             .all(|v| v.iter().all(|x| x.is_finite()));
-        if !all_finite || params.layers.iter().any(|p| p.bn_var.iter().any(|&v| v < 0.0)) {
-            return Err(bad("the weights contain non-finite values or negative variances".into()));
+        if !all_finite
+            || params
+                .layers
+                .iter()
+                .any(|p| p.bn_var.iter().any(|&v| v < 0.0))
+        {
+            return Err(bad(
+                "the weights contain non-finite values or negative variances".into(),
+            ));
         }
         let eps = meta.hyper.bn_eps;
         let folded = params
@@ -381,7 +395,9 @@ impl GcnModel {
             #[allow(clippy::cast_precision_loss)]
             let bound = 1.0 / (fan_in.max(1) as f64).sqrt();
             #[allow(clippy::cast_possible_truncation)]
-            (0..len).map(|_| rng.range_f64(-bound, bound) as f32).collect()
+            (0..len)
+                .map(|_| rng.range_f64(-bound, bound) as f32)
+                .collect()
         };
         let mut layers = Vec::with_capacity(hyper.layers);
         let mut width = channels.len();
@@ -472,7 +488,11 @@ impl GcnModel {
         let mut owned: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         let le = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
         for (l, p) in self.params.layers.iter().enumerate() {
-            owned.push((format!("layers.{l}.weight"), vec![p.output, p.input], le(&p.weight)));
+            owned.push((
+                format!("layers.{l}.weight"),
+                vec![p.output, p.input],
+                le(&p.weight),
+            ));
             for (name, v) in [
                 ("weight", &p.bn_weight),
                 ("bias", &p.bn_bias),
@@ -482,7 +502,11 @@ impl GcnModel {
                 owned.push((format!("layers.{l}.bn.{name}"), vec![p.output], le(v)));
             }
         }
-        owned.push(("fc.weight".into(), vec![n, n * h], le(&self.params.fc_weight)));
+        owned.push((
+            "fc.weight".into(),
+            vec![n, n * h],
+            le(&self.params.fc_weight),
+        ));
         owned.push(("fc.bias".into(), vec![n], le(&self.params.fc_bias)));
         let ser = |e: safetensors::SafeTensorError| Error::Invalid {
             context: String::new(),
@@ -533,7 +557,14 @@ impl GcnModel {
 
     /// Fills the input matrix for state `(start, dest, mandatory)` plus `extra`
     /// channel values (`extra[c][v]` for channel `3 + c`).
-    fn fill_input(&self, x: &mut Vec<f32>, start: NodeId, dest: NodeId, mandatory: u64, extra: &[Vec<f32>]) {
+    fn fill_input(
+        &self,
+        x: &mut Vec<f32>,
+        start: NodeId,
+        dest: NodeId,
+        mandatory: u64,
+        extra: &[Vec<f32>],
+    ) {
         let n = self.meta.nodes;
         let c = self.channels();
         x.clear();
@@ -556,7 +587,14 @@ impl GcnModel {
     }
 
     /// Runs the layers for one state; the last layer's output is `s.h.last()`.
-    fn hidden(&self, s: &mut Scratch, start: NodeId, dest: NodeId, mandatory: u64, extra: &[Vec<f32>]) {
+    fn hidden(
+        &self,
+        s: &mut Scratch,
+        start: NodeId,
+        dest: NodeId,
+        mandatory: u64,
+        extra: &[Vec<f32>],
+    ) {
         let n = self.meta.nodes;
         let c = self.channels();
         let layers = self.folded.len();
@@ -567,12 +605,24 @@ impl GcnModel {
         let changed_x = if fresh {
             s.model = self.id;
             s.t = vec![0.0; n * c];
-            s.y = self.folded.iter().map(|f| vec![0.0; n * f.output]).collect();
-            s.h = self.folded.iter().map(|f| vec![0.0; n * f.output]).collect();
+            s.y = self
+                .folded
+                .iter()
+                .map(|f| vec![0.0; n * f.output])
+                .collect();
+            s.h = self
+                .folded
+                .iter()
+                .map(|f| vec![0.0; n * f.output])
+                .collect();
             all
         } else {
             (0..n).fold(0u64, |m, v| {
-                if x[v * c..(v + 1) * c] == s.x[v * c..(v + 1) * c] { m } else { m | 1 << v }
+                if x[v * c..(v + 1) * c] == s.x[v * c..(v + 1) * c] {
+                    m
+                } else {
+                    m | 1 << v
+                }
             })
         };
         s.x = x;
@@ -633,7 +683,14 @@ impl GcnModel {
     }
 
     /// The logit of every node for state `(start, dest, mandatory)`.
-    pub fn logits(&self, s: &mut Scratch, start: NodeId, dest: NodeId, mandatory: u64, extra: &[Vec<f32>]) -> Vec<f32> {
+    pub fn logits(
+        &self,
+        s: &mut Scratch,
+        start: NodeId,
+        dest: NodeId,
+        mandatory: u64,
+        extra: &[Vec<f32>],
+    ) -> Vec<f32> {
         self.hidden(s, start, dest, mandatory, extra);
         let h = s.h.last().map_or(&[][..], Vec::as_slice);
         (0..self.meta.nodes).map(|j| self.logit(h, j)).collect()
@@ -719,8 +776,7 @@ impl ModelFile {
                     ),
                 ));
             }
-            Ok(t
-                .data()
+            Ok(t.data()
                 .chunks_exact(4)
                 .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
                 .collect())
@@ -838,13 +894,17 @@ fn parse_meta<'a>(path: &Path, bytes: &'a [u8]) -> Result<(ModelMeta, SafeTensor
     if meta.format != FORMAT {
         return Err(model_error(
             path,
-            format!("model format `{}`; this copath reads `{FORMAT}`", meta.format),
+            format!(
+                "model format `{}`; this copath reads `{FORMAT}`",
+                meta.format
+            ),
         ));
     }
     Ok((meta, tensors))
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

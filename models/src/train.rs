@@ -138,15 +138,24 @@ impl Net {
         let layers = vs / "layers";
         for l in 0..hyper.layers {
             let p = &layers / l;
-            let lin = nn::linear(&p, width, h, nn::LinearConfig {
-                bias: false,
-                ..Default::default()
-            });
-            let bn = nn::batch_norm1d(&p / "bn", h, nn::BatchNormConfig {
-                momentum: 1.0 - hyper.bn_decay,
-                eps: hyper.bn_eps,
-                ..Default::default()
-            });
+            let lin = nn::linear(
+                &p,
+                width,
+                h,
+                nn::LinearConfig {
+                    bias: false,
+                    ..Default::default()
+                },
+            );
+            let bn = nn::batch_norm1d(
+                &p / "bn",
+                h,
+                nn::BatchNormConfig {
+                    momentum: 1.0 - hyper.bn_decay,
+                    eps: hyper.bn_eps,
+                    ..Default::default()
+                },
+            );
             convs.push((lin, bn));
             width = h;
         }
@@ -192,14 +201,20 @@ fn tch_error(e: tch::TchError) -> Error {
 }
 
 fn flat(t: &Tensor) -> Result<Vec<f32>> {
-    Vec::<f32>::try_from(&t.detach().to_kind(Kind::Float).contiguous().view([-1])).map_err(tch_error)
+    Vec::<f32>::try_from(&t.detach().to_kind(Kind::Float).contiguous().view([-1]))
+        .map_err(tch_error)
 }
 
 /// The parameters of `vs` (built by [`Net::new`]) in copath's layout.
 ///
 /// # Errors
 /// When a variable is missing (a bug) or cannot be read.
-pub fn export_params(vs: &nn::VarStore, n: usize, channels: usize, hyper: &Hyper) -> Result<Params> {
+pub fn export_params(
+    vs: &nn::VarStore,
+    n: usize,
+    channels: usize,
+    hyper: &Hyper,
+) -> Result<Params> {
     let vars = vs.variables();
     let get = |name: &str| -> Result<Vec<f32>> {
         let t = vars.get(name).ok_or_else(|| Error::Backend {
@@ -248,7 +263,13 @@ impl TchGcn {
     pub fn new(model: &GcnModel) -> Result<TchGcn> {
         let meta = model.meta();
         let mut vs = nn::VarStore::new(Device::Cpu);
-        let net = Net::new(&vs.root(), model.adjacency(), meta.nodes, meta.channels.len(), &meta.hyper);
+        let net = Net::new(
+            &vs.root(),
+            model.adjacency(),
+            meta.nodes,
+            meta.channels.len(),
+            &meta.hyper,
+        );
         let p = model.params();
         let mut pairs: Vec<(String, &Vec<f32>)> = Vec::new();
         for (l, lp) in p.layers.iter().enumerate() {
@@ -263,11 +284,14 @@ impl TchGcn {
         let vars = vs.variables();
         tch::no_grad(|| -> Result<()> {
             for (name, values) in pairs {
-                let mut t = vars.get(&name).ok_or_else(|| Error::Backend {
-                    strategy: "gcn".into(),
-                    backend: "libtorch".into(),
-                    message: format!("variable `{name}` missing"),
-                })?.shallow_clone();
+                let mut t = vars
+                    .get(&name)
+                    .ok_or_else(|| Error::Backend {
+                        strategy: "gcn".into(),
+                        backend: "libtorch".into(),
+                        message: format!("variable `{name}` missing"),
+                    })?
+                    .shallow_clone();
                 let src = Tensor::from_slice(values).view(t.size().as_slice());
                 t.f_copy_(&src).map_err(tch_error)?;
             }
@@ -331,7 +355,10 @@ fn accuracy(net: &Net, samples: &[Sample], n: usize, c: usize) -> f64 {
         let (x, y, mask) = batch(chunk, n, c);
         let hits = tch::no_grad(|| {
             let pred = (net.forward(&x, false) + mask).argmax(-1, false);
-            pred.eq_tensor(&y).to_kind(Kind::Int64).sum(Kind::Int64).int64_value(&[])
+            pred.eq_tensor(&y)
+                .to_kind(Kind::Int64)
+                .sum(Kind::Int64)
+                .int64_value(&[])
         });
         correct += hits;
     }
@@ -369,7 +396,9 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let deadline = config.time_limit.map(|t| began + t);
     let mut data_cfg = config.data.clone();
     if data_cfg.time_limit.is_none() {
-        data_cfg.time_limit = config.time_limit.map(|t| t.mul_f64(config.data_share.clamp(0.0, 1.0)));
+        data_cfg.time_limit = config
+            .time_limit
+            .map(|t| t.mul_f64(config.data_share.clamp(0.0, 1.0)));
     }
     data_cfg.progress = config.progress;
     let dataset = data::generate(graph, &data_cfg)?;
@@ -380,7 +409,11 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             dataset.settled,
             dataset.elapsed.as_secs_f64(),
             dataset.states_per_sec(),
-            if dataset.timed_out { ", stopped by the time limit" } else { "" }
+            if dataset.timed_out {
+                ", stopped by the time limit"
+            } else {
+                ""
+            }
         );
     }
     if dataset.samples.len() < 2 {
@@ -411,7 +444,9 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let vs = nn::VarStore::new(Device::Cpu);
     let adj = crate::model::normalized_adjacency(graph);
     let net = Net::new(&vs.root(), &adj, n, c, hyper);
-    let mut opt = nn::Adam::default().build(&vs, hyper.lr).map_err(tch_error)?;
+    let mut opt = nn::Adam::default()
+        .build(&vs, hyper.lr)
+        .map_err(tch_error)?;
 
     let mut epochs = Vec::new();
     let mut best: Option<(f64, usize, Params)> = None;
@@ -424,7 +459,11 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut window = (0.0f64, 0usize, 0usize, 0.0f64); // loss sum, batches, samples, seconds
     'epochs: for epoch in 1..=config.epochs {
         rng.shuffle(&mut train_set);
-        let bar = progress(config.progress, train_set.len() as u64, &format!("epoch {epoch:>3}"));
+        let bar = progress(
+            config.progress,
+            train_set.len() as u64,
+            &format!("epoch {epoch:>3}"),
+        );
         let chunks: Vec<&[Sample]> = train_set.chunks(hyper.batch).collect();
         for (b_i, chunk) in chunks.iter().enumerate() {
             if deadline.is_some_and(|d| Instant::now() >= d) {
@@ -436,7 +475,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
                 let (x, y, mask) = batch(chunk, n, c);
                 let mut logits = net.forward(&x, true);
                 if hyper.masked_loss {
-                    logits = logits + mask;
+                    logits += mask;
                 }
                 let loss = logits.log_softmax(-1, Kind::Float).nll_loss(&y);
                 opt.backward_step(&loss);
@@ -446,11 +485,12 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
                 window.3 += t0.elapsed().as_secs_f64();
                 since_eval += chunk.len();
                 bar.inc(chunk.len() as u64);
-                if window.1 % 50 == 0 {
+                if window.1.is_multiple_of(50) {
                     bar.set_message(format!(
                         "loss {:.3}, best validation top-1 {}",
                         window.0 / window.1 as f64,
-                        best.as_ref().map_or("-".to_string(), |b| format!("{:.2}%", 100.0 * b.0))
+                        best.as_ref()
+                            .map_or("-".to_string(), |b| format!("{:.2}%", 100.0 * b.0))
                     ));
                 }
             }
@@ -494,7 +534,11 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     }
     let (best_accuracy, best_epoch, params) = match best {
         Some(b) => b,
-        None => (accuracy(&net, &val, n, c), 0, export_params(&vs, n, c, hyper)?),
+        None => (
+            accuracy(&net, &val, n, c),
+            0,
+            export_params(&vs, n, c, hyper)?,
+        ),
     };
     let meta = ModelMeta {
         format: FORMAT.into(),
@@ -523,7 +567,11 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
         best_accuracy,
         baseline_accuracy: baseline,
         split: (train_set.len(), val.len()),
-        samples_per_sec: if train_secs > 0.0 { trained as f64 / train_secs } else { 0.0 },
+        samples_per_sec: if train_secs > 0.0 {
+            trained as f64 / train_secs
+        } else {
+            0.0
+        },
         timed_out,
         elapsed: began.elapsed(),
         epochs,
@@ -532,6 +580,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 
@@ -541,7 +590,11 @@ mod tests {
         let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 3).unwrap();
         let reference = TchGcn::new(&model).unwrap();
         let mut scratch = crate::model::Scratch::default();
-        for (s, d, m) in [(0u32, 11u32, 0b0110_0110_0000u64), (3, 3, 0b1111_0000_0110), (5, 1, 0b1)] {
+        for (s, d, m) in [
+            (0u32, 11u32, 0b0110_0110_0000u64),
+            (3, 3, 0b1111_0000_0110),
+            (5, 1, 0b1),
+        ] {
             let a = model.logits(&mut scratch, s, d, m, &[]);
             let b = reference.logits(s, d, m);
             assert_eq!(a.len(), b.len());

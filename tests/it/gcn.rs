@@ -15,7 +15,9 @@ use crate::common::{close, copath, exit, registry, tempdir, write};
 
 fn optimum(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
     let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
-    let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
+    let dp = registry()
+        .build_strategy("dp", &PluginOptions::new())
+        .unwrap();
     let r = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
     assert_eq!(r.status, Status::Optimal);
     r.cost.unwrap()
@@ -55,7 +57,11 @@ fn algorithm_1_samples_are_optimal_by_dp() {
             },
         )
         .unwrap();
-        assert!(data.samples.len() > 10_000, "{} samples", data.samples.len());
+        assert!(
+            data.samples.len() > 10_000,
+            "{} samples",
+            data.samples.len()
+        );
         let mut rng = Rng::new(seed ^ 77);
         for _ in 0..150 {
             let s = data.samples[rng.below(data.samples.len())];
@@ -99,7 +105,10 @@ fn save_load_gives_identical_predictions() {
             lb.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
         );
         let (_, p) = problem_on(&g, s, d, m);
-        assert_eq!(predict_order(&model, &p, &mut a), predict_order(&back, &p, &mut b));
+        assert_eq!(
+            predict_order(&model, &p, &mut a),
+            predict_order(&back, &p, &mut b)
+        );
     }
 }
 
@@ -126,7 +135,11 @@ fn gcn_orders_are_permutations_and_never_beat_the_optimum() {
         let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
         assert_eq!(r.status, Status::Optimal);
         let ub = r.stats.upper_bound.expect("the gcn order is priced");
-        assert!(ub + 1e-9 >= r.cost.unwrap(), "bound {ub} below optimum {:?}", r.cost);
+        assert!(
+            ub + 1e-9 >= r.cost.unwrap(),
+            "bound {ub} below optimum {:?}",
+            r.cost
+        );
         assert!(close(r.cost.unwrap(), optimum(&g, s, d, m)));
     }
 }
@@ -169,8 +182,12 @@ fn constraint_channels_reach_models_that_have_them() {
         })
         .to_string()
     };
-    let p_plain = Problem::new(&copath::Instance::from_json_str(&inst_json(false), std::path::Path::new("a")).unwrap());
-    let p_forb = Problem::new(&copath::Instance::from_json_str(&inst_json(true), std::path::Path::new("b")).unwrap());
+    let p_plain = Problem::new(
+        &copath::Instance::from_json_str(&inst_json(false), std::path::Path::new("a")).unwrap(),
+    );
+    let p_forb = Problem::new(
+        &copath::Instance::from_json_str(&inst_json(true), std::path::Path::new("b")).unwrap(),
+    );
     let ch = copath::models::bounder::channels(&p_forb, &p_forb.original);
     assert_eq!(ch.len(), 1);
     assert_eq!(ch[0].0, "forbidden-nodes");
@@ -202,14 +219,27 @@ fn cli_refuses_missing_damaged_and_foreign_models() {
     };
     let inst = crate::common::write_json(dir.path(), "i.json", &instance(&g15));
     // No model.
-    copath(["solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn"])
-        .assert_code(exit::BAD_INPUT)
-        .assert_no_panic()
-        .assert_stderr_has(&["model", "copath train"]);
+    copath([
+        "solve",
+        inst.to_str().unwrap(),
+        "--strategy",
+        "bnb",
+        "--bounder",
+        "gcn",
+    ])
+    .assert_code(exit::BAD_INPUT)
+    .assert_no_panic()
+    .assert_stderr_has(&["model", "copath train"]);
     // Not a model.
     let junk = write(dir.path(), "junk.safetensors", b"not a model at all");
     copath([
-        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        "solve",
+        inst.to_str().unwrap(),
+        "--strategy",
+        "bnb",
+        "--bounder",
+        "gcn",
+        "--model",
         junk.to_str().unwrap(),
     ])
     .assert_code(exit::BAD_INPUT)
@@ -220,7 +250,13 @@ fn cli_refuses_missing_damaged_and_foreign_models() {
     let path = dir.path().join("other.safetensors");
     other.save(&path).unwrap();
     copath([
-        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        "solve",
+        inst.to_str().unwrap(),
+        "--strategy",
+        "bnb",
+        "--bounder",
+        "gcn",
+        "--model",
         path.to_str().unwrap(),
     ])
     .assert_code(exit::BAD_INPUT)
@@ -231,7 +267,13 @@ fn cli_refuses_missing_damaged_and_foreign_models() {
     let path = dir.path().join("own.safetensors");
     own.save(&path).unwrap();
     let run = copath([
-        "solve", inst.to_str().unwrap(), "--strategy", "bnb", "--bounder", "gcn", "--model",
+        "solve",
+        inst.to_str().unwrap(),
+        "--strategy",
+        "bnb",
+        "--bounder",
+        "gcn",
+        "--model",
         path.to_str().unwrap(),
     ]);
     run.assert_code(exit::SOLVED);
@@ -253,7 +295,11 @@ fn train_without_the_feature_says_how_to_get_it() {
     );
     let out = dir.path().join("m.safetensors");
     copath([
-        "train", "--graph", graph.to_str().unwrap(), "--out", out.to_str().unwrap(),
+        "train",
+        "--graph",
+        graph.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ])
     .assert_code(exit::BAD_INPUT)
     .assert_no_panic()
@@ -278,14 +324,29 @@ mod training {
         );
         let out = dir.path().join("m.safetensors");
         let run = copath([
-            "train", "--graph", graph.to_str().unwrap(), "--out", out.to_str().unwrap(),
-            "--states", "30000", "--epochs", "8", "--time-limit", "60", "--seed", "3", "--quiet",
+            "train",
+            "--graph",
+            graph.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--states",
+            "30000",
+            "--epochs",
+            "8",
+            "--time-limit",
+            "60",
+            "--seed",
+            "3",
+            "--quiet",
         ]);
         run.assert_code(exit::SOLVED).assert_no_panic();
         let summary = run.report();
         let acc = summary["val_accuracy"].as_f64().unwrap();
         let base = summary["baseline_accuracy"].as_f64().unwrap();
-        assert!(acc > base + 0.2, "validation accuracy {acc} vs uniform {base}");
+        assert!(
+            acc > base + 0.2,
+            "validation accuracy {acc} vs uniform {base}"
+        );
         let model = GcnModel::load(&out, &g).unwrap();
         assert_eq!(model.meta().training.origin, "train");
         assert!((model.meta().training.val_accuracy - acc).abs() < 1e-12);
@@ -305,7 +366,9 @@ mod training {
         }
         // Its bound is never below the optimum.
         let bounder = GcnBounder::new(ModelFile::read(&out).unwrap());
-        let bnb = registry().build_strategy("bnb", &PluginOptions::new()).unwrap();
+        let bnb = registry()
+            .build_strategy("bnb", &PluginOptions::new())
+            .unwrap();
         for k in [2usize, 4, 7] {
             let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
             let m = copath::framework::generate::random_mandatory(&g, a, b, k, rng.next_u64());
