@@ -153,6 +153,7 @@ fn main() -> anyhow::Result<()> {
 
 #[cfg(feature = "gcn")]
 fn tch_latency(model: &GcnModel, p: &Problem) -> anyhow::Result<()> {
+    copath::models::train::set_threads(1);
     let reference = copath::models::train::TchGcn::new(model)?;
     let set = p.mandatory.iter().fold(0u64, |acc, &v| acc | 1 << v);
     let reps = 2000;

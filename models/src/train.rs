@@ -23,6 +23,12 @@ use crate::model::{
     BASE_CHANNELS, FORMAT, GcnModel, Hyper, LayerParams, ModelMeta, Params, TrainingInfo,
 };
 
+/// Sets libtorch's intra-op thread count (see [`TrainConfig::threads`]).
+pub fn set_threads(n: usize) {
+    #[allow(clippy::cast_possible_truncation, clippy::cast_possible_wrap)]
+    tch::set_num_threads(n.clamp(1, 1024) as i32);
+}
+
 /// The libtorch version copath's `tch` binds.
 pub const LIBTORCH_VERSION: &str = "2.15.0";
 
