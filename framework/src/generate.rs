@@ -14,6 +14,7 @@
 //! | [`road_like`] | jittered grid with a random spanning tree, extra grid edges and diagonals | any n, 10⁶ in about half a second |
 //! | [`geometric`] | random points, k nearest neighbours, made connected | any n, grid-bucketed |
 //! | [`augv_like`] | 15–30 waypoints, 2–4 neighbours each, off-road costs | small n (O(n²)) |
+//! | [`grid`] | ⌈√n⌉-wide 4-neighbour grid, smooth random terrain costs | any n, 10⁶ in well under a second |
 //!
 //! [`random_mandatory`] draws a mandatory set for an instance on such a graph.
 //!
@@ -567,6 +568,81 @@ pub fn road_like(n: usize, seed: u64) -> Graph {
     b.build()
 }
 
+/// Grid spacing of [`grid`], in coordinate units (think metres).
+pub const GRID_SPACING: f64 = 100.0;
+
+/// Terrain of [`grid`] varies smoothly over blocks of this many cells.
+const TERRAIN_BLOCK: usize = 8;
+
+/// An undirected, connected 4-neighbour grid of `n` nodes with off-road-like costs.
+///
+/// Nodes sit row-major on a ⌈√n⌉-wide grid (the last row possibly partial), spaced
+/// [`GRID_SPACING`] apart; coordinates are stored. Every node is joined to its right
+/// and lower neighbour when it exists, so the graph is connected (each row is a path
+/// and every node below the first row links upwards). Costs model terrain: a random
+/// roughness in `[0, 1)` is drawn at every [`TERRAIN_BLOCK`]-th row and column and
+/// interpolated bilinearly in between (value noise), a node's terrain factor is
+/// `1 + 2 · roughness²` (mostly easy ground with rough patches, factor in `[1, 3)`),
+/// and an edge costs the spacing × the mean factor of its ends × a jitter in
+/// `[1, 1.1)`. Costs are therefore > 0 and at least the straight-line length.
+///
+/// # Complexity
+/// O(n) time and memory; 10⁶ nodes take a fraction of a second in a release build.
+///
+/// # Example
+/// ```
+/// let g = copath_framework::generate::grid(100, 1);
+/// assert_eq!(g.node_count(), 100);
+/// assert_eq!(g.arc_count(), 2 * 2 * 10 * 9);
+/// ```
+pub fn grid(n: usize, seed: u64) -> Graph {
+    let mut rng = Rng::new(seed);
+    let w = ceil_sqrt(n).max(1);
+    let rows = n.div_ceil(w);
+    // Roughness lattice: one value per block corner, row-major.
+    let lw = w / TERRAIN_BLOCK + 2;
+    let lh = rows / TERRAIN_BLOCK + 2;
+    let lattice: Vec<f64> = (0..lw * lh).map(|_| rng.unit_f64()).collect();
+    #[allow(clippy::cast_precision_loss)]
+    let factor: Vec<f64> = (0..n)
+        .map(|u| {
+            let (r, c) = (u / w, u % w);
+            let (br, bc) = (r / TERRAIN_BLOCK, c / TERRAIN_BLOCK);
+            let fy = (r % TERRAIN_BLOCK) as f64 / TERRAIN_BLOCK as f64;
+            let fx = (c % TERRAIN_BLOCK) as f64 / TERRAIN_BLOCK as f64;
+            let at = |dr: usize, dc: usize| lattice[(br + dr) * lw + bc + dc];
+            let top = at(0, 0) + (at(0, 1) - at(0, 0)) * fx;
+            let bottom = at(1, 0) + (at(1, 1) - at(1, 0)) * fx;
+            let rough = top + (bottom - top) * fy;
+            1.0 + 2.0 * rough * rough
+        })
+        .collect();
+    let mut b = GraphBuilder::new(n, false);
+    #[allow(clippy::cast_precision_loss)]
+    for u in 0..n {
+        b.set_coords(
+            u,
+            (u % w) as f64 * GRID_SPACING,
+            (u / w) as f64 * GRID_SPACING,
+        );
+    }
+    b.reserve(2 * n);
+    let edge = |b: &mut GraphBuilder, u: usize, v: usize, rng: &mut Rng| {
+        let cost = GRID_SPACING * 0.5 * (factor[u] + factor[v]) * rng.range_f64(1.0, 1.1);
+        #[allow(clippy::cast_possible_truncation)]
+        add(b, u as u32, v as u32, cost);
+    };
+    for u in 0..n {
+        if u % w + 1 < w && u + 1 < n {
+            edge(&mut b, u, u + 1, &mut rng);
+        }
+        if u + w < n {
+            edge(&mut b, u, u + w, &mut rng);
+        }
+    }
+    b.build()
+}
+
 /// `n` uniform random points in the square `[0, 1000)²`.
 fn random_points(n: usize, rng: &mut Rng) -> Vec<[f64; 2]> {
     (0..n)
@@ -918,14 +994,61 @@ mod tests {
     }
 
     #[test]
+    fn grid_is_a_connected_four_neighbour_grid_and_deterministic() {
+        for n in [1, 2, 3, 5, 16, 17, 99, 1000, 20_000] {
+            let g = grid(n, 9);
+            check_sound(&g, n);
+            let w = ceil_sqrt(n);
+            let xy = g.coords().unwrap();
+            for u in 0..n as NodeId {
+                assert!(g.neighbors(u).len() <= 4);
+                for (v, c) in g.arcs(u) {
+                    // Only horizontal and vertical neighbours, one spacing apart.
+                    let (u, v) = (u as usize, v as usize);
+                    let (lo, hi) = (u.min(v), u.max(v));
+                    assert!(hi == lo + w || (hi == lo + 1 && lo % w + 1 < w));
+                    assert!((dist(xy[u], xy[v]) - GRID_SPACING).abs() < 1e-9);
+                    assert!(c >= GRID_SPACING && c < 3.0 * 1.1 * GRID_SPACING);
+                }
+            }
+            assert_eq!(g.fingerprint(), grid(n, 9).fingerprint());
+        }
+        // A full 10 × 10 grid has 2 · 10 · 9 edges.
+        assert_eq!(grid(100, 1).arc_count(), 2 * 180);
+        assert_ne!(grid(400, 1).fingerprint(), grid(400, 2).fingerprint());
+        assert_eq!(grid(0, 1).node_count(), 0);
+    }
+
+    #[test]
+    fn grid_terrain_is_smooth_with_rough_patches() {
+        // Neighbouring cells differ little; the whole map spans easy and rough ground.
+        let g = grid(10_000, 3);
+        let (mut lo, mut hi, mut max_step) = (f64::INFINITY, 0.0f64, 0.0f64);
+        for u in 0..10_000 {
+            let costs = g.costs(u);
+            for &c in costs {
+                lo = lo.min(c);
+                hi = hi.max(c);
+            }
+            for w in costs.windows(2) {
+                max_step = max_step.max((w[0] - w[1]).abs());
+            }
+        }
+        assert!(lo < 1.2 * GRID_SPACING && hi > 2.3 * GRID_SPACING, "{lo} {hi}");
+        assert!(max_step < 0.8 * GRID_SPACING, "{max_step}");
+    }
+
+    #[test]
     fn pinned_fingerprints() {
         // The promise of this module: a seed means the same graph forever.
         assert_eq!(road_like(500, 1).fingerprint(), PINNED[0]);
         assert_eq!(geometric(500, 4, 1).fingerprint(), PINNED[1]);
         assert_eq!(augv_like(23, 1).fingerprint(), PINNED[2]);
         assert_eq!(random_mandatory(&augv_like(23, 1), 0, 22, 12, 1), PINNED_M);
+        assert_eq!(grid(500, 1).fingerprint(), PINNED_GRID);
     }
 
+    const PINNED_GRID: u64 = 17_490_117_201_271_917_754;
     const PINNED: [u64; 3] = [
         6_855_569_728_818_702_986,
         8_733_423_153_480_409_210,

@@ -167,6 +167,71 @@ impl JsonGraph {
     }
 }
 
+/// Writes `g` in the JSON graph format, one node or edge per line (each undirected
+/// edge once), streaming: nothing but the output buffer is allocated, so graphs of
+/// millions of nodes are written at the speed of the writer. The text for a graph is
+/// fixed (numbers as serde_json prints them), so a generated graph file can be
+/// compared byte for byte with a fresh run of its generator.
+///
+/// Wrap a file or stdout in a [`std::io::BufWriter`]: this makes many small writes.
+///
+/// # Errors
+/// The writer's I/O errors.
+///
+/// # Example
+/// ```
+/// use copath_framework::GraphBuilder;
+/// use copath_framework::formats::json::write_graph;
+/// let mut b = GraphBuilder::new(2, false);
+/// b.add_edge(0, 1, 2.5).unwrap();
+/// let mut out = Vec::new();
+/// write_graph(&b.build(), &mut out).unwrap();
+/// assert_eq!(
+///     String::from_utf8(out).unwrap(),
+///     "{\n  \"directed\": false,\n  \"nodes\": [\n    {\"id\": 0},\n    {\"id\": 1}\n  ],\n  \"edges\": [\n    {\"from\": 0, \"to\": 1, \"cost\": 2.5}\n  ]\n}\n"
+/// );
+/// ```
+pub fn write_graph<W: std::io::Write>(g: &Graph, mut out: W) -> std::io::Result<()> {
+    writeln!(out, "{{\n  \"directed\": {},\n  \"nodes\": [", g.is_directed())?;
+    let n = g.node_count();
+    let coords = g.coords();
+    for u in 0..n {
+        write!(out, "    {{\"id\": {u}")?;
+        if let Some(c) = coords {
+            out.write_all(b", \"x\": ")?;
+            json(&mut out, &c[u][0])?;
+            out.write_all(b", \"y\": ")?;
+            json(&mut out, &c[u][1])?;
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        if let Some(name) = g.name(u as NodeId) {
+            out.write_all(b", \"name\": ")?;
+            json(&mut out, name)?;
+        }
+        out.write_all(if u + 1 < n { b"},\n" } else { b"}\n" })?;
+    }
+    out.write_all(b"  ],\n  \"edges\": [")?;
+    let mut first = true;
+    for u in 0..n as NodeId {
+        for (v, c) in g.arcs(u) {
+            if g.is_directed() || u < v {
+                out.write_all(if first { b"\n" } else { b",\n" })?;
+                first = false;
+                write!(out, "    {{\"from\": {u}, \"to\": {v}, \"cost\": ")?;
+                json(&mut out, &c)?;
+                out.write_all(b"}")?;
+            }
+        }
+    }
+    out.write_all(if first { b"]\n}\n" } else { b"\n  ]\n}\n" })?;
+    Ok(())
+}
+
+/// Writes one value as serde_json prints it.
+fn json<W: std::io::Write, T: Serialize + ?Sized>(out: &mut W, v: &T) -> std::io::Result<()> {
+    serde_json::to_writer(out, v).map_err(std::io::Error::other)
+}
+
 /// Turns a serde_json error into a parse error with line and column.
 pub(crate) fn json_error(path: &std::path::Path, e: &serde_json::Error) -> Error {
     let what = match e.classify() {
@@ -177,4 +242,45 @@ pub(crate) fn json_error(path: &std::path::Path, e: &serde_json::Error) -> Error
     };
     // serde_json's message carries "at line L column C".
     Error::parse(path, format!("{what}: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_graphs_read_back_identically() {
+        for g in [
+            crate::generate::augv_like(23, 4),
+            crate::generate::grid(50, 2),
+            {
+                let mut b = GraphBuilder::new(3, true);
+                b.add_edge(0, 1, 1.0).unwrap();
+                b.add_edge(1, 0, 0.1).unwrap();
+                b.add_edge(2, 1, 1e-7).unwrap();
+                b.set_name(1, "a \"quoted\" name".to_string());
+                b.build()
+            },
+            GraphBuilder::new(1, false).build(),
+        ] {
+            let mut out = Vec::new();
+            write_graph(&g, &mut out).unwrap();
+            let text = String::from_utf8(out).unwrap();
+            let back: JsonGraph = serde_json::from_str(&text).unwrap();
+            let back = back.build().unwrap();
+            assert_eq!(back.node_count(), g.node_count());
+            assert_eq!(back.arc_count(), g.arc_count());
+            assert_eq!(back.is_directed(), g.is_directed());
+            assert_eq!(back.coords(), g.coords());
+            // Bit for bit (serde_json's float_roundtrip), so fingerprints survive a file.
+            assert_eq!(back.fingerprint(), g.fingerprint());
+            for u in 0..g.node_count() as NodeId {
+                assert_eq!(back.name(u), g.name(u));
+            }
+            // Same text as serde's own serialisation of the JSON form, up to layout.
+            let ours: serde_json::Value = serde_json::from_str(&text).unwrap();
+            let theirs = serde_json::to_value(JsonGraph::from_graph(&g)).unwrap();
+            assert_eq!(ours, theirs);
+        }
+    }
 }
