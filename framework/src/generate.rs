@@ -999,7 +999,7 @@ mod tests {
             let g = grid(n, 9);
             check_sound(&g, n);
             let w = ceil_sqrt(n);
-            let xy = g.coords().unwrap();
+            let xy = g.coords().expect("coordinates");
             for u in 0..n as NodeId {
                 assert!(g.neighbors(u).len() <= 4);
                 for (v, c) in g.arcs(u) {
@@ -1008,7 +1008,7 @@ mod tests {
                     let (lo, hi) = (u.min(v), u.max(v));
                     assert!(hi == lo + w || (hi == lo + 1 && lo % w + 1 < w));
                     assert!((dist(xy[u], xy[v]) - GRID_SPACING).abs() < 1e-9);
-                    assert!(c >= GRID_SPACING && c < 3.0 * 1.1 * GRID_SPACING);
+                    assert!((GRID_SPACING..3.0 * 1.1 * GRID_SPACING).contains(&c));
                 }
             }
             assert_eq!(g.fingerprint(), grid(n, 9).fingerprint());
@@ -1034,7 +1034,10 @@ mod tests {
                 max_step = max_step.max((w[0] - w[1]).abs());
             }
         }
-        assert!(lo < 1.2 * GRID_SPACING && hi > 2.3 * GRID_SPACING, "{lo} {hi}");
+        assert!(
+            lo < 1.2 * GRID_SPACING && hi > 2.3 * GRID_SPACING,
+            "{lo} {hi}"
+        );
         assert!(max_step < 0.8 * GRID_SPACING, "{max_step}");
     }
 

@@ -192,7 +192,11 @@ impl JsonGraph {
 /// );
 /// ```
 pub fn write_graph<W: std::io::Write>(g: &Graph, mut out: W) -> std::io::Result<()> {
-    writeln!(out, "{{\n  \"directed\": {},\n  \"nodes\": [", g.is_directed())?;
+    writeln!(
+        out,
+        "{{\n  \"directed\": {},\n  \"nodes\": [",
+        g.is_directed()
+    )?;
     let n = g.node_count();
     let coords = g.coords();
     for u in 0..n {
@@ -245,6 +249,7 @@ pub(crate) fn json_error(path: &std::path::Path, e: &serde_json::Error) -> Error
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
