@@ -8,6 +8,8 @@ use std::time::Duration;
 use clap::{Parser, Subcommand, ValueEnum};
 use copath::{Error, Instance, Limits, PluginOptions, Registry, SolveReport, Status};
 
+mod cli;
+
 /// Exit codes of `copath`, documented in the README.
 mod exit {
     /// Every instance solved (optimal, or feasible within limits).
@@ -62,6 +64,9 @@ enum Command {
     /// Cross-check: solve each instance with every exact strategy (and both MILP
     /// formulations), print a table, fail on any disagreement.
     Verify(VerifyArgs),
+    /// Generate seeded graphs (`gen graph`) and benchmark instance sets by the paper's
+    /// protocol (`gen instances`).
+    Gen(cli::generate::GenArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -369,6 +374,7 @@ fn main() -> ExitCode {
         Command::Solve(args) => solve_cmd(args),
         Command::List => list_cmd(),
         Command::Verify(args) => verify_cmd(args),
+        Command::Gen(args) => cli::generate::gen_cmd(args),
     };
     ExitCode::from(code)
 }

@@ -20,6 +20,8 @@ mod budget;
 mod dp_props;
 #[path = "it/forbidden.rs"]
 mod forbidden;
+#[path = "it/gen.rs"]
+mod generate;
 #[path = "it/memory.rs"]
 mod memory;
 #[path = "it/milp.rs"]
