@@ -25,8 +25,10 @@ pub use copath_solvers as solvers;
 
 pub use copath_framework::*;
 
+pub mod bench;
 pub mod crosscheck;
 pub mod instances;
+pub mod plot;
 pub use crosscheck::{CheckRow, InstanceCheck, Verdict, compare, contenders, verify_instance};
 
 /// What a program needs to load, solve and inspect instances.

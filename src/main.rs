@@ -67,6 +67,9 @@ enum Command {
     /// Generate seeded graphs (`gen graph`) and benchmark instance sets by the paper's
     /// protocol (`gen instances`).
     Gen(cli::generate::GenArgs),
+    /// Benchmark: every strategy x bounder on every instance of a folder; writes
+    /// results.jsonl, the paper's table (summary.md) and plots.
+    Bench(cli::bench::BenchArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -375,6 +378,7 @@ fn main() -> ExitCode {
         Command::List => list_cmd(),
         Command::Verify(args) => verify_cmd(args),
         Command::Gen(args) => cli::generate::gen_cmd(args),
+        Command::Bench(args) => cli::bench::bench_cmd(args),
     };
     ExitCode::from(code)
 }

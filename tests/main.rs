@@ -14,6 +14,8 @@ mod common;
 
 #[path = "it/bad_input.rs"]
 mod bad_input;
+#[path = "it/bench.rs"]
+mod bench;
 #[path = "it/budget.rs"]
 mod budget;
 #[path = "it/dp_props.rs"]

@@ -25,6 +25,40 @@ pub struct Instance {
     pub constraints: Vec<Box<dyn Constraint>>,
 }
 
+/// Graph files already read, by path: instances that name one `graph_file` share
+/// one graph ([`Instance::from_json_str_cached`]).
+#[derive(Debug, Clone, Default)]
+pub struct GraphCache {
+    graphs: std::collections::HashMap<std::path::PathBuf, Arc<Graph>>,
+}
+
+impl GraphCache {
+    /// The graph in `path` (any format [`read_graph`] takes), read on first use.
+    ///
+    /// # Errors
+    /// As [`read_graph`].
+    pub fn read(&mut self, path: &Path) -> Result<Arc<Graph>> {
+        // The canonical path, so `a/../g.json` and `g.json` are one entry.
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if let Some(g) = self.graphs.get(&key) {
+            return Ok(Arc::clone(g));
+        }
+        let g = Arc::new(read_graph(path)?);
+        self.graphs.insert(key, Arc::clone(&g));
+        Ok(g)
+    }
+
+    /// How many graphs were read.
+    pub fn len(&self) -> usize {
+        self.graphs.len()
+    }
+
+    /// Whether none was read.
+    pub fn is_empty(&self) -> bool {
+        self.graphs.is_empty()
+    }
+}
+
 fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
     let n = g.node_count();
     if id < n as u64 {
@@ -140,12 +174,25 @@ impl Instance {
     /// # Errors
     /// Parse and validation errors naming the file and field.
     pub fn from_json_str(text: &str, path: &Path) -> Result<Instance> {
+        Instance::from_json_str_cached(text, path, &mut GraphCache::default())
+    }
+
+    /// [`Instance::from_json_str`], reading a `graph_file` through `graphs`: many
+    /// instances that name one graph file share one graph, read once.
+    ///
+    /// # Errors
+    /// As [`Instance::from_json_str`].
+    pub fn from_json_str_cached(
+        text: &str,
+        path: &Path,
+        graphs: &mut GraphCache,
+    ) -> Result<Instance> {
         let raw: JsonInstance = serde_json::from_str(text).map_err(|e| json_error(path, &e))?;
         let graph = match (&raw.graph, &raw.graph_file) {
-            (Some(g), None) => g.build().map_err(|e| e.in_file(path))?,
+            (Some(g), None) => Arc::new(g.build().map_err(|e| e.in_file(path))?),
             (None, Some(f)) => {
                 let base = path.parent().unwrap_or(Path::new("."));
-                read_graph(&base.join(f))?
+                graphs.read(&base.join(f))?
             }
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
@@ -172,8 +219,7 @@ impl Instance {
             .name
             .clone()
             .unwrap_or_else(|| path.display().to_string());
-        Instance::new(name, Arc::new(graph), raw.start, raw.dest, constraints)
-            .map_err(|e| e.in_file(path))
+        Instance::new(name, graph, raw.start, raw.dest, constraints).map_err(|e| e.in_file(path))
     }
 
     /// The instance as JSON with the graph inline.

@@ -36,7 +36,7 @@ pub use constraint::{
 };
 pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
-pub use instance::Instance;
+pub use instance::{GraphCache, Instance};
 pub use limits::{LimitClock, Limits, StopReason};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};

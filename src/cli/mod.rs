@@ -1,5 +1,6 @@
 //! Subcommands of the `copath` binary that live outside `main.rs`: one module each.
 
+pub mod bench;
 pub mod generate;
 
 use std::io::Write as _;
@@ -34,4 +35,13 @@ pub fn write_streamed(
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// [`copath::framework::formats::write_atomic`], with an error message that says
+/// "write" (the framework's I/O error is worded for reading).
+pub fn write_file(path: &Path, contents: &[u8]) -> Result<(), String> {
+    copath::framework::formats::write_atomic(path, contents).map_err(|e| match e {
+        copath::Error::Io { path, source } => format!("cannot write {}: {source}", path.display()),
+        other => other.to_string(),
+    })
 }
