@@ -27,6 +27,7 @@ pub use copath_framework::*;
 
 pub mod bench;
 pub mod crosscheck;
+pub mod draw;
 pub mod instances;
 pub mod plot;
 pub use crosscheck::{CheckRow, InstanceCheck, Verdict, compare, contenders, verify_instance};

@@ -108,6 +108,10 @@ struct SolveArgs {
     /// e.g. `--option memory=8192` for dp's table budget in MiB.
     #[arg(long = "option", value_name = "KEY=VALUE", value_parser = parse_option)]
     options: Vec<(String, String)>,
+    /// Draw the solution into FILE as SVG: the graph, start, dest, mandatory nodes
+    /// numbered in service order, and the path; for a single instance file.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -188,6 +192,10 @@ fn status_code(s: Status) -> u8 {
 }
 
 fn solve_cmd(args: &SolveArgs) -> u8 {
+    if args.svg.is_some() && args.files.len() != 1 {
+        eprintln!("copath: error: --svg draws one instance; give exactly one instance file");
+        return exit::USAGE;
+    }
     let registry = match Registry::global() {
         Ok(r) => r,
         Err(e) => {
@@ -225,6 +233,9 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                     return exit::INTERNAL;
                 }
                 code = exit::worst(code, status_code(report.status));
+                if let Some(svg) = &args.svg {
+                    code = exit::worst(code, cli::svg::write_svg(file, &report, svg));
+                }
             }
             Err(e) => {
                 let msg = e.to_string();

@@ -36,6 +36,8 @@ mod registry;
 mod semantics;
 #[path = "it/strategies.rs"]
 mod strategies;
+#[path = "it/svg.rs"]
+mod svg;
 #[path = "it/tsplib.rs"]
 mod tsplib;
 #[path = "it/verify.rs"]

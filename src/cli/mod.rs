@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod generate;
+pub mod svg;
 
 use std::io::Write as _;
 use std::path::Path;
