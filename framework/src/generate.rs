@@ -580,7 +580,7 @@ const TERRAIN_BLOCK: usize = 8;
 /// [`GRID_SPACING`] apart; coordinates are stored. Every node is joined to its right
 /// and lower neighbour when it exists, so the graph is connected (each row is a path
 /// and every node below the first row links upwards). Costs model terrain: a random
-/// roughness in `[0, 1)` is drawn at every [`TERRAIN_BLOCK`]-th row and column and
+/// roughness in `[0, 1)` is drawn at every 8th row and column (`TERRAIN_BLOCK`) and
 /// interpolated bilinearly in between (value noise), a node's terrain factor is
 /// `1 + 2 · roughness²` (mostly easy ground with rough patches, factor in `[1, 3)`),
 /// and an edge costs the spacing × the mean factor of its ends × a jitter in
