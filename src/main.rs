@@ -8,7 +8,7 @@ use std::time::Duration;
 use clap::{Parser, Subcommand, ValueEnum};
 use copath::{Error, Instance, Limits, PluginOptions, Registry, SolveReport, Status};
 
-mod train_cmd;
+mod cli;
 
 /// Exit codes of `copath`, documented in the README.
 mod exit {
@@ -66,7 +66,13 @@ enum Command {
     Verify(VerifyArgs),
     /// Generate the paper's self-supervised data on a graph and train the GCN bounder
     /// for it (needs the `gcn` feature).
-    Train(train_cmd::TrainArgs),
+    Train(cli::train::TrainArgs),
+    /// Generate seeded graphs (`gen graph`) and benchmark instance sets by the paper's
+    /// protocol (`gen instances`).
+    Gen(cli::generate::GenArgs),
+    /// Benchmark: every strategy x bounder on every instance of a folder; writes
+    /// results.jsonl, the paper's table (summary.md) and plots.
+    Bench(cli::bench::BenchArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,6 +115,10 @@ struct SolveArgs {
     /// e.g. `--option memory=8192` for dp's table budget in MiB.
     #[arg(long = "option", value_name = "KEY=VALUE", value_parser = parse_option)]
     options: Vec<(String, String)>,
+    /// Draw the solution into FILE as SVG: the graph, start, dest, mandatory nodes
+    /// numbered in service order, and the path; for a single instance file.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -192,6 +202,10 @@ fn status_code(s: Status) -> u8 {
 }
 
 fn solve_cmd(args: &SolveArgs) -> u8 {
+    if args.svg.is_some() && args.files.len() != 1 {
+        eprintln!("copath: error: --svg draws one instance; give exactly one instance file");
+        return exit::USAGE;
+    }
     let registry = match Registry::global() {
         Ok(r) => r,
         Err(e) => {
@@ -232,6 +246,9 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                     return exit::INTERNAL;
                 }
                 code = exit::worst(code, status_code(report.status));
+                if let Some(svg) = &args.svg {
+                    code = exit::worst(code, cli::svg::write_svg(file, &report, svg));
+                }
             }
             Err(e) => {
                 let msg = e.to_string();
@@ -387,7 +404,9 @@ fn main() -> ExitCode {
         Command::Solve(args) => solve_cmd(args),
         Command::List => list_cmd(),
         Command::Verify(args) => verify_cmd(args),
-        Command::Train(args) => train_cmd::run(args),
+        Command::Train(args) => cli::train::run(args),
+        Command::Gen(args) => cli::generate::gen_cmd(args),
+        Command::Bench(args) => cli::bench::bench_cmd(args),
     };
     ExitCode::from(code)
 }

@@ -14,6 +14,8 @@ mod common;
 
 #[path = "it/bad_input.rs"]
 mod bad_input;
+#[path = "it/bench.rs"]
+mod bench;
 #[path = "it/budget.rs"]
 mod budget;
 #[path = "it/dp_props.rs"]
@@ -22,6 +24,8 @@ mod dp_props;
 mod forbidden;
 #[path = "it/gcn.rs"]
 mod gcn;
+#[path = "it/gen.rs"]
+mod generate;
 #[path = "it/memory.rs"]
 mod memory;
 #[path = "it/milp.rs"]
@@ -34,6 +38,8 @@ mod registry;
 mod semantics;
 #[path = "it/strategies.rs"]
 mod strategies;
+#[path = "it/svg.rs"]
+mod svg;
 #[path = "it/tsplib.rs"]
 mod tsplib;
 #[path = "it/verify.rs"]

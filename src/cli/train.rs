@@ -26,7 +26,7 @@ pub struct TrainArgs {
     /// Wall-time budget of the whole run (data generation and training), in seconds;
     /// the data generation takes at most `--data-share` of it. The best checkpoint so
     /// far is kept when it runs out.
-    #[arg(long, value_parser = super::parse_seconds)]
+    #[arg(long, value_parser = crate::parse_seconds)]
     pub time_limit: Option<Duration>,
     /// Share of `--time-limit` the data generation may use.
     #[arg(long, default_value_t = 0.25)]
@@ -104,14 +104,14 @@ pub fn run(args: &TrainArgs) -> u8 {
     ] {
         if !ok {
             eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
-            return super::exit::USAGE;
+            return crate::exit::USAGE;
         }
     }
     let graph = match read_training_graph(&args.graph) {
         Ok(g) => g,
         Err(e) => {
             eprintln!("copath: error: {e}");
-            return super::exit::BAD_INPUT;
+            return crate::exit::BAD_INPUT;
         }
     };
     let config = TrainConfig {
@@ -142,12 +142,19 @@ pub fn run(args: &TrainArgs) -> u8 {
         Ok(r) => r,
         Err(e) => {
             eprintln!("copath: error: {}: {e}", args.graph.display());
-            return super::error_code(&e);
+            return crate::error_code(&e);
         }
     };
-    if let Err(e) = model.save(&args.out) {
+    let bytes = match model.to_bytes() {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("copath: error: {e}");
+            return crate::exit::INTERNAL;
+        }
+    };
+    if let Err(e) = super::write_file(&args.out, &bytes) {
         eprintln!("copath: error: {e}");
-        return super::exit::BAD_INPUT;
+        return crate::exit::BAD_INPUT;
     }
     let summary = serde_json::json!({
         "model": args.out.display().to_string(),
@@ -170,10 +177,10 @@ pub fn run(args: &TrainArgs) -> u8 {
         "timed_out": report.timed_out,
         "seconds": report.elapsed.as_secs_f64(),
     });
-    if super::emit(&summary.to_string()) {
-        super::exit::SOLVED
+    if crate::emit(&summary.to_string()) {
+        crate::exit::SOLVED
     } else {
-        super::exit::INTERNAL
+        crate::exit::INTERNAL
     }
 }
 
@@ -186,5 +193,5 @@ pub fn run(args: &TrainArgs) -> u8 {
          run `eval \"$(scripts/setup-libtorch.sh --env)\"` and build with \
          `cargo build --release --features gcn` (models it writes work in every build)"
     );
-    super::exit::BAD_INPUT
+    crate::exit::BAD_INPUT
 }
