@@ -191,6 +191,20 @@ fn gcn_23_m12(c: &mut Criterion) {
     });
 }
 
+/// The paper's Algorithm 1 on a 23-node AUGV-like graph: 230 000 settled planning
+/// states (10 000 per destination), both cores.
+fn gcn_data_23(c: &mut Criterion) {
+    use copath::models::data::{DataConfig, generate};
+    let g = augv_like(23, 2);
+    let config = DataConfig {
+        states: 230_000,
+        ..DataConfig::default()
+    };
+    c.bench_function("gcn_data_23_230k_states", |b| {
+        b.iter(|| black_box(generate(black_box(&g), &config).expect("23 nodes fit").samples.len()));
+    });
+}
+
 fn large_config() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -202,6 +216,6 @@ criterion_group!(small, closure_dp, strategies_23_m12, gcn_23_m12);
 criterion_group! {
     name = large;
     config = large_config();
-    targets = closure_large, json_load
+    targets = closure_large, json_load, gcn_data_23
 }
 criterion_main!(small, large);

@@ -83,7 +83,7 @@ fn main() -> anyhow::Result<()> {
 
     println!();
     println!(
-        "| |M| | optimum | gcn gap % | local-search gap % | gcn vs local-search % | bnb(π) nodes, no bound | bnb(π) + local-search | bnb(π) + gcn | bnb(1-tree) + gcn | gcn ms/instance |"
+        "| \\|M\\| | optimum | gcn gap % | local-search gap % | gcn vs local-search % | bnb(π) nodes, no bound | bnb(π) + local-search | bnb(π) + gcn | bnb(1-tree) + gcn | gcn ms/instance |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let pi = PluginOptions::new().with("lower-bound", "pi");
