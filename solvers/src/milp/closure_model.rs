@@ -20,17 +20,75 @@
 //! the solution is a single path. The cuts are valid for every Hamiltonian path, so each
 //! round's optimum is a lower bound and the last one is the optimum.
 //!
+//! ## Precedence
+//!
+//! Without precedence pairs nothing of this section is added: the model and its rounds
+//! are as above. With pairs (the `Ordering` of the problem):
+//!
+//! - The arcs that no feasible order uses are left out: `i → j` when `j` must precede
+//!   `i` (directly or through a chain of pairs), start → `j` when `j` has a
+//!   predecessor, `i` → dest when `i` has a successor.
+//! - Each integer solution is checked against the pairs as well as for subtours. When
+//!   the start → dest part of it serves `b` at index `i` of the path before one of
+//!   `b`'s predecessors, the cut `Σ_{u∈S, v∉S} x_uv ≥ 2` is added for `S` the terminals
+//!   of the path up to `b` (valid: a feasible path starts in `S`, must leave it to serve
+//!   the predecessor, which is outside `S`, come back to serve `b`, and leave again
+//!   for the destination; the current path leaves `S` once, so it is cut off). This is
+//!   the precedence counterpart of the DFJ cut, added lazily in the same rounds.
+//! - After `LAZY_ROUNDS` (8) rounds without a feasible path, the position columns and
+//!   rows join the model (once): a continuous service position `u_i` per mandatory
+//!   terminal, `lo_i ≤ u_i ≤ hi_i` from the number of its ancestors and descendants,
+//!   linked to the arcs by the lifted Miller–Tucker–Zemlin rows of Desrochers and
+//!   Laporte with `M_ij = hi_i − lo_j + 1`:
+//!
+//! ```text
+//!   u_i − u_j + M_ij x_ij + (M_ij − 2) x_ji ≤ M_ij − 1   i ≠ j ∈ M     (x_ij = 1 ⇒ u_j = u_i + 1)
+//!   u_i + (hi_i − 1) x_0i ≤ hi_i                          i ∈ M         (first ⇒ u_i = 1)
+//!   u_i − (k − lo_i) x_i,k+1 ≥ lo_i                       i ∈ M         (last ⇒ u_i = k)
+//!   u_a + 1 ≤ u_b                                         each pair (a, b)
+//! ```
+//!
+//!   Every feasible path satisfies them with `u` its service positions. On an integer
+//!   solution `u` increases along every arc between mandatory terminals, so there is
+//!   no subtour and `u_a < u_b` means `a` comes first: the next round's solution is a
+//!   single path that respects every pair (the checks above still run on it; only a
+//!   backend's tolerance could make them fire). The cuts found so far stay and
+//!   strengthen the relaxation.
+//!
+//! Every round solves a relaxation of the feasible paths (all rows and cuts are valid
+//! for them) and the search ends only on a single path that respects every pair, so
+//! the last round's optimum is the optimum.
+//!
+//! Why both: on `augv_like(30)` instances with |M| = 8..16 (three per |M|, 20 s per
+//! solve, both backends), cuts alone needed dozens of rounds when there were about as
+//! many pairs as mandatory nodes and mostly hit the limit from |M| = 12; the position
+//! rows from the start end in one solve, but their weak relaxation made it slow, with
+//! few pairs much slower than cuts alone. Eight rounds of cuts, then the rows, finished
+//! on every instance where either alone did, at the price of being up to a few times
+//! slower than cuts alone on some instances with few pairs on microlp.
+//!
 //! ## References
 //! - G. Dantzig, R. Fulkerson, S. Johnson, "Solution of a large-scale traveling-salesman
 //!   problem", Operations Research 2(4), 1954 (the subtour elimination constraints).
+//! - C. E. Miller, A. W. Tucker, R. A. Zemlin, "Integer programming formulation of
+//!   traveling salesman problems", J. ACM 7(4), 1960.
+//! - M. Desrochers, G. Laporte, "Improvements and extensions to the Miller–Tucker–Zemlin
+//!   subtour elimination constraints", Operations Research Letters 10(1), 1991.
+//! - E. Balas, M. Fischetti, W. R. Pulleyblank, "The precedence-constrained asymmetric
+//!   traveling salesman polytope", Math. Programming 68, 1995 (cuts of the last kind).
 
 use copath_framework::{
     Closure, Error, LimitClock, Result, SearchOutcome, Solution, Status, StopReason,
 };
 
 use super::backend::{self, Backend, LinearModel, MipResult, Proof, Sense};
+use super::precedence::Ordering;
 
 const NO_COLUMN: usize = usize::MAX;
+
+/// Rounds of cuts alone (DFJ and precedence) before the position rows join them, when
+/// there are precedence pairs (see the module documentation).
+const LAZY_ROUNDS: u64 = 8;
 
 /// The binary columns of the closure arcs and the rows that do not change between
 /// rounds.
@@ -41,12 +99,15 @@ struct Model {
     /// Column of arc `i → j` at `i * t + j`, or [`NO_COLUMN`].
     column: Vec<usize>,
     t: usize,
+    /// Whether the position columns and rows are in the model.
+    positions: bool,
 }
 
 impl Model {
-    /// The degree model with the 2-cycle cuts, or `None` when some terminal has no
-    /// usable arc in or out (then no path exists).
-    fn new(c: &Closure) -> Option<Model> {
+    /// The degree model with the 2-cycle cuts, without the arcs that no order allowed
+    /// by `ord` uses; or `None` when some terminal has no usable arc in or out (then no
+    /// path exists).
+    fn new(c: &Closure, ord: &Ordering) -> Option<Model> {
         let k = c.mandatory_count();
         let t = k + 2;
         let dest = k + 1;
@@ -56,7 +117,7 @@ impl Model {
         for i in 0..=k {
             for j in 1..=dest {
                 let direct = i == 0 && j == dest;
-                if i == j || (direct && k > 0) {
+                if i == j || (direct && k > 0) || excluded(ord, i, j, k) {
                     continue;
                 }
                 let cost = c.cost(i, j);
@@ -101,6 +162,7 @@ impl Model {
             arcs,
             column,
             t,
+            positions: false,
         })
     }
 
@@ -120,6 +182,31 @@ impl Model {
         self.lp.add_row(terms, Sense::Le, rhs);
     }
 
+    /// Adds the position columns and rows of `ord` (once).
+    fn add_positions(&mut self, ord: &Ordering) {
+        if !self.positions {
+            add_positions(&mut self.lp, &self.column, self.t, ord);
+            self.positions = true;
+        }
+    }
+
+    /// Adds the cut for a path that serves `path[served_early]` before one of its
+    /// predecessors: the terminals `S` of `path[..=served_early]` are left at least
+    /// twice.
+    fn precedence_cut(&mut self, path: &[usize], served_early: usize) {
+        let mut in_s = vec![false; self.t];
+        for &i in &path[..=served_early] {
+            in_s[i] = true;
+        }
+        let terms = self
+            .arcs
+            .iter()
+            .filter(|&&(i, j)| in_s[i] && !in_s[j])
+            .map(|&(i, j)| (self.column[i * self.t + j], 1.0))
+            .collect();
+        self.lp.add_row(terms, Sense::Ge, 2.0);
+    }
+
     /// The successor of each terminal `0..=k` in an integer solution.
     fn successors(&self, values: &[f64], k: usize, backend: Backend) -> Result<Vec<usize>> {
         let mut succ = vec![NO_COLUMN; k + 1];
@@ -135,6 +222,66 @@ impl Model {
             return Err(bad_solution(backend, format!("terminal {i} is never left")));
         }
         Ok(succ)
+    }
+}
+
+/// Whether no feasible order uses the arc `i → j` (terminal indices, `k + 1` the dest).
+fn excluded(ord: &Ordering, i: usize, j: usize, k: usize) -> bool {
+    if ord.is_empty() {
+        return false;
+    }
+    let dest = k + 1;
+    match (i, j) {
+        (0, j) if j <= k => ord.has_ancestor(j),
+        (i, j) if j == dest => i >= 1 && ord.has_descendant(i),
+        (i, j) => ord.before(j, i),
+    }
+}
+
+/// The position columns `u_1..u_k` and their rows (see the module documentation).
+fn add_positions(lp: &mut LinearModel, column: &[usize], t: usize, ord: &Ordering) {
+    let k = t - 2;
+    let dest = k + 1;
+    #[allow(clippy::cast_precision_loss)]
+    let f = |x: usize| x as f64;
+    let mut u = vec![NO_COLUMN; t];
+    for (i, ui) in u.iter_mut().enumerate().take(k + 1).skip(1) {
+        let (lo, hi) = ord.range(i);
+        *ui = lp.add_column(0.0, f(lo), f(hi), false);
+    }
+    let arc = |i: usize, j: usize| column[i * t + j];
+    for i in 1..=k {
+        let (lo_i, hi_i) = ord.range(i);
+        for j in 1..=k {
+            let a = arc(i, j);
+            if i == j || a == NO_COLUMN {
+                continue;
+            }
+            let big = f(hi_i) - f(ord.range(j).0) + 1.0;
+            let mut terms = vec![(u[i], 1.0), (u[j], -1.0), (a, big)];
+            let back = arc(j, i);
+            if back != NO_COLUMN {
+                terms.push((back, big - 2.0));
+            }
+            lp.add_row(terms, Sense::Le, big - 1.0);
+        }
+        if arc(0, i) != NO_COLUMN && hi_i > 1 {
+            lp.add_row(
+                vec![(u[i], 1.0), (arc(0, i), f(hi_i) - 1.0)],
+                Sense::Le,
+                f(hi_i),
+            );
+        }
+        if arc(i, dest) != NO_COLUMN && lo_i < k {
+            lp.add_row(
+                vec![(u[i], 1.0), (arc(i, dest), -(f(k) - f(lo_i)))],
+                Sense::Ge,
+                f(lo_i),
+            );
+        }
+    }
+    for &(a, b) in ord.pairs() {
+        lp.add_row(vec![(u[a], 1.0), (u[b], -1.0)], Sense::Le, -1.0);
     }
 }
 
@@ -180,6 +327,23 @@ fn decompose(succ: &[usize], k: usize) -> (Vec<usize>, Vec<Vec<usize>>) {
     (path, cycles)
 }
 
+/// The indices `i` of `path` (terminal indices from the start) whose terminal has a
+/// predecessor that `path[..i]` does not serve.
+fn served_early(path: &[usize], ord: &Ordering) -> Vec<usize> {
+    if ord.is_empty() {
+        return Vec::new();
+    }
+    let mut served = vec![false; ord.terminal_count()];
+    let mut out = Vec::new();
+    for (i, &b) in path.iter().enumerate() {
+        if ord.pairs().iter().any(|&(a, bb)| bb == b && !served[a]) {
+            out.push(i);
+        }
+        served[b] = true;
+    }
+    out
+}
+
 /// A feasible order from the path part of a solution with subtours: the missing
 /// terminals inserted one by one where they cost least (for the time-limit incumbent).
 fn repair(c: &Closure, path: &[usize], missing: &[Vec<usize>]) -> Option<(Vec<usize>, f64)> {
@@ -210,7 +374,8 @@ fn max_bound(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     }
 }
 
-/// Solves the instance behind `c` to optimality (or until `clock` stops it).
+/// Solves the instance behind `c` under the pairs of `ord` to optimality (or until
+/// `clock` stops it).
 ///
 /// `stats.nodes` counts the MILP solves (one per round of cuts).
 ///
@@ -218,15 +383,37 @@ fn max_bound(a: Option<f64>, b: Option<f64>) -> Option<f64> {
 /// [`Error::Backend`] when the backend fails.
 pub(crate) fn solve(
     c: &Closure,
+    ord: &Ordering,
     clock: &LimitClock,
     backend: Backend,
     mip_gap: f64,
 ) -> Result<SearchOutcome> {
+    solve_with(c, ord, clock, backend, mip_gap, LAZY_ROUNDS)
+}
+
+/// [`solve`], adding the position rows after `lazy_rounds` rounds (before the first
+/// solve for 0, never for `u64::MAX`).
+fn solve_with(
+    c: &Closure,
+    ord: &Ordering,
+    clock: &LimitClock,
+    backend: Backend,
+    mip_gap: f64,
+    lazy_rounds: u64,
+) -> Result<SearchOutcome> {
     let k = c.mandatory_count();
-    let Some(mut model) = Model::new(c) else {
-        // A terminal that cannot be entered or left: no path serves it.
+    if ord.has_empty_range() {
+        // A terminal with more ancestors and descendants than positions: no order.
+        return Ok(SearchOutcome::infeasible(0));
+    }
+    let Some(mut model) = Model::new(c, ord) else {
+        // A terminal that cannot be entered or left (by an arc some feasible order
+        // could use): no path serves it.
         return Ok(SearchOutcome::infeasible(0));
     };
+    if !ord.is_empty() && lazy_rounds == 0 {
+        model.add_positions(ord);
+    }
     let mut rounds: u64 = 0;
     // The best round optimum so far: every round solves a relaxation of the path model.
     let mut lower_bound: Option<f64> = None;
@@ -256,7 +443,8 @@ pub(crate) fn solve(
         let succ = model.successors(&values, k, backend)?;
         let (path, cycles) = decompose(&succ, k);
         let bound = max_bound(lower_bound, bound);
-        if cycles.is_empty() {
+        let early = served_early(&path, ord);
+        if cycles.is_empty() && early.is_empty() {
             let order = path[1..path.len() - 1].to_vec();
             let cost = c.order_cost(&order);
             return Ok(match proof {
@@ -279,7 +467,7 @@ pub(crate) fn solve(
             });
         }
         if proof == Proof::TimeLimit {
-            let incumbent = repair(c, &path, &cycles);
+            let incumbent = repair(c, &path, &cycles).filter(|(o, _)| ord.respects(o));
             let lb = match &incumbent {
                 Some((_, cost)) => bound.map(|b| b.min(*cost)),
                 None => bound,
@@ -294,6 +482,12 @@ pub(crate) fn solve(
         lower_bound = bound;
         for cycle in &cycles {
             model.cut(cycle);
+        }
+        for &i in &early {
+            model.precedence_cut(&path, i);
+        }
+        if !ord.is_empty() && rounds >= lazy_rounds {
+            model.add_positions(ord);
         }
     }
 }
@@ -336,11 +530,143 @@ mod tests {
             .collect();
         let c = Closure::from_matrix((0..t as u32).collect(), cost);
         for &b in Backend::available() {
-            let out = solve(&c, &LimitClock::unlimited(), b, 0.0).unwrap();
+            let out = solve(&c, &no_pairs(6), &LimitClock::unlimited(), b, 0.0).unwrap();
             assert_eq!(out.status, Status::Optimal, "{b}");
             // 0 -> 1 -> 2 -> 3 -> 4 -> 5 -> 6 -> 50 costs 102 + 52.
             assert_eq!(out.cost, Some(154.0), "{b}");
         }
+    }
+
+    fn no_pairs(k: usize) -> Ordering {
+        Ordering::from_pairs(k, Vec::new())
+    }
+
+    #[test]
+    fn positions_enforce_the_pairs() {
+        // Terminals on a line at 0, 1, 2, 3, 4 (start, three mandatory, dest at 4).
+        let xs = [0.0f64, 1.0, 2.0, 3.0, 4.0];
+        let cost: Vec<f64> = (0..5)
+            .flat_map(|i| (0..5).map(move |j| (xs[i] - xs[j]).abs()))
+            .collect();
+        let c = Closure::from_matrix(vec![0, 1, 2, 3, 4], cost);
+        for &b in Backend::available() {
+            // 3 before 1: every such order costs 8 (the line optimum is 4).
+            let ord = Ordering::from_pairs(3, vec![(3, 1)]);
+            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            assert_eq!(out.status, Status::Optimal, "{b}");
+            assert_eq!(out.cost, Some(8.0), "{b}");
+            assert!(matches!(out.solution, Some(Solution::Order(ref o)) if ord.respects(o)));
+            // A chain against the line: 3, 2, 1.
+            let ord = Ordering::from_pairs(3, vec![(3, 2), (2, 1)]);
+            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            assert_eq!(out.cost, Some(8.0), "{b}");
+            assert!(matches!(out.solution, Some(Solution::Order(ref o)) if o == &[3, 2, 1]));
+            // A cycle that leaves every position possible for 3 but none for the order.
+            let ord = Ordering::from_pairs(3, vec![(1, 2), (2, 1)]);
+            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            assert_eq!(out.status, Status::Infeasible, "{b}");
+        }
+    }
+
+    /// The best order respecting `ord`, by enumeration.
+    fn brute_force(c: &Closure, ord: &Ordering) -> f64 {
+        fn go(c: &Closure, ord: &Ordering, order: &mut Vec<usize>, best: &mut f64) {
+            let k = c.mandatory_count();
+            if order.len() == k {
+                *best = best.min(c.order_cost(order));
+                return;
+            }
+            for i in 1..=k {
+                if !order.contains(&i) {
+                    order.push(i);
+                    if ord.respects(order) {
+                        go(c, ord, order, best);
+                    }
+                    order.pop();
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        go(c, ord, &mut Vec::new(), &mut best);
+        best
+    }
+
+    #[test]
+    fn cuts_alone_positions_alone_and_both_are_exact() {
+        // Random asymmetric matrices with some missing arcs, random pairs (cycles too).
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = |n: usize| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed % n as u64) as usize
+        };
+        for case in 0..60 {
+            let k = 2 + next(5);
+            let t = k + 2;
+            let cost: Vec<f64> = (0..t * t)
+                .map(|a| match (a / t == a % t, next(10)) {
+                    (true, _) => 0.0,
+                    (false, 0) => f64::INFINITY,
+                    _ => (1 + next(30)) as f64,
+                })
+                .collect();
+            let c = Closure::from_matrix((0..t as u32).collect(), cost);
+            let pairs: Vec<(usize, usize)> = (0..1 + next(k + 2))
+                .map(|_| (1 + next(k), 1 + next(k)))
+                .filter(|(a, b)| a != b)
+                .collect();
+            let ord = Ordering::from_pairs(k, pairs.clone());
+            let want = brute_force(&c, &ord);
+            for lazy in [0, 2, LAZY_ROUNDS, u64::MAX] {
+                let out = solve_with(
+                    &c,
+                    &ord,
+                    &LimitClock::unlimited(),
+                    Backend::Microlp,
+                    0.0,
+                    lazy,
+                )
+                .unwrap();
+                let label = format!("case {case}, k = {k}, pairs {pairs:?}, lazy {lazy}");
+                if want.is_finite() {
+                    assert_eq!(out.status, Status::Optimal, "{label}");
+                    assert!(
+                        (out.cost.unwrap() - want).abs() < 1e-9,
+                        "{label}: {:?} vs {want}",
+                        out.cost
+                    );
+                    let Some(Solution::Order(o)) = &out.solution else {
+                        panic!("{label}: no order");
+                    };
+                    assert!(ord.respects(o), "{label}: {o:?}");
+                } else {
+                    assert_eq!(out.status, Status::Infeasible, "{label}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_precedence_cut_removes_a_path_that_breaks_a_pair() {
+        // Without position rows (no pairs in the model), the optimum 0 -> 1 -> 2 -> 3
+        // breaks the pair (2, 1); the cut on S = {0, 1} forces a second exit from S.
+        let xs = [0.0f64, 1.0, 2.0, 3.0];
+        let cost: Vec<f64> = (0..4)
+            .flat_map(|i| (0..4).map(move |j| (xs[i] - xs[j]).abs()))
+            .collect();
+        let c = Closure::from_matrix(vec![0, 1, 2, 3], cost);
+        let mut model = Model::new(&c, &no_pairs(2)).unwrap();
+        model.precedence_cut(&[0, 1, 2, 3], 1);
+        let MipResult::Solved { values, .. } =
+            backend::solve(Backend::Microlp, &model.lp, None, 0.0).unwrap()
+        else {
+            panic!("no solution");
+        };
+        let succ = model.successors(&values, 2, Backend::Microlp).unwrap();
+        let (path, cycles) = decompose(&succ, 2);
+        assert!(cycles.is_empty());
+        assert_eq!(path, vec![0, 2, 1, 3]);
     }
 
     #[test]
@@ -349,7 +675,14 @@ mod tests {
         // Mandatory terminal 1 cannot be entered.
         let cost = vec![0.0, inf, 1.0, 1.0, 0.0, 1.0, 1.0, inf, 0.0];
         let c = Closure::from_matrix(vec![0, 1, 2], cost);
-        let out = solve(&c, &LimitClock::unlimited(), Backend::Microlp, 0.0).unwrap();
+        let out = solve(
+            &c,
+            &no_pairs(1),
+            &LimitClock::unlimited(),
+            Backend::Microlp,
+            0.0,
+        )
+        .unwrap();
         assert_eq!(out.status, Status::Infeasible);
     }
 }

@@ -9,6 +9,11 @@
 //!   single-commodity flow for connectivity ([`graph_model`]). It never computes the
 //!   closure, so it checks the closure code too; its model grows with the graph.
 //!
+//! `closure` models precedence pairs (`precedence`, `ordered`) exactly, and adds
+//! nothing for them when there are none: precedence cuts and, after a few rounds,
+//! service-position (MTZ) rows. The strategy does not declare the capability until
+//! `graph` does too.
+//!
 //! Two backends (option `backend`): `microlp` (pure Rust, always built) and `highs`
 //! (HiGHS, with the `highs` cargo feature; then the default). Options `mip-gap` (a
 //! relative gap at which the backend may stop, default 0: prove optimality) and the
@@ -30,6 +35,7 @@
 mod backend;
 pub mod closure_model;
 pub mod graph_model;
+mod precedence;
 
 use std::str::FromStr;
 
@@ -38,6 +44,7 @@ use copath_framework::{
     Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
     StrategyRegistration,
 };
+use precedence::Ordering;
 
 /// Largest |M| the `closure` formulation takes with `microlp`: a few minutes of
 /// branching at worst on the instances measured (see the README's benchmark).
@@ -238,9 +245,10 @@ impl SearchStrategy for Milp {
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let ord = Ordering::new(ctx.problem);
         match self.formulation {
             Formulation::Closure => {
-                closure_model::solve(ctx.closure()?, ctx.clock, self.backend, self.mip_gap)
+                closure_model::solve(ctx.closure()?, &ord, ctx.clock, self.backend, self.mip_gap)
             }
             Formulation::Graph => {
                 graph_model::solve(ctx.problem, ctx.clock, self.backend, self.mip_gap)
