@@ -1,10 +1,12 @@
-//! `precedence` and `ordered`: every strategy that supports it against a brute force over the orders
-//! that respect the pairs; MILP refuses it clearly; bad inputs and cycles.
+//! `precedence` and `ordered`: every strategy against a brute force over the orders that
+//! respect the pairs (`milp` in both formulations on every backend of the build); bad
+//! inputs and cycles.
 
 use std::ffi::OsStr;
 use std::path::Path;
 
-use copath::{Limits, PluginOptions, Status};
+use copath::solvers::milp::{Backend, Formulation, Milp};
+use copath::{Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status};
 use proptest::prelude::*;
 
 use crate::common::{
@@ -138,6 +140,63 @@ const STRATEGIES: &[(&str, &[(&str, &str)], &str)] = &[
     ("astar-mst", &[], "none"),
 ];
 
+/// `milp` in every (formulation, backend) of this build.
+fn milp_variants() -> Vec<Milp> {
+    let mut out = Vec::new();
+    for &b in Backend::available() {
+        for f in [Formulation::Closure, Formulation::Graph] {
+            out.push(Milp::new(f, b));
+        }
+    }
+    out
+}
+
+/// Checks a report against the brute-force `optimum` of `c`: optimal at that cost and
+/// serving in precedence order, or infeasible when nothing respects the pairs.
+fn check(c: &Case, optimum: f64, who: &str, r: &SolveReport) -> Result<(), TestCaseError> {
+    if optimum.is_finite() {
+        prop_assert_eq!(r.status, Status::Optimal, "{}: {:?}", who, r);
+        prop_assert!(
+            close(r.cost.unwrap(), optimum),
+            "{}: {:?} vs {}",
+            who,
+            r.cost,
+            optimum
+        );
+        let order: Vec<usize> = r
+            .order
+            .as_ref()
+            .unwrap()
+            .iter()
+            .map(|&v| v as usize)
+            .collect();
+        for &(a, b) in &c.pairs {
+            let pa = order.iter().position(|&x| x == a);
+            let pb = order.iter().position(|&x| x == b);
+            prop_assert!(
+                pa < pb,
+                "{}: {} must be served before {} in {:?}",
+                who,
+                a,
+                b,
+                order
+            );
+        }
+    } else {
+        prop_assert_eq!(r.status, Status::Infeasible, "{}: {:?}", who, r);
+    }
+    Ok(())
+}
+
+fn solve_with(inst: &Instance, m: &Milp) -> Result<SolveReport, TestCaseError> {
+    copath::solve(inst, m, None, Limits::NONE)
+        .map_err(|e| TestCaseError::fail(format!("{}: {e}", milp_label(m))))
+}
+
+fn milp_label(m: &Milp) -> String {
+    format!("milp({}, {})", m.formulation(), m.backend())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
@@ -154,20 +213,72 @@ proptest! {
             let b = registry().build_bounder(bounder, &o).unwrap();
             let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), Limits::NONE)
                 .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
-            if optimum.is_finite() {
-                prop_assert_eq!(r.status, Status::Optimal, "{} {:?}: {:?}", name, opts, r);
-                prop_assert!(close(r.cost.unwrap(), optimum), "{} {:?}: {:?} vs {}", name, opts, r.cost, optimum);
-                let order: Vec<usize> = r.order.unwrap().iter().map(|&v| v as usize).collect();
-                for &(a, b) in &c.pairs {
-                    let pa = order.iter().position(|&x| x == a);
-                    let pb = order.iter().position(|&x| x == b);
-                    prop_assert!(pa < pb, "{}: {} must be served before {} in {:?}", name, a, b, order);
-                }
-            } else {
-                prop_assert_eq!(r.status, Status::Infeasible, "{} {:?}: {:?}", name, opts, r);
-            }
+            check(&c, optimum, &format!("{name} {opts:?}"), &r)?;
+        }
+        for m in milp_variants() {
+            let r = solve_with(&inst, &m)?;
+            check(&c, optimum, &milp_label(&m), &r)?;
         }
     }
+
+    /// Denser pair sets than above (chains, and cycles that make the instance
+    /// infeasible), for the formulations whose precedence rows are new.
+    #[test]
+    fn milp_serves_in_precedence_order_under_many_pairs(c in many_pairs()) {
+        let inst = copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
+        let optimum = c.optimum();
+        let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
+        let r = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
+        check(&c, optimum, "dp", &r)?;
+        for m in milp_variants() {
+            let r = solve_with(&inst, &m)?;
+            check(&c, optimum, &milp_label(&m), &r)?;
+        }
+    }
+}
+
+/// Up to 7 served nodes with 1 to 7 pairs among them: chains, forks, and now and then a
+/// cycle (then the instance is infeasible).
+fn many_pairs() -> impl Strategy<Value = Case> {
+    (5usize..=10, any::<bool>(), any::<u64>()).prop_map(|(n, directed, seed)| {
+        let mut rng = crate::common::Rng::new(seed);
+        let m = rng.below(3 * n) + 2 * n;
+        let edges: Vec<Edge> = (0..m)
+            .map(|_| (rng.below(n), rng.below(n), (1 + rng.below(20)) as f64 * 0.5))
+            .collect();
+        let start = rng.below(n);
+        let dest = if rng.below(4) == 0 {
+            start
+        } else {
+            rng.below(n)
+        };
+        let mut pool: Vec<usize> = (0..n).filter(|&u| u != start && u != dest).collect();
+        for i in (1..pool.len()).rev() {
+            pool.swap(i, rng.below(i + 1));
+        }
+        pool.truncate(7);
+        let mut pairs = Vec::new();
+        for _ in 0..1 + rng.below(7) {
+            let i = rng.below(pool.len() - 1);
+            // Mostly forward along the pool (acyclic), sometimes backward.
+            let j = i + 1 + rng.below(pool.len() - 1 - i);
+            pairs.push(if rng.below(10) == 0 {
+                (pool[j], pool[i])
+            } else {
+                (pool[i], pool[j])
+            });
+        }
+        let mandatory: Vec<usize> = pool.iter().copied().filter(|_| rng.below(2) == 0).collect();
+        Case {
+            n,
+            directed,
+            edges,
+            start,
+            dest,
+            mandatory,
+            pairs,
+        }
+    })
 }
 
 fn solve(v: &serde_json::Value, extra: &[&str]) -> crate::common::Run {
@@ -208,16 +319,81 @@ fn passing_through_is_not_serving() {
 
 #[test]
 fn a_cycle_of_pairs_is_infeasible() {
-    let r = solve(&line(serde_json::json!([[1, 3], [3, 2], [2, 1]])), &[]);
-    r.assert_code(exit::INFEASIBLE).assert_no_panic();
-    assert_eq!(r.report()["status"], "infeasible");
+    let cycle = line(serde_json::json!([[1, 3], [3, 2], [2, 1]]));
+    for extra in [
+        &[][..],
+        &["--strategy", "milp"],
+        &["--strategy", "milp", "--option", "formulation=graph"],
+    ] {
+        let r = solve(&cycle, extra);
+        r.assert_code(exit::INFEASIBLE).assert_no_panic();
+        assert_eq!(r.report()["status"], "infeasible", "{extra:?}");
+    }
+    // A cycle among some of the nodes only, next to a free one: every node still has a
+    // position, so the empty-range shortcut does not apply and the model must prove it.
+    let mut v = line(serde_json::json!([[1, 2], [2, 1]]));
+    v["constraints"][0]["nodes"] = serde_json::json!([3]);
+    for m in milp_variants() {
+        let inst = Instance::from_json_str(&v.to_string(), Path::new("c.json")).unwrap();
+        let r = copath::solve(&inst, &m, None, Limits::NONE).unwrap();
+        assert_eq!(r.status, Status::Infeasible, "{}", milp_label(&m));
+    }
 }
 
 #[test]
-fn milp_says_it_does_not_support_precedence() {
-    let r = solve(&line(serde_json::json!([[3, 1]])), &["--strategy", "milp"]);
-    r.assert_code(exit::BAD_INPUT).assert_no_panic();
-    r.assert_stderr_has(&["milp", "precedence", "does not support"]);
+fn milp_serves_in_precedence_order_in_both_formulations() {
+    // 3 before 1 on the line 0 - 1 - 2 - 3 - 4: the walk passes 1 on the way to 3 (a
+    // visit), serves 3, and comes back to serve 1.
+    for extra in [
+        &["--strategy", "milp"][..],
+        &["--strategy", "milp", "--option", "formulation=graph"],
+        &["--strategy", "milp", "--option", "backend=microlp"],
+        &[
+            "--strategy",
+            "milp",
+            "--option",
+            "formulation=graph",
+            "--option",
+            "backend=microlp",
+        ],
+    ] {
+        let r = solve(&line(serde_json::json!([[3, 1]])), extra);
+        r.assert_code(exit::SOLVED).assert_no_panic();
+        let rep = r.report();
+        assert_eq!(rep["status"], "optimal", "{extra:?}: {rep}");
+        assert_eq!(rep["cost"].as_f64(), Some(8.0), "{extra:?}: {rep}");
+        assert_eq!(rep["order"], serde_json::json!([3, 1]), "{extra:?}: {rep}");
+        let path = crate::common::nodes(&rep["path"]);
+        let at3 = path.iter().position(|&v| v == 3).unwrap();
+        assert!(path[at3..].contains(&1), "{extra:?}: {rep}");
+    }
+}
+
+#[test]
+fn verify_runs_every_row_on_a_precedence_instance() {
+    // No row is skipped as unsupported: milp takes precedence in both formulations.
+    let dir = tempdir();
+    let f = write_json(
+        dir.path(),
+        "p.json",
+        &line(serde_json::json!([[3, 1], [2, 1]])),
+    );
+    let r = copath([OsStr::new("verify"), f.as_os_str()]);
+    r.assert_code(exit::SOLVED).assert_no_panic();
+    assert!(!r.stdout.contains("skipped"), "{}", r.stdout);
+    for label in ["milp(closure", "milp(graph"] {
+        let row = r
+            .stdout
+            .lines()
+            .find(|l| l.trim_start().starts_with(label))
+            .unwrap_or_else(|| panic!("no {label} row:\n{}", r.stdout));
+        assert!(row.contains(" optimal "), "{row}");
+    }
+    assert!(
+        r.stdout.contains("verdict: agree, optimum 8 "),
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]
@@ -339,10 +515,19 @@ fn ordered_is_a_chain_of_precedence_pairs() {
             .push(serde_json::json!({"type": "ordered", "nodes": seq}));
         let inst = copath::Instance::from_json_str(&v.to_string(), Path::new("o.json")).unwrap();
         let optimum = c.optimum();
-        for name in ["dp", "bnb", "astar-mst"] {
-            let s = registry()
-                .build_strategy(name, &PluginOptions::new())
-                .unwrap();
+        let mut lineup: Vec<(String, Box<dyn SearchStrategy>)> = ["dp", "bnb", "astar-mst"]
+            .into_iter()
+            .map(|name| {
+                let s = registry()
+                    .build_strategy(name, &PluginOptions::new())
+                    .unwrap();
+                (name.to_string(), s)
+            })
+            .collect();
+        for m in milp_variants() {
+            lineup.push((milp_label(&m), Box::new(m)));
+        }
+        for (name, s) in &lineup {
             let r = copath::solve(&inst, s.as_ref(), None, Limits::NONE).unwrap();
             if optimum.is_finite() {
                 assert_eq!(r.status, Status::Optimal, "{name}");

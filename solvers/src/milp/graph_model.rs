@@ -24,6 +24,11 @@
 //! Arcs that no start → dest walk can use (their tail unreachable from the start, or
 //! the destination unreachable from their head) are left out of the model.
 //!
+//! This model knows nothing of service order: the walk it returns serves each
+//! mandatory node at its first visit. Under precedence pairs the formulation solves the
+//! layered model of `graph_layered` instead, on the same usable arcs; without
+//! pairs it is not built.
+//!
 //! ## References
 //! - C. Hierholzer, "Über die Möglichkeit, einen Linienzug ohne Wiederholung und ohne
 //!   Unterbrechung zu umfahren", Math. Annalen 6, 1873.
@@ -37,6 +42,8 @@ use copath_framework::{
 };
 
 use super::backend::{self, Backend, LinearModel, MipResult, Proof, Sense};
+use super::graph_layered;
+use super::precedence::Ordering;
 
 /// Nodes reached from `from` along `adj` (breadth first).
 fn reach<'a>(n: usize, from: NodeId, adj: impl Fn(NodeId) -> &'a [NodeId]) -> Vec<bool> {
@@ -54,7 +61,7 @@ fn reach<'a>(n: usize, from: NodeId, adj: impl Fn(NodeId) -> &'a [NodeId]) -> Ve
 }
 
 /// An arc `(from, to, cost)`.
-type Arc3 = (NodeId, NodeId, f64);
+pub(super) type Arc3 = (NodeId, NodeId, f64);
 
 /// The arcs a start → dest walk can use, and which nodes the start reaches and which
 /// reach the destination.
@@ -162,7 +169,7 @@ fn build(problem: &Problem, arcs: Vec<Arc3>) -> Model {
 /// The walk of the start's component of the multigraph that traverses arc `a`
 /// `counts[a]` times: an Euler trail from `start` (Hierholzer). Arcs of other
 /// components are left out.
-fn euler_walk(n: usize, arcs: &[Arc3], counts: &[u32], start: NodeId) -> Vec<NodeId> {
+pub(super) fn euler_walk(n: usize, arcs: &[Arc3], counts: &[u32], start: NodeId) -> Vec<NodeId> {
     let mut adj: Vec<Vec<NodeId>> = vec![Vec::new(); n];
     for (&(u, v, _), &c) in arcs.iter().zip(counts) {
         for _ in 0..c {
@@ -186,15 +193,16 @@ fn euler_walk(n: usize, arcs: &[Arc3], counts: &[u32], start: NodeId) -> Vec<Nod
     walk
 }
 
-/// Solves `problem` on its (restricted) graph.
+/// Solves `problem` on its (restricted) graph, under the pairs of `ord`.
 ///
 /// `stats.nodes` counts the MILP solves (one).
 ///
 /// # Errors
 /// [`Error::Backend`] when the backend fails or returns a solution whose walk misses a
-/// mandatory node.
+/// mandatory node (or, under precedence, serves against a pair).
 pub(crate) fn solve(
     problem: &Problem,
+    ord: &Ordering,
     clock: &LimitClock,
     backend: Backend,
     mip_gap: f64,
@@ -226,6 +234,9 @@ pub(crate) fn solve(
     }
     if let Some(reason) = clock.check(0) {
         return Ok(SearchOutcome::stopped(reason, None, None, 0));
+    }
+    if !ord.is_empty() {
+        return solve_layered(problem, ord, arcs, clock, backend, mip_gap);
     }
     let model = build(problem, arcs);
     let (values, proof, bound) =
@@ -267,13 +278,57 @@ pub(crate) fn solve(
             ),
         });
     }
+    Ok(outcome(g, path, order, proof, bound))
+}
+
+/// [`solve`] under precedence pairs, with the layered model.
+fn solve_layered(
+    problem: &Problem,
+    ord: &Ordering,
+    arcs: Vec<Arc3>,
+    clock: &LimitClock,
+    backend: Backend,
+    mip_gap: f64,
+) -> Result<SearchOutcome> {
+    if ord.has_empty_range() {
+        // A mandatory node with more ancestors and descendants than positions.
+        return Ok(SearchOutcome::infeasible(0));
+    }
+    let Some(model) = graph_layered::build(problem, arcs, ord) else {
+        return Ok(SearchOutcome::infeasible(0));
+    };
+    let (values, proof, bound) =
+        match backend::solve(backend, &model.lp, clock.remaining(), mip_gap)? {
+            MipResult::Infeasible => return Ok(SearchOutcome::infeasible(1)),
+            MipResult::Stopped => {
+                return Ok(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 1));
+            }
+            MipResult::Solved {
+                values,
+                proof,
+                bound,
+                ..
+            } => (values, proof, bound),
+        };
+    let (path, order) = model.decode(&values, problem, ord, backend)?;
+    Ok(outcome(&problem.graph, path, order, proof, bound))
+}
+
+/// The outcome for the walk `path` serving `order`, with the backend's proof and bound.
+fn outcome(
+    g: &Graph,
+    path: Vec<NodeId>,
+    order: Vec<NodeId>,
+    proof: Proof,
+    bound: Option<f64>,
+) -> SearchOutcome {
     let cost: f64 = path
         .windows(2)
         .map(|w| g.arc_cost(w[0], w[1]).unwrap_or(f64::INFINITY))
         .sum();
     let solution = Solution::Walk { path, order };
     let bound = bound.map(|b| b.min(cost));
-    Ok(match proof {
+    match proof {
         Proof::Optimal => SearchOutcome::optimal(solution, cost, 1),
         Proof::Gap => SearchOutcome {
             status: Status::Feasible,
@@ -287,7 +342,7 @@ pub(crate) fn solve(
         Proof::TimeLimit => {
             SearchOutcome::stopped(StopReason::TimeLimit, Some((solution, cost)), bound, 1)
         }
-    })
+    }
 }
 
 #[cfg(test)]

@@ -9,10 +9,10 @@
 //!   single-commodity flow for connectivity ([`graph_model`]). It never computes the
 //!   closure, so it checks the closure code too; its model grows with the graph.
 //!
-//! `closure` models precedence pairs (`precedence`, `ordered`) exactly, and adds
-//! nothing for them when there are none: precedence cuts and, after a few rounds,
-//! service-position (MTZ) rows. The strategy does not declare the capability until
-//! `graph` does too.
+//! Both honour precedence pairs (`precedence`, `ordered`) exactly, and add nothing for
+//! them when there are none: `closure` with precedence cuts and, after a few rounds,
+//! service-position (MTZ) rows; `graph` by solving a layered model instead, one layer
+//! of arc variables per leg between two services (`graph_layered`).
 //!
 //! Two backends (option `backend`): `microlp` (pure Rust, always built) and `highs`
 //! (HiGHS, with the `highs` cargo feature; then the default). Options `mip-gap` (a
@@ -34,6 +34,7 @@
 
 mod backend;
 pub mod closure_model;
+mod graph_layered;
 pub mod graph_model;
 mod precedence;
 
@@ -41,8 +42,8 @@ use std::str::FromStr;
 
 pub use backend::Backend;
 use copath_framework::{
-    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
-    StrategyRegistration,
+    Capabilities, Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome,
+    SearchStrategy, StrategyRegistration,
 };
 use precedence::Ordering;
 
@@ -244,6 +245,11 @@ impl SearchStrategy for Milp {
         })
     }
 
+    fn capabilities(&self) -> Capabilities {
+        // Both formulations model the precedence pairs exactly.
+        Capabilities::MANDATORY | Capabilities::PRECEDENCE
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let ord = Ordering::new(ctx.problem);
         match self.formulation {
@@ -251,7 +257,7 @@ impl SearchStrategy for Milp {
                 closure_model::solve(ctx.closure()?, &ord, ctx.clock, self.backend, self.mip_gap)
             }
             Formulation::Graph => {
-                graph_model::solve(ctx.problem, ctx.clock, self.backend, self.mip_gap)
+                graph_model::solve(ctx.problem, &ord, ctx.clock, self.backend, self.mip_gap)
             }
         }
     }
