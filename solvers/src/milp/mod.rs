@@ -9,6 +9,11 @@
 //!   single-commodity flow for connectivity ([`graph_model`]). It never computes the
 //!   closure, so it checks the closure code too; its model grows with the graph.
 //!
+//! Both honour precedence pairs (`precedence`, `ordered`) exactly, and add nothing for
+//! them when there are none: `closure` with precedence cuts and, after a few rounds,
+//! service-position (MTZ) rows; `graph` by solving a layered model instead, one layer
+//! of arc variables per leg between two services (`graph_layered`).
+//!
 //! Two backends (option `backend`): `microlp` (pure Rust, always built) and `highs`
 //! (HiGHS, with the `highs` cargo feature; then the default). Options `mip-gap` (a
 //! relative gap at which the backend may stop, default 0: prove optimality) and the
@@ -29,15 +34,18 @@
 
 mod backend;
 pub mod closure_model;
+mod graph_layered;
 pub mod graph_model;
+mod precedence;
 
 use std::str::FromStr;
 
 pub use backend::Backend;
 use copath_framework::{
-    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
-    StrategyRegistration,
+    Capabilities, Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome,
+    SearchStrategy, StrategyRegistration,
 };
+use precedence::Ordering;
 
 /// Largest |M| the `closure` formulation takes with `microlp`: a few minutes of
 /// branching at worst on the instances measured (see the README's benchmark).
@@ -237,13 +245,19 @@ impl SearchStrategy for Milp {
         })
     }
 
+    fn capabilities(&self) -> Capabilities {
+        // Both formulations model the precedence pairs exactly.
+        Capabilities::MANDATORY | Capabilities::PRECEDENCE
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let ord = Ordering::new(ctx.problem);
         match self.formulation {
             Formulation::Closure => {
-                closure_model::solve(ctx.closure()?, ctx.clock, self.backend, self.mip_gap)
+                closure_model::solve(ctx.closure()?, &ord, ctx.clock, self.backend, self.mip_gap)
             }
             Formulation::Graph => {
-                graph_model::solve(ctx.problem, ctx.clock, self.backend, self.mip_gap)
+                graph_model::solve(ctx.problem, &ord, ctx.clock, self.backend, self.mip_gap)
             }
         }
     }
