@@ -201,7 +201,14 @@ fn gcn_data_23(c: &mut Criterion) {
         ..DataConfig::default()
     };
     c.bench_function("gcn_data_23_230k_states", |b| {
-        b.iter(|| black_box(generate(black_box(&g), &config).expect("23 nodes fit").samples.len()));
+        b.iter(|| {
+            black_box(
+                generate(black_box(&g), &config)
+                    .expect("23 nodes fit")
+                    .samples
+                    .len(),
+            )
+        });
     });
 }
 
