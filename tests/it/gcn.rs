@@ -218,64 +218,44 @@ fn cli_refuses_missing_damaged_and_foreign_models() {
         })
     };
     let inst = crate::common::write_json(dir.path(), "i.json", &instance(&g15));
+    let solve_gcn = |model: Option<&std::path::Path>| {
+        let mut args = vec![
+            "solve".to_string(),
+            inst.display().to_string(),
+            "--strategy".into(),
+            "bnb".into(),
+            "--bounder".into(),
+            "gcn".into(),
+        ];
+        if let Some(m) = model {
+            args.extend(["--model".to_string(), m.display().to_string()]);
+        }
+        copath(args)
+    };
     // No model.
-    copath([
-        "solve",
-        inst.to_str().unwrap(),
-        "--strategy",
-        "bnb",
-        "--bounder",
-        "gcn",
-    ])
-    .assert_code(exit::BAD_INPUT)
-    .assert_no_panic()
-    .assert_stderr_has(&["model", "copath train"]);
+    solve_gcn(None)
+        .assert_code(exit::BAD_INPUT)
+        .assert_no_panic()
+        .assert_stderr_has(&["model", "copath train"]);
     // Not a model.
     let junk = write(dir.path(), "junk.safetensors", b"not a model at all");
-    copath([
-        "solve",
-        inst.to_str().unwrap(),
-        "--strategy",
-        "bnb",
-        "--bounder",
-        "gcn",
-        "--model",
-        junk.to_str().unwrap(),
-    ])
-    .assert_code(exit::BAD_INPUT)
-    .assert_no_panic()
-    .assert_stderr_has(&["junk.safetensors", "not a copath GCN model"]);
+    solve_gcn(Some(&junk))
+        .assert_code(exit::BAD_INPUT)
+        .assert_no_panic()
+        .assert_stderr_has(&["junk.safetensors", "not a copath GCN model"]);
     // A model of another graph.
     let other = GcnModel::random(&g16, Hyper::default(), &GcnModel::base_channels(), 1).unwrap();
     let path = dir.path().join("other.safetensors");
     other.save(&path).unwrap();
-    copath([
-        "solve",
-        inst.to_str().unwrap(),
-        "--strategy",
-        "bnb",
-        "--bounder",
-        "gcn",
-        "--model",
-        path.to_str().unwrap(),
-    ])
-    .assert_code(exit::BAD_INPUT)
-    .assert_no_panic()
-    .assert_stderr_has(&["trained for another graph"]);
+    solve_gcn(Some(&path))
+        .assert_code(exit::BAD_INPUT)
+        .assert_no_panic()
+        .assert_stderr_has(&["trained for another graph"]);
     // The right one works, and the report says which bounder ran.
     let own = GcnModel::random(&g15, Hyper::default(), &GcnModel::base_channels(), 1).unwrap();
     let path = dir.path().join("own.safetensors");
     own.save(&path).unwrap();
-    let run = copath([
-        "solve",
-        inst.to_str().unwrap(),
-        "--strategy",
-        "bnb",
-        "--bounder",
-        "gcn",
-        "--model",
-        path.to_str().unwrap(),
-    ]);
+    let run = solve_gcn(Some(&path));
     run.assert_code(exit::SOLVED);
     let r = run.report();
     assert_eq!(r["status"], "optimal");
