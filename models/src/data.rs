@@ -173,7 +173,11 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
     let deadline = config.time_limit.map(|t| began + t);
     let share = config.states.div_ceil(n as u64).max(1);
     let reversed = graph.reversed();
-    let bar = progress_bar(config.progress, share * n as u64);
+    let bar = progress_bar(
+        config.progress,
+        share * n as u64,
+        "data   [{elapsed_precise}] {bar:40} {human_pos}/{human_len} states ({per_sec}, eta {eta})",
+    );
     let stop = AtomicBool::new(false);
     #[allow(clippy::cast_possible_truncation)]
     let runs: Vec<Run> = (0..n as NodeId)
@@ -200,14 +204,13 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
     })
 }
 
-fn progress_bar(show: bool, total: u64) -> indicatif::ProgressBar {
+/// A progress bar on stderr with `template` (indicatif syntax), or a hidden one.
+pub(crate) fn progress_bar(show: bool, total: u64, template: &str) -> indicatif::ProgressBar {
     if !show {
         return indicatif::ProgressBar::hidden();
     }
     let bar = indicatif::ProgressBar::new(total);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "data   [{elapsed_precise}] {bar:40} {human_pos}/{human_len} states ({per_sec}, eta {eta})",
-    ) {
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
         bar.set_style(style);
     }
     bar

@@ -372,16 +372,13 @@ fn accuracy(net: &Net, samples: &[Sample], n: usize, c: usize) -> f64 {
 }
 
 fn progress(show: bool, total: u64, what: &str) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(&format!(
-        "{what} [{{elapsed_precise}}] {{bar:40}} {{human_pos}}/{{human_len}} samples ({{per_sec}}) {{msg}}"
-    )) {
-        bar.set_style(style);
-    }
-    bar
+    data::progress_bar(
+        show,
+        total,
+        &format!(
+            "{what} [{{elapsed_precise}}] {{bar:40}} {{human_pos}}/{{human_len}} samples ({{per_sec}}) {{msg}}"
+        ),
+    )
 }
 
 /// Generates data on `graph` and trains a model for it.

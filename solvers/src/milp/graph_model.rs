@@ -239,19 +239,10 @@ pub(crate) fn solve(
         return solve_layered(problem, ord, arcs, clock, backend, mip_gap);
     }
     let model = build(problem, arcs);
-    let (values, proof, bound) =
-        match backend::solve(backend, &model.lp, clock.remaining(), mip_gap)? {
-            MipResult::Infeasible => return Ok(SearchOutcome::infeasible(1)),
-            MipResult::Stopped => {
-                return Ok(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 1));
-            }
-            MipResult::Solved {
-                values,
-                proof,
-                bound,
-                ..
-            } => (values, proof, bound),
-        };
+    let (values, proof, bound) = match run(backend, &model.lp, clock, mip_gap)? {
+        Ok(solved) => solved,
+        Err(ended) => return Ok(ended),
+    };
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let counts: Vec<u32> = values[..model.arcs.len()]
         .iter()
@@ -281,6 +272,27 @@ pub(crate) fn solve(
     Ok(outcome(g, path, order, proof, bound))
 }
 
+/// Solves `lp`: the column values, proof and bound of an integer solution, or the
+/// outcome when the backend proved infeasibility or stopped before any solution.
+fn run(
+    backend: Backend,
+    lp: &LinearModel,
+    clock: &LimitClock,
+    mip_gap: f64,
+) -> Result<std::result::Result<(Vec<f64>, Proof, Option<f64>), SearchOutcome>> {
+    Ok(
+        match backend::solve(backend, lp, clock.remaining(), mip_gap)? {
+            MipResult::Infeasible => Err(SearchOutcome::infeasible(1)),
+            MipResult::Stopped => Err(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 1)),
+            MipResult::Solved {
+                values,
+                proof,
+                bound,
+            } => Ok((values, proof, bound)),
+        },
+    )
+}
+
 /// [`solve`] under precedence pairs, with the layered model.
 fn solve_layered(
     problem: &Problem,
@@ -297,19 +309,10 @@ fn solve_layered(
     let Some(model) = graph_layered::build(problem, arcs, ord) else {
         return Ok(SearchOutcome::infeasible(0));
     };
-    let (values, proof, bound) =
-        match backend::solve(backend, &model.lp, clock.remaining(), mip_gap)? {
-            MipResult::Infeasible => return Ok(SearchOutcome::infeasible(1)),
-            MipResult::Stopped => {
-                return Ok(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 1));
-            }
-            MipResult::Solved {
-                values,
-                proof,
-                bound,
-                ..
-            } => (values, proof, bound),
-        };
+    let (values, proof, bound) = match run(backend, &model.lp, clock, mip_gap)? {
+        Ok(solved) => solved,
+        Err(ended) => return Ok(ended),
+    };
     let (path, order) = model.decode(&values, problem, ord, backend)?;
     Ok(outcome(&problem.graph, path, order, proof, bound))
 }
