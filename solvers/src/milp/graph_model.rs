@@ -272,6 +272,9 @@ pub(crate) fn solve(
     Ok(outcome(g, path, order, proof, bound))
 }
 
+/// An integer solution's column values, what the backend proved, and its bound.
+type Solved = (Vec<f64>, Proof, Option<f64>);
+
 /// Solves `lp`: the column values, proof and bound of an integer solution, or the
 /// outcome when the backend proved infeasibility or stopped before any solution.
 fn run(
@@ -279,7 +282,7 @@ fn run(
     lp: &LinearModel,
     clock: &LimitClock,
     mip_gap: f64,
-) -> Result<std::result::Result<(Vec<f64>, Proof, Option<f64>), SearchOutcome>> {
+) -> Result<std::result::Result<Solved, SearchOutcome>> {
     Ok(
         match backend::solve(backend, lp, clock.remaining(), mip_gap)? {
             MipResult::Infeasible => Err(SearchOutcome::infeasible(1)),
