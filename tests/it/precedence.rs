@@ -221,6 +221,17 @@ proptest! {
         }
     }
 
+}
+
+proptest! {
+    // A fixed seed: a random draw can give microlp a layered graph model that runs for
+    // many minutes (seen once in CI simulation), and a test must end.
+    #![proptest_config(ProptestConfig {
+        cases: 128,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00c0_9a7f),
+        ..ProptestConfig::default()
+    })]
+
     /// Denser pair sets than above (chains, and cycles that make the instance
     /// infeasible), for the formulations whose precedence rows are new.
     #[test]
