@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 max=${1:-101}
 limit=${2:-300}
-data=${COPATH_DATA_DIR:-../shared/data}/tsplib
+data=${COPATH_DATA_DIR:-data}/tsplib
 cargo build --release --quiet
 echo "| instance | cities | published optimum | status | cost | lower bound | tree nodes | seconds |"
 echo "|---|---:|---:|---|---:|---:|---:|---:|"

@@ -124,12 +124,13 @@ where
     }
 }
 
-/// The shared data folder: `$COPATH_DATA_DIR`, else `<manifest>/../shared/data`.
+/// The data folder shipped with the repository (`data/`: TSPLIB with its optima, the
+/// OpenStreetMap extracts), or `$COPATH_DATA_DIR` when set.
 pub fn data_dir() -> PathBuf {
     let dir = std::env::var_os("COPATH_DATA_DIR")
         .filter(|v| !v.is_empty())
         .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data"));
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("data"));
     assert!(
         dir.join("tsplib").is_dir(),
         "data folder {} has no tsplib/; set COPATH_DATA_DIR to the folder holding tsplib/",
@@ -138,7 +139,7 @@ pub fn data_dir() -> PathBuf {
     dir
 }
 
-/// A TSPLIB file of the shared data, e.g. `tsplib("burma14")`.
+/// A TSPLIB file of the data folder, e.g. `tsplib("burma14")`.
 pub fn tsplib(name: &str) -> PathBuf {
     let p = data_dir().join("tsplib").join(format!("{name}.tsp"));
     assert!(p.is_file(), "missing TSPLIB file {}", p.display());

@@ -812,7 +812,7 @@ fn a_node_limit_keeps_the_bounders_incumbent() {
 
 // ---- The CLI on TSPLIB -----------------------------------------------------------------
 
-/// (file stem, dimension, optimal tour length) — ../shared/data/tsplib/OPTIMA.tsv.
+/// (file stem, dimension, optimal tour length) — data/tsplib/OPTIMA.tsv.
 const BNB_TOURS: &[(&str, usize, f64)] = &[
     ("burma14", 14, 3323.0),
     ("ulysses16", 16, 6859.0),

@@ -5,7 +5,7 @@ use serde_json::Value;
 
 use crate::common::{copath, exit, nodes, tsplib};
 
-/// (file stem, dimension, optimal tour length) — ../shared/data/tsplib/OPTIMA.tsv.
+/// (file stem, dimension, optimal tour length) — data/tsplib/OPTIMA.tsv.
 const OPTIMA: &[(&str, usize, f64)] = &[
     ("burma14", 14, 3323.0),
     ("ulysses16", 16, 6859.0),
