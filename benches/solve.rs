@@ -113,7 +113,7 @@ fn strategies_23_m12(c: &mut Criterion) {
             let inst = &closure_only[next % closure_only.len()];
             next += 1;
             let p = copath::Problem::new(inst);
-            black_box(Closure::compute(&p.graph, &p.terminals()))
+            black_box(Closure::compute(&p.graph(), &p.terminals()))
         });
     });
     for (label, strategy, lower_bound, bounder) in [
@@ -174,9 +174,13 @@ fn gcn_23_m12(c: &mut Criterion) {
     let setups: Vec<(GcnModel, copath::Problem)> = instances
         .iter()
         .map(|inst| {
-            let model =
-                GcnModel::random(&inst.graph, Hyper::default(), &GcnModel::base_channels(), 1)
-                    .expect("23 nodes fit");
+            let model = GcnModel::random(
+                &inst.graph(),
+                Hyper::default(),
+                &GcnModel::base_channels(),
+                1,
+            )
+            .expect("23 nodes fit");
             (model, copath::Problem::new(inst))
         })
         .collect();

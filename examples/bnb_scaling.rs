@@ -55,7 +55,7 @@ fn main() -> anyhow::Result<()> {
                 )?;
                 times.push(t0.elapsed().as_secs_f64() * 1e3);
                 if r.status != Status::Optimal {
-                    bail!("{}: status {}", inst.name, r.status);
+                    bail!("{}: status {}", inst.name(), r.status);
                 }
                 nodes.push(r.stats.nodes);
             }

@@ -120,7 +120,7 @@ fn main() -> anyhow::Result<()> {
                 times.sort_by(f64::total_cmp);
                 let r = report.context("ran")?;
                 if r.status != Status::Optimal {
-                    bail!("{} on {}: status {}", sv.label, inst.name, r.status);
+                    bail!("{} on {}: status {}", sv.label, inst.name(), r.status);
                 }
                 let cost = r.cost.context("cost")?;
                 match optimum {
@@ -129,7 +129,7 @@ fn main() -> anyhow::Result<()> {
                         bail!(
                             "{} on {}: cost {cost} disagrees with {o}",
                             sv.label,
-                            inst.name
+                            inst.name()
                         )
                     }
                     _ => {}

@@ -118,8 +118,13 @@ fn main() -> anyhow::Result<()> {
     let bnb = registry.build_strategy("bnb", &PluginOptions::new())?;
     let ls = registry.build_bounder("local-search", &PluginOptions::new())?;
     // Without the hazard, for comparison: the best route crosses the bridge.
-    let mut free = instance.clone();
-    free.constraints.truncate(1);
+    let free = Instance::builder(
+        instance.graph().clone(),
+        instance.start().into(),
+        instance.dest().into(),
+    )
+    .constraint(instance.constraints()[0].clone())
+    .build()?;
     let unconstrained = solve(&free, bnb.as_ref(), Some(ls.as_ref()), Limits::NONE)?;
     println!("{}", unconstrained.to_json_line());
     let by_bnb = solve(&instance, bnb.as_ref(), Some(ls.as_ref()), Limits::NONE)?;

@@ -117,7 +117,7 @@ fn main() -> anyhow::Result<()> {
                 {
                     bail!(
                         "run {j} on {}: {} {:?} vs optimum {optimum}",
-                        inst.name,
+                        inst.name(),
                         r.status,
                         r.cost
                     );

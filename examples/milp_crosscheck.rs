@@ -102,7 +102,7 @@ fn main() -> anyhow::Result<()> {
             if let Verdict::Disagree(problems) = &check.verdict {
                 disagreements += 1;
                 eprintln!("{}", check.to_table());
-                eprintln!("DISAGREEMENT on {}: {problems:?}", inst.name);
+                eprintln!("DISAGREEMENT on {}: {problems:?}", inst.name());
             }
             for (j, row) in check.rows.iter().enumerate() {
                 ms[j] += row.millis;

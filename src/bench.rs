@@ -172,7 +172,7 @@ impl BenchInstance {
         let problem = Problem::new(instance);
         BenchInstance {
             file: file.into(),
-            mandatory: problem.mandatory.len(),
+            mandatory: problem.mandatory().len(),
             problem,
         }
     }

@@ -248,8 +248,8 @@ pub fn verify_instance(
         .collect();
     let verdict = compare(&rows);
     InstanceCheck {
-        instance: instance.name.clone(),
-        mandatory: problem.mandatory.len(),
+        instance: instance.name().to_string(),
+        mandatory: problem.mandatory().len(),
         rows,
         verdict,
     }

@@ -274,7 +274,7 @@ const MANDATORY_COLOUR: &str = "#ff9f1c";
 /// position in the service order) and the path, arc by arc with arrows. Without a path
 /// (an infeasible or unknown report), the instance alone.
 pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
-    let g = &instance.graph;
+    let g = &instance.graph();
     let problem = Problem::new(instance);
     let pos = layout(g);
     let n = g.node_count();
@@ -294,10 +294,10 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
         .map_or_else(|| "no path".to_string(), |c| format!("cost {}", short(c)));
     let caption = format!(
         "{} — {}, {} (|M| = {}, {})",
-        instance.name,
+        instance.name(),
         report.status,
         cost,
-        problem.mandatory.len(),
+        problem.mandatory().len(),
         report.strategy
     );
     let _ = writeln!(s, "<title>{}</title>", escape(&caption));
@@ -352,12 +352,13 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
 
     // Nodes: plain ones small and grey, then mandatory, start and dest on top.
     let on_path: std::collections::HashSet<NodeId> = path.iter().copied().collect();
-    let mandatory: std::collections::HashSet<NodeId> = problem.mandatory.iter().copied().collect();
+    let mandatory: std::collections::HashSet<NodeId> =
+        problem.mandatory().iter().copied().collect();
     let labels = n <= 100;
     s.push_str("<g id=\"nodes\" font-size=\"10\" text-anchor=\"middle\">\n");
     #[allow(clippy::cast_possible_truncation)]
     for u in 0..n as NodeId {
-        let special = u == problem.start || u == problem.dest || mandatory.contains(&u);
+        let special = u == problem.start() || u == problem.dest() || mandatory.contains(&u);
         if special || (n > MAX_DRAWN_NODES && !on_path.contains(&u)) {
             continue;
         }
@@ -375,7 +376,7 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
             );
         }
     }
-    for &m in &problem.mandatory {
+    for &m in problem.mandatory() {
         let (x, y) = view.at(pos[m as usize]);
         let k = order_of
             .get(&m)
@@ -398,12 +399,12 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
             );
         }
     }
-    let terminals: Vec<(NodeId, &str, &str, &str)> = if problem.start == problem.dest {
-        vec![(problem.start, "start dest", "S/D", START_COLOUR)]
+    let terminals: Vec<(NodeId, &str, &str, &str)> = if problem.start() == problem.dest() {
+        vec![(problem.start(), "start dest", "S/D", START_COLOUR)]
     } else {
         vec![
-            (problem.start, "start", "S", START_COLOUR),
-            (problem.dest, "dest", "D", DEST_COLOUR),
+            (problem.start(), "start", "S", START_COLOUR),
+            (problem.dest(), "dest", "D", DEST_COLOUR),
         ]
     };
     for (u, class, mark, colour) in terminals {

@@ -232,8 +232,8 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     };
     let mut code = exit::SOLVED;
     for file in &args.files {
-        let result: Result<SolveReport, Error> = Instance::load(file).and_then(|mut inst| {
-            inst.name = file.display().to_string();
+        let result: Result<SolveReport, Error> = Instance::load(file).and_then(|inst| {
+            let inst = inst.renamed(file.display().to_string());
             copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)
         });
         match result {
@@ -304,7 +304,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     };
     let mut code = exit::SOLVED;
     for file in &args.files {
-        let mut inst = match Instance::load(file) {
+        let inst = match Instance::load(file) {
             Ok(i) => i,
             Err(e) => {
                 let msg = e.to_string();
@@ -318,7 +318,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
                 continue;
             }
         };
-        inst.name = file.display().to_string();
+        let inst = inst.renamed(file.display().to_string());
         let mut check = copath::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
         if let Some(cost) = args.expect {
             check.rows.push(CheckRow {

@@ -6,6 +6,7 @@ use dyn_clone::DynClone;
 
 use crate::error::Result;
 use crate::graph::{Graph, NodeId};
+use crate::resource::Resource;
 
 /// What a strategy must be able to do to honour a constraint, as a small bit set.
 ///
@@ -23,16 +24,16 @@ impl Capabilities {
     pub const MANDATORY: Capabilities = Capabilities(1);
     /// Respects precedence pairs between served nodes ([`OrderRules::precedence`]).
     pub const PRECEDENCE: Capabilities = Capabilities(1 << 1);
-    /// Respects a total cost budget ([`OrderRules::budget`]).
-    pub const BUDGET: Capabilities = Capabilities(1 << 2);
-    /// Calls [`Constraint::admits`] on partial service orders.
-    pub const CUSTOM_ORDER: Capabilities = Capabilities(1 << 3);
+    /// Carries resource states along the service order ([`Constraint::resource`]).
+    pub const RESOURCES: Capabilities = Capabilities(1 << 2);
 
-    const NAMES: [(Capabilities, &'static str); 4] = [
+    const NAMES: [(Capabilities, &'static str); 3] = [
         (Capabilities::MANDATORY, "mandatory nodes"),
         (Capabilities::PRECEDENCE, "precedence"),
-        (Capabilities::BUDGET, "cost budget"),
-        (Capabilities::CUSTOM_ORDER, "custom order checks"),
+        (
+            Capabilities::RESOURCES,
+            "resource constraints (time windows, loads, …)",
+        ),
     ];
 
     /// The union of two sets.
@@ -101,7 +102,8 @@ impl Restriction {
 pub struct OrderRules {
     /// `(a, b)`: node `a` is served before node `b`.
     pub precedence: Vec<(NodeId, NodeId)>,
-    /// Total cost must not exceed this (the tightest of all budgets).
+    /// Total cost must not exceed this (the tightest of all budgets). Every strategy
+    /// honours it: the pipeline enforces it on every answer, and `bnb` prunes with it.
     pub budget: Option<f64>,
 }
 
@@ -139,15 +141,16 @@ pub struct SolutionView<'a> {
 }
 
 /// A requirement on the path: mandatory nodes first, and the kinds that follow
-/// (forbidden nodes or edges, precedence, budget, …).
+/// (forbidden nodes or edges, precedence, budget, time windows, loads, …).
 ///
 /// Only [`Constraint::kind`] and [`Constraint::to_json`] are required; every capability
 /// has a default that contributes nothing, so a new constraint type implements what it
-/// needs. A constraint that prunes orders itself through [`Constraint::admits`] should
-/// return [`Capabilities::CUSTOM_ORDER`] from [`Constraint::requires`], so that
-/// strategies that cannot call it refuse the instance instead of ignoring it.
+/// needs. What a constraint contributes is a small typed value: mandatory nodes, a
+/// [`Restriction`], [`OrderRules`], or a [`Resource`] carried along the service order.
+/// [`Constraint::requires`] must name every capability a strategy needs to honour it,
+/// so that strategies that cannot refuse the instance instead of ignoring it.
 pub trait Constraint: Send + Sync + Debug + DynClone {
-    /// The registry name of this constraint's type (`"mandatory"`, …).
+    /// The registry name of this constraint's type (the JSON `type`).
     fn kind(&self) -> &str;
 
     /// The constraint in the instance JSON syntax, `type` field included.
@@ -161,7 +164,7 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
         Ok(())
     }
 
-    /// Nodes that the path must serve (appended to the terminals).
+    /// Nodes that the path must serve (they join the instance's mandatory set).
     fn mandatory_nodes(&self) -> &[NodeId] {
         &[]
     }
@@ -172,6 +175,15 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
     /// Adds precedence pairs or a budget.
     fn order_rules(&self, _rules: &mut OrderRules) {}
 
+    /// The resource this constraint carries along the service order, compiled for the
+    /// problem's `terminals` (closure order: start, the mandatory nodes, dest; see
+    /// [`Terminal`](crate::Terminal)), or `None` (the default) for constraints that
+    /// carry none. A constraint returning one must include
+    /// [`Capabilities::RESOURCES`] in [`Constraint::requires`].
+    fn resource(&self, _terminals: &[NodeId]) -> Option<Box<dyn Resource>> {
+        None
+    }
+
     /// What a strategy needs to honour this constraint.
     fn requires(&self) -> Capabilities {
         if self.mandatory_nodes().is_empty() {
@@ -179,13 +191,6 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
         } else {
             Capabilities::MANDATORY
         }
-    }
-
-    /// For [`Capabilities::CUSTOM_ORDER`] constraints: may a partial service order
-    /// (`prefix`, served so far, at cost `cost`) be extended to a feasible solution?
-    /// Must never say no to a prefix of a feasible order.
-    fn admits(&self, _prefix: &[NodeId], _cost: f64) -> bool {
-        true
     }
 
     /// Node feature channels for learned models (one value per node), if any.

@@ -10,19 +10,144 @@ use crate::formats::{GraphFormat, read_graph, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
 
-/// A constrained path-planning instance.
+/// A constrained path-planning instance: a graph, a start, a destination, the
+/// mandatory set M and the constraints, validated when built.
+///
+/// The fields are private: an `Instance` is only built through [`Instance::new`],
+/// [`Instance::builder`] or the loaders, which check every node id and constraint, so
+/// nothing downstream can see an instance that skipped validation.
 #[derive(Debug, Clone)]
 pub struct Instance {
-    /// Display name (the file name, or the JSON `name`).
-    pub name: String,
-    /// The graph.
-    pub graph: Arc<Graph>,
-    /// Start node.
-    pub start: NodeId,
-    /// Destination node (may equal `start`: a closed tour).
-    pub dest: NodeId,
-    /// The constraints.
-    pub constraints: Vec<Box<dyn Constraint>>,
+    name: String,
+    graph: Arc<Graph>,
+    start: NodeId,
+    dest: NodeId,
+    /// Mandatory nodes given directly (the JSON `mandatory` field, a TSPLIB tour).
+    direct: Vec<NodeId>,
+    /// M: the distinct nodes to serve other than start and dest, in order of first
+    /// mention (the direct ones, then each constraint's).
+    mandatory: Vec<NodeId>,
+    constraints: Vec<Box<dyn Constraint>>,
+}
+
+/// Builds an [`Instance`] step by step; [`InstanceBuilder::build`] validates.
+///
+/// # Example
+/// ```
+/// use std::sync::Arc;
+/// use copath_framework::{GraphBuilder, Instance};
+/// let mut g = GraphBuilder::new(3, false);
+/// g.add_edge(0, 1, 1.0).unwrap();
+/// g.add_edge(1, 2, 1.0).unwrap();
+/// let inst = Instance::builder(Arc::new(g.build()), 0, 2)
+///     .name("line")
+///     .mandatory([1])
+///     .build()
+///     .unwrap();
+/// assert_eq!(inst.mandatory(), &[1]);
+/// ```
+#[derive(Debug, Clone)]
+pub struct InstanceBuilder {
+    name: String,
+    graph: Arc<Graph>,
+    start: u64,
+    dest: u64,
+    mandatory: Vec<u64>,
+    constraints: Vec<Box<dyn Constraint>>,
+}
+
+impl InstanceBuilder {
+    /// Sets the display name.
+    #[must_use]
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+
+    /// Adds mandatory nodes (served in any order).
+    #[must_use]
+    pub fn mandatory(mut self, nodes: impl IntoIterator<Item = u64>) -> Self {
+        self.mandatory.extend(nodes);
+        self
+    }
+
+    /// Adds a constraint.
+    #[must_use]
+    pub fn constraint(mut self, c: Box<dyn Constraint>) -> Self {
+        self.constraints.push(c);
+        self
+    }
+
+    /// Adds constraints.
+    #[must_use]
+    pub fn constraints(mut self, cs: impl IntoIterator<Item = Box<dyn Constraint>>) -> Self {
+        self.constraints.extend(cs);
+        self
+    }
+
+    /// Validates and builds.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when a node is out of range or a constraint does not
+    /// validate, naming the field.
+    pub fn build(self) -> Result<Instance> {
+        let g = &self.graph;
+        let start = node_field("start", self.start, g)?;
+        let dest = node_field("dest", self.dest, g)?;
+        let direct = self
+            .mandatory
+            .iter()
+            .enumerate()
+            .map(|(i, &m)| node_field(&format!("mandatory[{i}]"), m, g))
+            .collect::<Result<Vec<_>>>()?;
+        let view = InstanceView {
+            graph: g,
+            start,
+            dest,
+        };
+        for (i, c) in self.constraints.iter().enumerate() {
+            c.validate(view)
+                .map_err(|e| e.under_field(&format!("constraints[{i}]")))?;
+        }
+        let mut seen = vec![false; g.node_count()];
+        seen[start as usize] = true;
+        seen[dest as usize] = true;
+        let mut mandatory = Vec::new();
+        let contributed = self
+            .constraints
+            .iter()
+            .flat_map(|c| c.mandatory_nodes().iter().copied());
+        for m in direct.iter().copied().chain(contributed) {
+            // Constraints validate their nodes; an out-of-range one is still refused.
+            let slot = seen.get_mut(m as usize).ok_or_else(|| {
+                Error::invalid("constraints", format!("node {m} is out of range"))
+            })?;
+            if !std::mem::replace(slot, true) {
+                mandatory.push(m);
+            }
+        }
+        // Any walk a strategy builds costs at most (|M| + 1) shortest paths, each at most
+        // the sum of all arc costs: if that overflows, +inf would read as "unreachable".
+        let legs = mandatory.len() + 1;
+        let total: f64 = (0..g.node_count() as NodeId)
+            .flat_map(|u| g.costs(u).iter().copied())
+            .sum();
+        if !(total * legs as f64).is_finite() {
+            return Err(Error::invalid(
+                "graph",
+                "edge costs are too large: their sum times (|M| + 1) overflows a 64-bit float; rescale the costs",
+            ));
+        }
+        Ok(Instance {
+            name: self.name,
+            graph: self.graph,
+            start,
+            dest,
+            direct,
+            mandatory,
+            constraints: self.constraints,
+        })
+    }
 }
 
 /// Graph files already read, by path: instances that name one `graph_file` share
@@ -76,7 +201,8 @@ fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
 }
 
 impl Instance {
-    /// Builds and validates an instance.
+    /// Builds and validates an instance whose mandatory nodes come from its
+    /// constraints.
     ///
     /// # Errors
     /// [`Error::Invalid`] when start or dest is out of range or a constraint does not
@@ -88,37 +214,73 @@ impl Instance {
         dest: u64,
         constraints: Vec<Box<dyn Constraint>>,
     ) -> Result<Instance> {
-        let start = node_field("start", start, &graph)?;
-        let dest = node_field("dest", dest, &graph)?;
-        let inst = Instance {
-            name: name.into(),
+        Instance::builder(graph, start, dest)
+            .name(name)
+            .constraints(constraints)
+            .build()
+    }
+
+    /// A builder for an instance on `graph` from `start` to `dest`.
+    pub fn builder(graph: Arc<Graph>, start: u64, dest: u64) -> InstanceBuilder {
+        InstanceBuilder {
+            name: String::new(),
             graph,
             start,
             dest,
-            constraints,
-        };
-        for (i, c) in inst.constraints.iter().enumerate() {
-            c.validate(inst.view())
-                .map_err(|e| e.under_field(&format!("constraints[{i}]")))?;
+            mandatory: Vec::new(),
+            constraints: Vec::new(),
         }
-        // Any walk a strategy builds costs at most (|M| + 1) shortest paths, each at most
-        // the sum of all arc costs: if that overflows, +inf would read as "unreachable".
-        let legs: usize = inst
-            .constraints
-            .iter()
-            .map(|c| c.mandatory_nodes().len())
-            .sum::<usize>()
-            + 1;
-        let total: f64 = (0..inst.graph.node_count() as NodeId)
-            .flat_map(|u| inst.graph.costs(u).iter().copied())
-            .sum();
-        if !(total * legs as f64).is_finite() {
-            return Err(Error::invalid(
-                "graph",
-                "edge costs are too large: their sum times (|M| + 1) overflows a 64-bit float; rescale the costs",
-            ));
+    }
+
+    /// A builder holding this instance's parts, to derive a changed instance (which
+    /// is validated again).
+    pub fn to_builder(&self) -> InstanceBuilder {
+        InstanceBuilder {
+            name: self.name.clone(),
+            graph: Arc::clone(&self.graph),
+            start: u64::from(self.start),
+            dest: u64::from(self.dest),
+            mandatory: self.direct.iter().map(|&m| u64::from(m)).collect(),
+            constraints: self.constraints.clone(),
         }
-        Ok(inst)
+    }
+
+    /// The display name (the file name, or the JSON `name`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The same instance under another display name.
+    #[must_use]
+    pub fn renamed(mut self, name: impl Into<String>) -> Instance {
+        self.name = name.into();
+        self
+    }
+
+    /// The graph.
+    pub fn graph(&self) -> &Arc<Graph> {
+        &self.graph
+    }
+
+    /// The start node.
+    pub fn start(&self) -> NodeId {
+        self.start
+    }
+
+    /// The destination node (may equal the start: a closed tour).
+    pub fn dest(&self) -> NodeId {
+        self.dest
+    }
+
+    /// The mandatory set M: the distinct nodes to serve other than start and dest
+    /// (start and dest are served by every path), given directly or by constraints.
+    pub fn mandatory(&self) -> &[NodeId] {
+        &self.mandatory
+    }
+
+    /// The constraints.
+    pub fn constraints(&self) -> &[Box<dyn Constraint>] {
+        &self.constraints
     }
 
     /// What constraints see of the instance.
@@ -157,15 +319,16 @@ impl Instance {
     /// The closed tour on `graph`: start = dest = node 0, every other node mandatory.
     ///
     /// # Errors
-    /// When the `mandatory` constraint is not registered or the graph is empty.
+    /// When the graph is empty.
     pub fn tour(name: String, graph: Arc<Graph>) -> Result<Instance> {
         if graph.node_count() == 0 {
             return Err(Error::invalid("graph", "the graph has no nodes"));
         }
-        let nodes: Vec<usize> = (1..graph.node_count()).collect();
-        let c = Registry::global()?
-            .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": nodes}))?;
-        Instance::new(name, graph, 0, 0, vec![c])
+        let n = graph.node_count() as u64;
+        Instance::builder(graph, 0, 0)
+            .name(name)
+            .mandatory(1..n)
+            .build()
     }
 
     /// Parses instance JSON. `path` names the file in messages and anchors a relative
@@ -219,7 +382,12 @@ impl Instance {
             .name
             .clone()
             .unwrap_or_else(|| path.display().to_string());
-        Instance::new(name, graph, raw.start, raw.dest, constraints).map_err(|e| e.in_file(path))
+        Instance::builder(graph, raw.start, raw.dest)
+            .name(name)
+            .mandatory(raw.mandatory.iter().copied())
+            .constraints(constraints)
+            .build()
+            .map_err(|e| e.in_file(path))
     }
 
     /// The instance as JSON with the graph inline.
@@ -230,6 +398,7 @@ impl Instance {
             graph_file: None,
             start: u64::from(self.start),
             dest: u64::from(self.dest),
+            mandatory: self.direct.iter().map(|&m| u64::from(m)).collect(),
             constraints: self.constraints.iter().map(|c| c.to_json()).collect(),
         };
         serde_json::to_value(raw).unwrap_or(serde_json::Value::Null)

@@ -26,8 +26,10 @@ pub mod limits;
 pub mod problem;
 pub mod registry;
 pub mod report;
+pub mod resource;
 pub mod solve;
 pub mod strategy;
+pub mod terminal;
 pub mod verify;
 
 pub use closure::{Closure, Dijkstra};
@@ -36,16 +38,21 @@ pub use constraint::{
 };
 pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
-pub use instance::{GraphCache, Instance};
+pub use instance::{GraphCache, Instance, InstanceBuilder};
 pub use limits::{LimitClock, Limits, StopReason};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};
 pub use report::{SolveReport, Stats, Status};
+pub use resource::{
+    ClosureRows, Column, Leg, Resource, ResourceModel, ResourceState, ResourceStates, Resources,
+    RowSense,
+};
 pub use solve::{check_support, solve, solve_problem};
 pub use strategy::{
     Incumbent, PluginOptions, SearchContext, SearchOutcome, SearchStrategy, Solution,
     UpperBoundProvider,
 };
+pub use terminal::Terminal;
 pub use verify::{Verified, costs_agree, verify};
 
 /// Re-exported so plugin crates use the same `dyn-clone` version.

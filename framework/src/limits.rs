@@ -38,6 +38,9 @@ pub enum StopReason {
     TimeLimit,
     /// The node budget ran out.
     NodeLimit,
+    /// The strategy's memory budget ran out (for example the labels of `dp` under
+    /// resource constraints).
+    MemoryLimit,
 }
 
 /// Running limits: [`Limits`] plus the instant they started.

@@ -2,55 +2,45 @@
 
 use std::sync::Arc;
 
+use crate::closure::Closure;
 use crate::constraint::{Capabilities, Constraint, OrderRules, Restriction};
 use crate::graph::{Graph, NodeId};
 use crate::instance::Instance;
+use crate::resource::Resources;
 
-/// An instance with its constraints applied: the restricted graph, the distinct
-/// mandatory nodes, and the order rules.
+/// An instance with its constraints applied: the restricted graph, the mandatory
+/// set, the order rules and the resources. Strategies read only this (and the
+/// closure).
+///
+/// The fields are private; a `Problem` is built only from a validated [`Instance`].
 #[derive(Debug, Clone)]
 pub struct Problem {
-    /// Display name of the instance.
-    pub name: String,
-    /// The graph as loaded.
-    pub original: Arc<Graph>,
-    /// The graph without forbidden nodes and arcs (the same `Arc` when none).
-    pub graph: Arc<Graph>,
-    /// Start node.
-    pub start: NodeId,
-    /// Destination node.
-    pub dest: NodeId,
-    /// Distinct mandatory nodes other than start and dest, in the order the
-    /// constraints list them (start and dest are served by any path).
-    pub mandatory: Vec<NodeId>,
-    /// Precedence pairs and budget.
-    pub rules: OrderRules,
-    /// For each terminal index (0 = start, `1..=k` mandatory, `k + 1` = dest): the
-    /// terminal indices that must be served before it, from [`OrderRules::precedence`].
-    pub predecessors: Vec<Vec<usize>>,
-    /// Union of what the constraints require of a strategy.
-    pub requires: Capabilities,
-    /// The constraints, for checks and custom hooks.
-    pub constraints: Vec<Box<dyn Constraint>>,
+    name: String,
+    original: Arc<Graph>,
+    graph: Arc<Graph>,
+    start: NodeId,
+    dest: NodeId,
+    mandatory: Vec<NodeId>,
+    rules: OrderRules,
+    predecessors: Vec<Vec<usize>>,
+    requires: Capabilities,
+    resources: Resources,
+    constraints: Vec<Box<dyn Constraint>>,
 }
 
 impl Problem {
     /// Applies the constraints of `instance`.
     pub fn new(instance: &Instance) -> Problem {
-        let g = &instance.graph;
+        let g = instance.graph();
         let mut restriction = Restriction::default();
         let mut rules = OrderRules::default();
-        let mut requires = Capabilities::NONE;
-        let mut seen = vec![false; g.node_count()];
-        seen[instance.start as usize] = true;
-        seen[instance.dest as usize] = true;
-        let mut mandatory = Vec::new();
-        for c in &instance.constraints {
-            for &m in c.mandatory_nodes() {
-                if !std::mem::replace(&mut seen[m as usize], true) {
-                    mandatory.push(m);
-                }
-            }
+        let mut requires = if instance.mandatory().is_empty() {
+            Capabilities::NONE
+        } else {
+            Capabilities::MANDATORY
+        };
+        let mandatory = instance.mandatory().to_vec();
+        for c in instance.constraints() {
             c.restrict(g, &mut restriction);
             c.order_rules(&mut rules);
             requires = requires | c.requires();
@@ -69,6 +59,17 @@ impl Problem {
                 }
             }
         }
+        let mut terminals = Vec::with_capacity(mandatory.len() + 2);
+        terminals.push(instance.start());
+        terminals.extend_from_slice(&mandatory);
+        terminals.push(instance.dest());
+        let mut resources = Resources::default();
+        for c in instance.constraints() {
+            if let Some(r) = c.resource(&terminals) {
+                resources.push(c.kind(), r);
+                requires = requires | Capabilities::RESOURCES;
+            }
+        }
         let graph = if restriction.is_empty() {
             Arc::clone(g)
         } else {
@@ -77,17 +78,85 @@ impl Problem {
             Arc::new(g.restricted(&restriction.forbidden_nodes, |u, v| arcs.contains(&(u, v))))
         };
         Problem {
-            name: instance.name.clone(),
+            name: instance.name().to_string(),
             original: Arc::clone(g),
             graph,
-            start: instance.start,
-            dest: instance.dest,
+            start: instance.start(),
+            dest: instance.dest(),
             mandatory,
             rules,
             predecessors,
             requires,
-            constraints: instance.constraints.clone(),
+            resources,
+            constraints: instance.constraints().to_vec(),
         }
+    }
+
+    /// Display name of the instance.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The graph as loaded.
+    pub fn original(&self) -> &Arc<Graph> {
+        &self.original
+    }
+
+    /// The graph without forbidden nodes and arcs (the same `Arc` when none).
+    pub fn graph(&self) -> &Arc<Graph> {
+        &self.graph
+    }
+
+    /// Start node.
+    pub fn start(&self) -> NodeId {
+        self.start
+    }
+
+    /// Destination node.
+    pub fn dest(&self) -> NodeId {
+        self.dest
+    }
+
+    /// The distinct mandatory nodes other than start and dest (start and dest are
+    /// served by any path); mandatory node `i` is terminal `i + 1`.
+    pub fn mandatory(&self) -> &[NodeId] {
+        &self.mandatory
+    }
+
+    /// Precedence pairs and budget.
+    pub fn rules(&self) -> &OrderRules {
+        &self.rules
+    }
+
+    /// The cost budget, if any.
+    pub fn budget(&self) -> Option<f64> {
+        self.rules.budget
+    }
+
+    /// For each terminal index (0 = start, `1..=k` mandatory, `k + 1` = dest): the
+    /// terminal indices that must be served before it.
+    pub fn predecessors(&self) -> &[Vec<usize>] {
+        &self.predecessors
+    }
+
+    /// Whether any precedence pair applies.
+    pub fn has_precedence(&self) -> bool {
+        self.predecessors.iter().any(|p| !p.is_empty())
+    }
+
+    /// Union of what the constraints require of a strategy.
+    pub fn requires(&self) -> Capabilities {
+        self.requires
+    }
+
+    /// The resources carried along the service order (empty for most problems).
+    pub fn resources(&self) -> &Resources {
+        &self.resources
+    }
+
+    /// The constraints, for checks and hooks.
+    pub fn constraints(&self) -> &[Box<dyn Constraint>] {
+        &self.constraints
     }
 
     /// Whether a service order of mandatory terminal indices respects every precedence
@@ -101,6 +170,20 @@ impl Problem {
             served[i] = true;
         }
         true
+    }
+
+    /// Whether a complete service order (mandatory terminal indices) is feasible for
+    /// the order rules and the resources at the closure's costs: precedence, every
+    /// resource, and the budget.
+    pub fn accepts_order(&self, closure: &Closure, order: &[usize]) -> bool {
+        let cost = closure.order_cost(order);
+        cost.is_finite()
+            && self
+                .rules
+                .budget
+                .is_none_or(|b| cost <= b || crate::verify::costs_agree(cost, b))
+            && self.respects_precedence(order)
+            && self.resources.accepts_order(closure, order)
     }
 
     /// The terminals in closure order: start, the mandatory nodes, dest.

@@ -12,6 +12,7 @@ use crate::report::{SolveReport, Stats, Status, relative_gap};
 use crate::strategy::{
     Incumbent, SearchContext, SearchStrategy, Solution, UpperBoundProvider, order_nodes,
 };
+use crate::terminal::Terminal;
 use crate::verify::{costs_agree, verify};
 
 /// Checks that `order` is a permutation of the mandatory terminal indices `1..=k`.
@@ -31,8 +32,7 @@ fn check_permutation(order: &[usize], k: usize) -> std::result::Result<(), Strin
 /// True when `cost` exceeds the problem's budget (beyond rounding).
 fn over_budget(problem: &Problem, cost: f64) -> bool {
     problem
-        .rules
-        .budget
+        .budget()
         .is_some_and(|b| cost > b && !costs_agree(cost, b))
 }
 
@@ -48,7 +48,7 @@ fn walk_cost(g: &crate::Graph, path: &[crate::NodeId]) -> Option<f64> {
 /// [`Error::Unsupported`] naming the strategy, the constraint and what is missing.
 pub fn check_support(problem: &Problem, strategy: &dyn SearchStrategy) -> Result<()> {
     let have = strategy.capabilities();
-    for c in &problem.constraints {
+    for c in problem.constraints() {
         let missing = c.requires().missing_from(have);
         if !missing.is_empty() {
             return Err(Error::Unsupported {
@@ -98,11 +98,11 @@ pub fn solve_problem(
     strategy.check_size(problem)?;
     let bounder = bounder.filter(|_| strategy.uses_bounder());
     let clock = limits.start();
-    let k = problem.mandatory.len();
+    let k = problem.mandatory().len();
 
     let t0 = Instant::now();
     let closure = (strategy.needs_closure() || bounder.is_some())
-        .then(|| Closure::compute(&problem.graph, &problem.terminals()));
+        .then(|| Closure::compute(problem.graph(), &problem.terminals()));
     let closure_ms = t0.elapsed().as_secs_f64() * 1e3;
 
     let t1 = Instant::now();
@@ -120,18 +120,17 @@ pub fn solve_problem(
             clock: &clock,
         };
         if let Some(order) = b.propose(&ctx)? {
-            check_permutation(&order, k).map_err(|m| Error::Verification {
+            let idx = Terminal::indices(&order);
+            check_permutation(&idx, k).map_err(|m| Error::Verification {
                 strategy: format!("bounder {}", b.name()),
                 message: m,
             })?;
-            let cost = c.order_cost(&order);
-            if cost.is_finite() {
+            // An order over the budget, against a precedence pair or rejected by a
+            // resource is no solution: it is dropped, never used as a bound.
+            if problem.accepts_order(c, &idx) {
+                let cost = c.order_cost(&idx);
                 upper_bound = Some(cost);
-                // An order over the budget or against a precedence pair is no
-                // solution; it must not become the search's incumbent.
-                if !over_budget(problem, cost) && problem.respects_precedence(&order) {
-                    incumbent = Some(Incumbent { order, cost });
-                }
+                incumbent = Some(Incumbent { order, cost });
             }
         }
     }
@@ -150,11 +149,21 @@ pub fn solve_problem(
             let c = closure
                 .as_ref()
                 .ok_or_else(|| verification("returned a closure order without a closure".into()))?;
-            check_permutation(o, k).map_err(verification)?;
+            let idx = Terminal::indices(o);
+            check_permutation(&idx, k).map_err(verification)?;
             let path = c
-                .expand(o)
+                .expand(&idx)
                 .ok_or_else(|| verification("the order uses an unreachable leg".into()))?;
-            (Some(path), Some(order_nodes(c, o)))
+            if outcome.status != Status::Optimal && !problem.resources().accepts_order(c, &idx) {
+                // A limited search's incumbent that a resource rejects is no solution
+                // (an optimum claimed for one is caught by verification below).
+                outcome.status = Status::Unknown;
+                outcome.solution = None;
+                outcome.cost = None;
+                (None, None)
+            } else {
+                (Some(path), Some(order_nodes(c, o)))
+            }
         }
         Some(Solution::Walk { path, order }) => (Some(path.clone()), Some(order.clone())),
     };
@@ -162,7 +171,7 @@ pub fn solve_problem(
     // A cost budget is enforced here for every strategy: an exact optimum above it
     // proves that no path fits; a limited search's solution above it is no solution.
     if let Some(p) = &path {
-        if walk_cost(&problem.graph, p).is_some_and(|c| over_budget(problem, c)) {
+        if walk_cost(problem.graph(), p).is_some_and(|c| over_budget(problem, c)) {
             outcome.status = match outcome.status {
                 Status::Optimal => Status::Infeasible,
                 _ if outcome
@@ -227,7 +236,7 @@ pub fn solve_problem(
         _ => None,
     };
     Ok(SolveReport {
-        instance: problem.name.clone(),
+        instance: problem.name().to_string(),
         status: outcome.status,
         cost,
         lower_bound,

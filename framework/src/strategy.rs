@@ -13,12 +13,13 @@ use crate::graph::NodeId;
 use crate::limits::{LimitClock, StopReason};
 use crate::problem::Problem;
 use crate::report::Status;
+use crate::terminal::Terminal;
 
 /// A feasible order found before the search, with its cost through the closure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Incumbent {
-    /// Mandatory terminal indices (`1..=k`) in service order.
-    pub order: Vec<usize>,
+    /// Mandatory terminals (`1..=k`) in service order.
+    pub order: Vec<Terminal>,
     /// Cost of start → order → dest through the closure.
     pub cost: f64,
 }
@@ -55,9 +56,9 @@ impl<'a> SearchContext<'a> {
 /// What a strategy found, before the pipeline turns it into a report.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Solution {
-    /// A service order as mandatory terminal indices; the pipeline expands it through
-    /// the closure's shortest paths.
-    Order(Vec<usize>),
+    /// A service order of mandatory terminals (`1..=k`); the pipeline expands it
+    /// through the closure's shortest paths.
+    Order(Vec<Terminal>),
     /// A walk on the graph and its service order, for strategies that do not use the
     /// closure.
     Walk {
@@ -244,18 +245,19 @@ pub trait UpperBoundProvider: Send + Sync + Debug + DynClone {
     /// The registry name (`none`, `nearest`, …).
     fn name(&self) -> &str;
 
-    /// Proposes a service order of the mandatory terminals (indices `1..=k`), or `None`
-    /// when it has nothing to offer. The pipeline prices it through the closure and
-    /// discards orders that are infeasible.
+    /// Proposes a service order of the mandatory terminals (`1..=k`), or `None` when
+    /// it has nothing to offer. The pipeline prices it through the closure and
+    /// discards orders that are infeasible (precedence, resources, budget): such an
+    /// order is never used as a bound.
     ///
     /// # Errors
     /// For failures such as an unreadable model file.
-    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>>;
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>>;
 }
 
 dyn_clone::clone_trait_object!(UpperBoundProvider);
 
-/// Helper for strategies: the closure order of mandatory terminals as node ids.
-pub fn order_nodes(closure: &Closure, order: &[usize]) -> Vec<NodeId> {
-    order.iter().map(|&i| closure.node(i)).collect()
+/// Helper for strategies: a service order of terminals as node ids.
+pub fn order_nodes(closure: &Closure, order: &[Terminal]) -> Vec<NodeId> {
+    order.iter().map(|t| closure.node(t.index())).collect()
 }

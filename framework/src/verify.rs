@@ -33,19 +33,19 @@ pub fn verify(problem: &Problem, path: &[NodeId], order: &[NodeId]) -> Result<Ve
     let (Some(&first), Some(&last)) = (path.first(), path.last()) else {
         return Err("the path is empty".into());
     };
-    if first != problem.start {
+    if first != problem.start() {
         return Err(format!(
             "the path starts at {first}, not at start {}",
-            problem.start
+            problem.start()
         ));
     }
-    if last != problem.dest {
+    if last != problem.dest() {
         return Err(format!(
             "the path ends at {last}, not at dest {}",
-            problem.dest
+            problem.dest()
         ));
     }
-    let g = &problem.graph;
+    let g = problem.graph();
     let mut cost = 0.0;
     for w in path.windows(2) {
         let (u, v) = (w[0], w[1]);
@@ -59,14 +59,14 @@ pub fn verify(problem: &Problem, path: &[NodeId], order: &[NodeId]) -> Result<Ve
     }
     // The order must list each mandatory node exactly once.
     let mut wanted = vec![false; g.node_count()];
-    for &m in &problem.mandatory {
+    for &m in problem.mandatory() {
         wanted[m as usize] = true;
     }
-    if order.len() != problem.mandatory.len() {
+    if order.len() != problem.mandatory().len() {
         return Err(format!(
             "the order serves {} nodes, the instance has {} mandatory nodes",
             order.len(),
-            problem.mandatory.len()
+            problem.mandatory().len()
         ));
     }
     let mut served_at = Vec::with_capacity(order.len());
@@ -90,13 +90,13 @@ pub fn verify(problem: &Problem, path: &[NodeId], order: &[NodeId]) -> Result<Ve
         }
     }
     let view = SolutionView {
-        graph: &problem.original,
+        graph: problem.original(),
         path,
         order,
         served_at: &served_at,
         cost,
     };
-    for c in &problem.constraints {
+    for c in problem.constraints() {
         c.check(&view)
             .map_err(|m| format!("constraint `{}` is violated: {m}", c.kind()))?;
     }

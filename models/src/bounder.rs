@@ -19,22 +19,20 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use copath_framework::{
-    BounderRegistration, Error, Graph, PluginOptions, Problem, Result, SearchContext,
-    UpperBoundProvider,
+    BounderRegistration, Closure, Error, Graph, Leg, PluginOptions, Problem, Result, SearchContext,
+    Terminal, UpperBoundProvider,
 };
 
 use crate::model::{BASE_CHANNELS, GcnModel, ModelFile, Scratch};
 
 /// The node feature channels the constraints of `problem` define, named `kind` (or
 /// `kind.i` when a constraint type defines several channels, or several constraints
-/// of one type do). The `mandatory` constraint's channel is left out: the model's own
-/// `mandatory` channel holds the *remaining* mandatory nodes of each prediction.
+/// of one type do). The mandatory set itself is no constraint channel: it is part of
+/// the problem, and the model's own `mandatory` channel holds the *remaining*
+/// mandatory nodes of each prediction.
 pub fn channels(problem: &Problem, graph: &Graph) -> Vec<(String, Vec<f32>)> {
     let mut raw: Vec<(String, Vec<f32>)> = Vec::new();
-    for c in &problem.constraints {
-        if BASE_CHANNELS.contains(&c.kind()) {
-            continue;
-        }
+    for c in problem.constraints() {
         for ch in c.node_features(graph) {
             raw.push((c.kind().to_string(), ch));
         }
@@ -108,14 +106,36 @@ impl GcnBounder {
 }
 
 /// The recursive order for `problem` as mandatory terminal indices (`1..=k`), or `None`
-/// when precedence leaves no candidate (a cyclic instance).
+/// when precedence leaves no candidate (a cyclic instance). Resources are not
+/// consulted: see [`predict_feasible_order`].
 pub fn predict_order(
     model: &GcnModel,
     problem: &Problem,
     scratch: &mut Scratch,
 ) -> Option<Vec<usize>> {
-    let k = problem.mandatory.len();
-    let inst_channels = channels(problem, &problem.original);
+    predict(model, problem, None, scratch)
+}
+
+/// [`predict_order`] with every prediction also masked to the candidates that each
+/// resource of the problem accepts next (and from which it may still complete), at
+/// the closure's leg costs; `None` when a step leaves no candidate.
+pub fn predict_feasible_order(
+    model: &GcnModel,
+    problem: &Problem,
+    closure: &Closure,
+    scratch: &mut Scratch,
+) -> Option<Vec<usize>> {
+    predict(model, problem, Some(closure), scratch)
+}
+
+fn predict(
+    model: &GcnModel,
+    problem: &Problem,
+    closure: Option<&Closure>,
+    scratch: &mut Scratch,
+) -> Option<Vec<usize>> {
+    let k = problem.mandatory().len();
+    let inst_channels = channels(problem, problem.original());
     let n = model.nodes();
     let extra: Vec<Vec<f32>> = model.meta().channels[BASE_CHANNELS.len()..]
         .iter()
@@ -128,28 +148,66 @@ pub fn predict_order(
         .collect();
     let mut index_of = vec![usize::MAX; n];
     let mut remaining = 0u64;
-    for (i, &m) in problem.mandatory.iter().enumerate() {
+    for (i, &m) in problem.mandatory().iter().enumerate() {
         index_of[m as usize] = i + 1;
         remaining |= 1 << m;
     }
+    let resources = problem.resources();
+    let with_resources = closure.filter(|_| !resources.is_empty());
+    let mut state = resources.initial()?;
     let mut served = vec![false; k + 2];
     served[0] = true;
     let mut order = Vec::with_capacity(k);
-    let mut at = problem.start;
+    let mut at = problem.start();
+    let mut at_t = 0;
+    let mut left: Vec<Terminal> = Vec::with_capacity(k);
     while remaining != 0 {
         let mut candidates = 0u64;
         for v in crate::data::bits(remaining) {
             let t = index_of[v as usize];
-            if problem.predecessors[t].iter().all(|&p| served[p]) {
+            if problem.predecessors()[t].iter().all(|&p| served[p]) {
                 candidates |= 1 << v;
             }
         }
-        let v = model.predict(scratch, at, problem.dest, remaining, candidates, &extra)?;
+        if let Some(c) = with_resources {
+            for v in crate::data::bits(candidates) {
+                let t = index_of[v as usize];
+                let leg = Leg {
+                    from: Terminal::new(at_t),
+                    to: Terminal::new(t),
+                    cost: c.cost(at_t, t),
+                };
+                left.clear();
+                left.extend(
+                    crate::data::bits(remaining & !(1u64 << v))
+                        .map(|u| Terminal::new(index_of[u as usize])),
+                );
+                let ok = resources
+                    .extend(&state, &leg)
+                    .is_some_and(|s| resources.may_complete(&s, leg.to, &left, c));
+                if !ok {
+                    candidates &= !(1u64 << v);
+                }
+            }
+            if candidates == 0 {
+                return None;
+            }
+        }
+        let v = model.predict(scratch, at, problem.dest(), remaining, candidates, &extra)?;
         let t = index_of[v as usize];
+        if let Some(c) = with_resources {
+            let leg = Leg {
+                from: Terminal::new(at_t),
+                to: Terminal::new(t),
+                cost: c.cost(at_t, t),
+            };
+            state = resources.extend(&state, &leg)?;
+        }
         order.push(t);
         served[t] = true;
         remaining &= !(1u64 << v);
         at = v;
+        at_t = t;
     }
     Some(order)
 }
@@ -159,10 +217,14 @@ impl UpperBoundProvider for GcnBounder {
         "gcn"
     }
 
-    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
-        let model = self.model_for(&ctx.problem.original)?;
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
+        let model = self.model_for(&ctx.problem.original())?;
         let mut scratch = Scratch::default();
-        Ok(predict_order(&model, ctx.problem, &mut scratch))
+        let order = match ctx.closure {
+            Some(c) => predict_feasible_order(&model, ctx.problem, c, &mut scratch),
+            None => predict_order(&model, ctx.problem, &mut scratch),
+        };
+        Ok(order.map(|o| Terminal::from_indices(&o)))
     }
 }
 

@@ -53,14 +53,6 @@ impl Constraint for MandatoryNodes {
         &self.nodes
     }
 
-    fn node_features(&self, graph: &copath_framework::Graph) -> Vec<Vec<f32>> {
-        let mut f = vec![0.0; graph.node_count()];
-        for &m in &self.nodes {
-            f[m as usize] = 1.0;
-        }
-        vec![f]
-    }
-
     fn check(&self, s: &SolutionView<'_>) -> std::result::Result<(), String> {
         let mut on_path = vec![false; s.graph.node_count()];
         for &v in s.path {

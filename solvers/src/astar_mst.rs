@@ -66,7 +66,7 @@ impl SearchStrategy for AStarMst {
     }
 
     fn check_size(&self, problem: &Problem) -> Result<()> {
-        let k = problem.mandatory.len();
+        let k = problem.mandatory().len();
         if k > MAX_MANDATORY {
             return Err(Error::TooLarge {
                 strategy: "astar-mst".into(),
@@ -82,11 +82,11 @@ impl SearchStrategy for AStarMst {
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let p = ctx.problem;
         let c = ctx.closure()?;
-        let g = &*p.graph;
+        let g = &*p.graph();
         let n = g.node_count();
-        let k = p.mandatory.len();
+        let k = p.mandatory().len();
         let mut bit = vec![u8::MAX; n];
-        for (i, &m) in p.mandatory.iter().enumerate() {
+        for (i, &m) in p.mandatory().iter().enumerate() {
             bit[m as usize] = i as u8;
         }
         // Precedence: arriving at mandatory node b serves it only when none of the
@@ -94,7 +94,7 @@ impl SearchStrategy for AStarMst {
         // as soon as allowed is never worse (it only enables later services).
         let mut need = vec![0u64; k];
         for (j, nd) in need.iter_mut().enumerate() {
-            for &pr in &p.predecessors[j + 1] {
+            for &pr in &p.predecessors()[j + 1] {
                 *nd |= 1 << (pr - 1);
             }
         }
@@ -109,11 +109,11 @@ impl SearchStrategy for AStarMst {
         let reversed = g.is_directed().then(|| g.reversed());
         let mut dij = Dijkstra::new(n);
         let to_mand: Vec<Vec<f64>> = p
-            .mandatory
+            .mandatory()
             .iter()
             .map(|&m| AStarMst::distances_to(g, reversed.as_ref(), m, &mut dij))
             .collect();
-        let to_dest = AStarMst::distances_to(g, reversed.as_ref(), p.dest, &mut dij);
+        let to_dest = AStarMst::distances_to(g, reversed.as_ref(), p.dest(), &mut dij);
         let dest_t = c.dest_index();
         let sym = |i: usize, j: usize| c.cost(i + 1, j + 1).min(c.cost(j + 1, i + 1));
         let mut mst_memo: HashMap<u64, f64> = HashMap::new();
@@ -172,15 +172,15 @@ impl SearchStrategy for AStarMst {
         let mut index: HashMap<(NodeId, u64), u32> = HashMap::new();
         // Heap entries: (f, -g as tiebreak via bits, record).
         let mut open: BinaryHeap<Reverse<(u64, Reverse<u64>, u32)>> = BinaryHeap::new();
-        let h0 = h(p.start, full);
+        let h0 = h(p.start(), full);
         if h0.is_finite() {
             records.push(Record {
-                node: p.start,
+                node: p.start(),
                 mask: full,
                 g: 0.0,
                 parent: NO_PARENT,
             });
-            index.insert((p.start, full), 0);
+            index.insert((p.start(), full), 0);
             open.push(Reverse((h0.to_bits(), Reverse(0), 0)));
         }
         let mut expanded: u64 = 0;
@@ -191,7 +191,7 @@ impl SearchStrategy for AStarMst {
                 continue; // a stale entry: a cheaper route to this state was found
             }
             let (u, mask, gu) = (rec.node, rec.mask, rec.g);
-            if u == p.dest && mask == 0 {
+            if u == p.dest() && mask == 0 {
                 goal = Some(id);
                 break;
             }

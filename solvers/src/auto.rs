@@ -2,7 +2,7 @@
 
 use copath_framework::{
     Incumbent, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
-    StrategyRegistration,
+    StrategyRegistration, Terminal,
 };
 
 use crate::bnb::BranchAndBound;
@@ -55,7 +55,8 @@ impl SearchStrategy for Auto {
     }
 
     fn capabilities(&self) -> copath_framework::Capabilities {
-        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+        use copath_framework::Capabilities;
+        Capabilities::MANDATORY | Capabilities::PRECEDENCE | Capabilities::RESOURCES
     }
 
     fn check_size(&self, _problem: &Problem) -> Result<()> {
@@ -82,8 +83,13 @@ impl SearchStrategy for Auto {
             if ctx.incumbent.is_none() {
                 let mut order = nearest_order(c);
                 let cost = iterated(c, &mut order, default_kicks(k), 0x5eed);
-                if cost.is_finite() && ctx.problem.respects_precedence(&order) {
-                    own = Incumbent { order, cost };
+                // Only a feasible order may become the incumbent (precedence,
+                // resources and budget are all checked).
+                if ctx.problem.accepts_order(c, &order) {
+                    own = Incumbent {
+                        order: Terminal::from_indices(&order),
+                        cost,
+                    };
                     sub.incumbent = Some(&own);
                 }
             }

@@ -11,9 +11,10 @@
 //! - T. Volgenant, R. Jonker, EJOR 9, 1982: 1-tree bounds with warm-started multipliers.
 
 use copath_framework::{
-    Closure, Error, LimitClock, PluginOptions, Result, SearchContext, SearchOutcome,
-    SearchStrategy, Solution, StopReason, StrategyRegistration,
+    Capabilities, Closure, Error, Leg, LimitClock, PluginOptions, Result, SearchContext,
+    SearchOutcome, SearchStrategy, Solution, StopReason, StrategyRegistration, Terminal,
 };
+use copath_framework::{ResourceStates, Resources};
 
 use crate::bounds::one_tree::OneTreeBuffers;
 use crate::bounds::{LowerBoundKind, OneTree, assignment_bound, pi_bound, pi_bound_directed};
@@ -110,6 +111,10 @@ struct Search<'a> {
     preds: &'a [Vec<usize>],
     /// Whether each terminal is served on the current branch.
     served: Vec<bool>,
+    /// The problem's resources (empty for most problems: then no hook is called).
+    res: &'a Resources,
+    /// Scratch for the remaining terminals handed to `may_complete`.
+    rem_terms: Vec<Terminal>,
 }
 
 impl Search<'_> {
@@ -135,6 +140,7 @@ impl Search<'_> {
         rem: &[usize],
         depth: usize,
         child_bounds: &mut Vec<f64>,
+        state: &ResourceStates,
     ) -> f64 {
         child_bounds.clear();
         match self.kind {
@@ -174,7 +180,7 @@ impl Search<'_> {
                 self.lambdas[depth] = lambda;
                 // A completion from the relaxation may break a precedence pair; it is
                 // then no solution (the bound stays valid).
-                if let Some(tail) = r.completion.filter(|t| self.completion_ok(t)) {
+                if let Some(tail) = r.completion.filter(|t| self.completion_ok(v, state, t)) {
                     let mut cost = g;
                     let mut at = v;
                     for &x in &tail {
@@ -190,19 +196,70 @@ impl Search<'_> {
         }
     }
 
-    /// Whether serving `tail` next, in order, respects precedence.
-    fn completion_ok(&self, tail: &[usize]) -> bool {
+    /// Whether serving `tail` next, in order, from `v` in resource state `state`, then
+    /// the destination, respects precedence and every resource.
+    fn completion_ok(&self, v: usize, state: &ResourceStates, tail: &[usize]) -> bool {
         let mut extra: Vec<usize> = Vec::with_capacity(tail.len());
-        tail.iter().all(|&x| {
+        let precedence = tail.iter().all(|&x| {
             let ok = self.preds[x]
                 .iter()
                 .all(|&p| self.served[p] || extra.contains(&p));
             extra.push(x);
             ok
-        })
+        });
+        if !precedence {
+            return false;
+        }
+        if self.res.is_empty() {
+            return true;
+        }
+        let mut st = state.clone();
+        let mut at = v;
+        for &x in tail.iter().chain(std::iter::once(&self.c.dest_index())) {
+            match self.res.extend(&st, &self.leg(at, x)) {
+                Some(n) => st = n,
+                None => return false,
+            }
+            at = x;
+        }
+        true
     }
 
-    fn dfs(&mut self, v: usize, g: f64, rem: &mut Vec<usize>, parent_bound: f64, depth: usize) {
+    fn leg(&self, from: usize, to: usize) -> Leg {
+        Leg {
+            from: Terminal::new(from),
+            to: Terminal::new(to),
+            cost: self.c.cost(from, to),
+        }
+    }
+
+    /// The resource state after serving `r` from `v`, when every resource accepts the
+    /// leg and may still complete over `rem` (which no longer holds `r`).
+    fn child_state(
+        &mut self,
+        v: usize,
+        r: usize,
+        state: &ResourceStates,
+        rem: &[usize],
+    ) -> Option<ResourceStates> {
+        let next = self.res.extend(state, &self.leg(v, r))?;
+        self.rem_terms.clear();
+        self.rem_terms.extend(rem.iter().map(|&x| Terminal::new(x)));
+        self.res
+            .may_complete(&next, Terminal::new(r), &self.rem_terms, self.c)
+            .then_some(next)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn dfs(
+        &mut self,
+        v: usize,
+        g: f64,
+        rem: &mut Vec<usize>,
+        parent_bound: f64,
+        depth: usize,
+        state: &ResourceStates,
+    ) {
         // The node budget is exact; the clock is read every 64 nodes.
         let reason = if self.clock.nodes_exhausted(self.nodes) {
             Some(StopReason::NodeLimit)
@@ -219,12 +276,15 @@ impl Search<'_> {
         self.nodes += 1;
         let dest = self.c.dest_index();
         if rem.is_empty() {
+            if !self.res.is_empty() && self.res.extend(state, &self.leg(v, dest)).is_none() {
+                return;
+            }
             let total = g + self.c.cost(v, dest);
             self.record(total, &[]);
             return;
         }
         let mut child_bounds = Vec::new();
-        let lb = self.completion_bound(v, g, rem, depth, &mut child_bounds);
+        let lb = self.completion_bound(v, g, rem, depth, &mut child_bounds, state);
         let bound = parent_bound.max(g + lb);
         if self.prunes(bound) {
             return;
@@ -248,9 +308,30 @@ impl Search<'_> {
             }
             let pos = rem.iter().position(|&x| x == r).unwrap_or(0);
             rem.swap_remove(pos);
+            let next = if self.res.is_empty() {
+                None
+            } else {
+                match self.child_state(v, r, state, rem) {
+                    Some(n) => Some(n),
+                    None => {
+                        // A resource rejects serving r next: the child is pruned.
+                        rem.push(r);
+                        let last = rem.len() - 1;
+                        rem.swap(pos, last);
+                        continue;
+                    }
+                }
+            };
             self.path.push(r);
             self.served[r] = true;
-            self.dfs(r, g + cv, rem, child_bound, depth + 1);
+            self.dfs(
+                r,
+                g + cv,
+                rem,
+                child_bound,
+                depth + 1,
+                next.as_ref().unwrap_or(state),
+            );
             self.served[r] = false;
             self.path.pop();
             rem.push(r);
@@ -280,7 +361,7 @@ impl SearchStrategy for BranchAndBound {
     }
 
     fn capabilities(&self) -> copath_framework::Capabilities {
-        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+        Capabilities::MANDATORY | Capabilities::PRECEDENCE | Capabilities::RESOURCES
     }
 
     fn uses_bounder(&self) -> bool {
@@ -305,23 +386,31 @@ impl SearchStrategy for BranchAndBound {
             open_bound: f64::INFINITY,
             lambdas: Vec::new(),
             buffers: OneTreeBuffers::default(),
-            preds: &ctx.problem.predecessors,
+            preds: ctx.problem.predecessors(),
             served: vec![false; c.len()],
+            res: ctx.problem.resources(),
+            rem_terms: Vec::with_capacity(k),
         };
         s.served[0] = true;
         if let Some(inc) = ctx.incumbent {
             s.ub = inc.cost;
-            s.best = Some(inc.order.clone());
+            s.best = Some(Terminal::indices(&inc.order));
         }
         // A budget is an upper bound from the start: branches that cannot stay within
         // it are pruned. The slack (above the pruning tolerance, within the pipeline's
         // 1e-6 cost agreement) keeps a solution of exactly the budget.
-        if let Some(b) = ctx.problem.rules.budget {
+        if let Some(b) = ctx.problem.budget() {
             s.ub = s.ub.min(b + 1e-7 * b.abs().max(1.0));
         }
         let mut rem: Vec<usize> = (1..=k).collect();
-        s.dfs(0, 0.0, &mut rem, 0.0, 0);
-        let incumbent = s.best.clone().map(|o| (Solution::Order(o), s.ub));
+        let Some(initial) = s.res.initial() else {
+            return Ok(SearchOutcome::infeasible(0));
+        };
+        s.dfs(0, 0.0, &mut rem, 0.0, 0, &initial);
+        let incumbent = s
+            .best
+            .as_deref()
+            .map(|o| (Solution::Order(Terminal::from_indices(o)), s.ub));
         if let Some(reason) = s.stopped {
             let lb = s.open_bound.min(s.ub);
             return Ok(SearchOutcome::stopped(

@@ -3,7 +3,9 @@
 //! Each proposes a service order of the mandatory terminals; the pipeline prices it
 //! through the closure, and its cost becomes the search's initial upper bound.
 
-use copath_framework::{BounderRegistration, Closure, Result, SearchContext, UpperBoundProvider};
+use copath_framework::{
+    BounderRegistration, Closure, Result, SearchContext, Terminal, UpperBoundProvider,
+};
 
 /// `none`: no initial upper bound; the search starts from +∞.
 #[derive(Debug, Clone, Copy, Default)]
@@ -14,7 +16,7 @@ impl UpperBoundProvider for NoBound {
         "none"
     }
 
-    fn propose(&self, _ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
+    fn propose(&self, _ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
         Ok(None)
     }
 }
@@ -51,8 +53,8 @@ impl UpperBoundProvider for NearestNeighbour {
         "nearest"
     }
 
-    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
-        Ok(Some(nearest_order(ctx.closure()?)))
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
+        Ok(Some(Terminal::from_indices(&nearest_order(ctx.closure()?))))
     }
 }
 
@@ -239,12 +241,12 @@ impl UpperBoundProvider for LocalSearch {
         "local-search"
     }
 
-    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<usize>>> {
+    fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
         let c = ctx.closure()?;
         let mut order = nearest_order(c);
         let kicks = self.kicks.unwrap_or_else(|| default_kicks(order.len()));
         iterated(c, &mut order, kicks, 0x5eed);
-        Ok(Some(order))
+        Ok(Some(Terminal::from_indices(&order)))
     }
 }
 

@@ -7,7 +7,7 @@
 
 use copath_framework::{
     Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy, Solution,
-    StrategyRegistration,
+    StrategyRegistration, Terminal,
 };
 
 /// Default memory budget of the DP table: 4 GiB.
@@ -15,6 +15,11 @@ pub const DEFAULT_MEMORY_MIB: u64 = 4096;
 
 /// Exact Held–Karp DP: `best[S][j]` = cheapest walk from start serving exactly the set
 /// `S` of mandatory nodes and ending at `j ∈ S`, over the closure costs.
+///
+/// With resource constraints (time windows, loads, …) it becomes a labelling DP: each
+/// `(S, j)` keeps a Pareto set of (cost, resource states) labels, extended layer by
+/// layer over the legs every resource accepts and pruned by the resources' dominance
+/// (see `labelling`). Without resources it is the plain table, unchanged.
 ///
 /// # Complexity
 /// O(2^k · k²) time and O(2^k · k) memory for k mandatory nodes. The table must fit
@@ -74,11 +79,24 @@ impl SearchStrategy for HeldKarp {
     }
 
     fn capabilities(&self) -> copath_framework::Capabilities {
-        copath_framework::Capabilities::MANDATORY | copath_framework::Capabilities::PRECEDENCE
+        use copath_framework::Capabilities;
+        Capabilities::MANDATORY | Capabilities::PRECEDENCE | Capabilities::RESOURCES
     }
 
     fn check_size(&self, problem: &Problem) -> Result<()> {
-        let k = problem.mandatory.len();
+        let k = problem.mandatory().len();
+        if !problem.resources().is_empty() {
+            // Labels are allocated as they are reached, within the memory budget.
+            if k > 63 {
+                return Err(Error::TooLarge {
+                    strategy: "dp".into(),
+                    message: format!(
+                        "|M| = {k} exceeds the 63 mandatory nodes a label's set can hold; use bnb"
+                    ),
+                });
+            }
+            return Ok(());
+        }
         let need = HeldKarp::table_bytes(k).filter(|&b| k < 63 && b <= self.memory_bytes);
         if need.is_none() {
             let gib = HeldKarp::table_bytes(k).map_or_else(
@@ -98,6 +116,9 @@ impl SearchStrategy for HeldKarp {
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        if !ctx.problem.resources().is_empty() {
+            return crate::labelling::solve(ctx, self.memory_bytes);
+        }
         let c = ctx.closure()?;
         let k = c.mandatory_count();
         let dest = c.dest_index();
@@ -119,7 +140,7 @@ impl SearchStrategy for HeldKarp {
         // Precedence: bit i of need[j] = mandatory i must be served before j.
         let mut need = vec![0u64; k];
         for (j, n) in need.iter_mut().enumerate() {
-            for &p in &ctx.problem.predecessors[j + 1] {
+            for &p in &ctx.problem.predecessors()[j + 1] {
                 *n |= 1 << (p - 1);
             }
         }
@@ -195,7 +216,11 @@ impl SearchStrategy for HeldKarp {
             j = arg;
         }
         order.reverse();
-        Ok(SearchOutcome::optimal(Solution::Order(order), total, nodes))
+        Ok(SearchOutcome::optimal(
+            Solution::Order(Terminal::from_indices(&order)),
+            total,
+            nodes,
+        ))
     }
 }
 

@@ -20,6 +20,7 @@ pub mod bnb;
 pub mod bounders;
 pub mod bounds;
 pub mod held_karp;
+mod labelling;
 pub mod milp;
 
 pub use astar_mst::AStarMst;

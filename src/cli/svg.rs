@@ -20,14 +20,14 @@ pub fn write_svg(file: &Path, report: &SolveReport, out: &Path) -> u8 {
         return exit::SOLVED;
     }
     // Loaded again rather than threaded through the solve loop: one instance, once.
-    let mut instance = match Instance::load(file) {
+    let instance = match Instance::load(file) {
         Ok(i) => i,
         Err(e) => {
             eprintln!("copath: error: {e}");
             return exit::BAD_INPUT;
         }
     };
-    instance.name = file.display().to_string();
+    let instance = instance.renamed(file.display().to_string());
     let svg = copath::draw::solution_svg(&instance, report);
     match super::write_file(out, svg.as_bytes()) {
         Ok(()) => exit::SOLVED,

@@ -75,7 +75,7 @@ pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
         });
     if is_instance {
         let inst = copath::Instance::load(path)?;
-        Ok((*inst.graph).clone())
+        Ok((**inst.graph()).clone())
     } else {
         copath::framework::formats::read_graph(path)
     }

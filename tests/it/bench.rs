@@ -396,7 +396,11 @@ impl SearchStrategy for ClaimsIndexOrderIsOptimal {
         let c: &Closure = ctx.closure()?;
         let order: Vec<usize> = (1..=c.mandatory_count()).collect();
         let cost = c.order_cost(&order);
-        Ok(SearchOutcome::optimal(Solution::Order(order), cost, 1))
+        Ok(SearchOutcome::optimal(
+            Solution::Order(copath::framework::Terminal::from_indices(&order)),
+            cost,
+            1,
+        ))
     }
 }
 

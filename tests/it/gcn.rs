@@ -131,7 +131,7 @@ fn gcn_orders_are_permutations_and_never_beat_the_optimum() {
         let (inst, p) = problem_on(&g, s, d, m.clone());
         let mut order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
         order.sort_unstable();
-        assert_eq!(order, (1..=p.mandatory.len()).collect::<Vec<_>>());
+        assert_eq!(order, (1..=p.mandatory().len()).collect::<Vec<_>>());
         let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
         assert_eq!(r.status, Status::Optimal);
         let ub = r.stats.upper_bound.expect("the gcn order is priced");
@@ -160,7 +160,7 @@ fn precedence_masks_the_predictions() {
     let inst = copath::Instance::from_json_str(&text, std::path::Path::new("ordered")).unwrap();
     let p = Problem::new(&inst);
     let order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
-    let nodes: Vec<u32> = order.iter().map(|&i| p.mandatory[i - 1]).collect();
+    let nodes: Vec<u32> = order.iter().map(|&i| p.mandatory()[i - 1]).collect();
     assert_eq!(nodes, vec![8, 6, 4, 2]);
 }
 
@@ -188,7 +188,7 @@ fn constraint_channels_reach_models_that_have_them() {
     let p_forb = Problem::new(
         &copath::Instance::from_json_str(&inst_json(true), std::path::Path::new("b")).unwrap(),
     );
-    let ch = copath::models::bounder::channels(&p_forb, &p_forb.original);
+    let ch = copath::models::bounder::channels(&p_forb, &p_forb.original());
     assert_eq!(ch.len(), 1);
     assert_eq!(ch[0].0, "forbidden-nodes");
     assert_eq!(ch[0].1.iter().filter(|&&v| v == 1.0).count(), 2);

@@ -401,7 +401,7 @@ fn dimacs_graph_keeps_directions_and_coordinates() {
         &json!({"graph_file": "road.gr", "start": 3, "dest": 0}),
     );
     let loaded = copath::Instance::load(&inst).expect("the instance loads");
-    let g = &loaded.graph;
+    let g = &loaded.graph();
     assert!(g.is_directed());
     assert_eq!(g.node_count(), 4);
     assert_eq!(g.arc_cost(0, 1), Some(2.0));
@@ -413,7 +413,7 @@ fn dimacs_graph_keeps_directions_and_coordinates() {
     // Without a .co file, a .gr still loads (without coordinates).
     std::fs::remove_file(dir.path().join("road.co")).unwrap();
     let loaded = copath::Instance::load(&inst).expect("loads without .co");
-    assert!(loaded.graph.coords().is_none());
+    assert!(loaded.graph().coords().is_none());
 }
 
 /// A full disk (Linux's `/dev/full`) makes every write to stdout fail: copath must say

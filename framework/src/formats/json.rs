@@ -66,6 +66,10 @@ pub struct JsonInstance {
     pub start: u64,
     /// Destination node id.
     pub dest: u64,
+    /// Mandatory nodes given directly (served in any order), beside those that
+    /// constraints such as `mandatory` contribute.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub mandatory: Vec<u64>,
     /// Constraint objects, each with a `type` field naming a registered constraint.
     #[serde(default)]
     pub constraints: Vec<serde_json::Value>,

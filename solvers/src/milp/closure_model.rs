@@ -78,7 +78,8 @@
 //!   traveling salesman polytope", Math. Programming 68, 1995 (cuts of the last kind).
 
 use copath_framework::{
-    Closure, Error, LimitClock, Result, SearchOutcome, Solution, Status, StopReason,
+    Closure, ClosureRows, Column as ColumnRef, Error, LimitClock, Resources, Result, RowSense,
+    SearchOutcome, Solution, Status, StopReason, Terminal,
 };
 
 use super::backend::{self, Backend, LinearModel, MipResult, Proof, Sense};
@@ -225,6 +226,64 @@ impl Model {
     }
 }
 
+/// The model as a resource sees it through [`ClosureRows`]: its arc columns, and
+/// continuous columns and rows the resource adds.
+struct Rows<'a> {
+    model: &'a mut Model,
+    closure: &'a Closure,
+}
+
+impl ClosureRows for Rows<'_> {
+    fn terminal_count(&self) -> usize {
+        self.model.t
+    }
+
+    fn cost(&self, from: Terminal, to: Terminal) -> f64 {
+        self.closure.cost(from.index(), to.index())
+    }
+
+    fn arc(&self, from: Terminal, to: Terminal) -> Option<ColumnRef> {
+        let (i, j) = (from.index(), to.index());
+        if i >= self.model.t || j >= self.model.t {
+            return None;
+        }
+        let a = self.model.column[i * self.model.t + j];
+        (a != NO_COLUMN).then(|| ColumnRef::new(a))
+    }
+
+    fn add_column(&mut self, lower: f64, upper: f64) -> ColumnRef {
+        ColumnRef::new(self.model.lp.add_column(0.0, lower, upper, false))
+    }
+
+    fn add_row(&mut self, terms: &[(ColumnRef, f64)], sense: RowSense, rhs: f64) {
+        let sense = match sense {
+            RowSense::Le => Sense::Le,
+            RowSense::Ge => Sense::Ge,
+            RowSense::Eq => Sense::Eq,
+        };
+        let terms = terms.iter().map(|&(c, a)| (c.index(), a)).collect();
+        self.model.lp.add_row(terms, sense, rhs);
+    }
+}
+
+/// Adds every resource's rows to the model.
+///
+/// # Errors
+/// [`Error::Unsupported`] naming the constraint whose resource adds none.
+fn add_resource_rows(model: &mut Model, c: &Closure, resources: &Resources) -> Result<()> {
+    for (kind, r) in resources.iter() {
+        let mut rows = Rows { model, closure: c };
+        if !r.add_closure_rows(&mut rows) {
+            return Err(Error::Unsupported {
+                strategy: "milp".into(),
+                constraint: kind.to_string(),
+                reason: "its resource contributes no rows to the closure formulation".into(),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Whether no feasible order uses the arc `i → j` (terminal indices, `k + 1` the dest).
 fn excluded(ord: &Ordering, i: usize, j: usize, k: usize) -> bool {
     if ord.is_empty() {
@@ -289,9 +348,7 @@ fn bad_solution(backend: Backend, message: String) -> Error {
     Error::Backend {
         strategy: "milp".into(),
         backend: backend.name().into(),
-        message: format!(
-            "the integer solution of the closure formulation breaks its degree rows: {message}"
-        ),
+        message: format!("the integer solution of the closure formulation is wrong: {message}"),
     }
 }
 
@@ -384,11 +441,12 @@ fn max_bound(a: Option<f64>, b: Option<f64>) -> Option<f64> {
 pub(crate) fn solve(
     c: &Closure,
     ord: &Ordering,
+    resources: &Resources,
     clock: &LimitClock,
     backend: Backend,
     mip_gap: f64,
 ) -> Result<SearchOutcome> {
-    solve_with(c, ord, clock, backend, mip_gap, LAZY_ROUNDS)
+    solve_with(c, ord, resources, clock, backend, mip_gap, LAZY_ROUNDS)
 }
 
 /// [`solve`], adding the position rows after `lazy_rounds` rounds (before the first
@@ -396,6 +454,7 @@ pub(crate) fn solve(
 fn solve_with(
     c: &Closure,
     ord: &Ordering,
+    resources: &Resources,
     clock: &LimitClock,
     backend: Backend,
     mip_gap: f64,
@@ -411,6 +470,7 @@ fn solve_with(
         // could use): no path serves it.
         return Ok(SearchOutcome::infeasible(0));
     };
+    add_resource_rows(&mut model, c, resources)?;
     if !ord.is_empty() && lazy_rounds == 0 {
         model.add_positions(ord);
     }
@@ -447,6 +507,15 @@ fn solve_with(
         if cycles.is_empty() && early.is_empty() {
             let order = path[1..path.len() - 1].to_vec();
             let cost = c.order_cost(&order);
+            if !resources.accepts_order(c, &order) {
+                // The rows hold on every feasible order and, on a single path, only on
+                // feasible ones; a backend's tolerance is all that could break them.
+                return Err(bad_solution(
+                    backend,
+                    "the path breaks a resource constraint beyond the backend's tolerance".into(),
+                ));
+            }
+            let order = Terminal::from_indices(&order);
             return Ok(match proof {
                 Proof::Optimal => SearchOutcome::optimal(Solution::Order(order), cost, rounds),
                 Proof::Gap => SearchOutcome {
@@ -467,14 +536,15 @@ fn solve_with(
             });
         }
         if proof == Proof::TimeLimit {
-            let incumbent = repair(c, &path, &cycles).filter(|(o, _)| ord.respects(o));
+            let incumbent = repair(c, &path, &cycles)
+                .filter(|(o, _)| ord.respects(o) && resources.accepts_order(c, o));
             let lb = match &incumbent {
                 Some((_, cost)) => bound.map(|b| b.min(*cost)),
                 None => bound,
             };
             return Ok(SearchOutcome::stopped(
                 StopReason::TimeLimit,
-                incumbent.map(|(o, cost)| (Solution::Order(o), cost)),
+                incumbent.map(|(o, cost)| (Solution::Order(Terminal::from_indices(&o)), cost)),
                 lb,
                 rounds,
             ));
@@ -530,7 +600,15 @@ mod tests {
             .collect();
         let c = Closure::from_matrix((0..t as u32).collect(), cost);
         for &b in Backend::available() {
-            let out = solve(&c, &no_pairs(6), &LimitClock::unlimited(), b, 0.0).unwrap();
+            let out = solve(
+                &c,
+                &no_pairs(6),
+                &Resources::default(),
+                &LimitClock::unlimited(),
+                b,
+                0.0,
+            )
+            .unwrap();
             assert_eq!(out.status, Status::Optimal, "{b}");
             // 0 -> 1 -> 2 -> 3 -> 4 -> 5 -> 6 -> 50 costs 102 + 52.
             assert_eq!(out.cost, Some(154.0), "{b}");
@@ -552,18 +630,46 @@ mod tests {
         for &b in Backend::available() {
             // 3 before 1: every such order costs 8 (the line optimum is 4).
             let ord = Ordering::from_pairs(3, vec![(3, 1)]);
-            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            let out = solve(
+                &c,
+                &ord,
+                &Resources::default(),
+                &LimitClock::unlimited(),
+                b,
+                0.0,
+            )
+            .unwrap();
             assert_eq!(out.status, Status::Optimal, "{b}");
             assert_eq!(out.cost, Some(8.0), "{b}");
-            assert!(matches!(out.solution, Some(Solution::Order(ref o)) if ord.respects(o)));
+            assert!(
+                matches!(out.solution, Some(Solution::Order(ref o)) if ord.respects(&Terminal::indices(o)))
+            );
             // A chain against the line: 3, 2, 1.
             let ord = Ordering::from_pairs(3, vec![(3, 2), (2, 1)]);
-            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            let out = solve(
+                &c,
+                &ord,
+                &Resources::default(),
+                &LimitClock::unlimited(),
+                b,
+                0.0,
+            )
+            .unwrap();
             assert_eq!(out.cost, Some(8.0), "{b}");
-            assert!(matches!(out.solution, Some(Solution::Order(ref o)) if o == &[3, 2, 1]));
+            assert!(
+                matches!(out.solution, Some(Solution::Order(ref o)) if Terminal::indices(o) == [3, 2, 1])
+            );
             // A cycle that leaves every position possible for 3 but none for the order.
             let ord = Ordering::from_pairs(3, vec![(1, 2), (2, 1)]);
-            let out = solve(&c, &ord, &LimitClock::unlimited(), b, 0.0).unwrap();
+            let out = solve(
+                &c,
+                &ord,
+                &Resources::default(),
+                &LimitClock::unlimited(),
+                b,
+                0.0,
+            )
+            .unwrap();
             assert_eq!(out.status, Status::Infeasible, "{b}");
         }
     }
@@ -622,6 +728,7 @@ mod tests {
                 let out = solve_with(
                     &c,
                     &ord,
+                    &Resources::default(),
                     &LimitClock::unlimited(),
                     Backend::Microlp,
                     0.0,
@@ -639,7 +746,7 @@ mod tests {
                     let Some(Solution::Order(o)) = &out.solution else {
                         panic!("{label}: no order");
                     };
-                    assert!(ord.respects(o), "{label}: {o:?}");
+                    assert!(ord.respects(&Terminal::indices(o)), "{label}: {o:?}");
                 } else {
                     assert_eq!(out.status, Status::Infeasible, "{label}");
                 }
@@ -678,6 +785,7 @@ mod tests {
         let out = solve(
             &c,
             &no_pairs(1),
+            &Resources::default(),
             &LimitClock::unlimited(),
             Backend::Microlp,
             0.0,

@@ -58,9 +58,9 @@ pub(super) struct Layered {
 /// Builds the model on the usable `arcs`, or `None` when a leg's balance row has no
 /// column but needs flow (then no walk exists).
 pub(super) fn build(problem: &Problem, arcs: Vec<Arc3>, ord: &Ordering) -> Option<Layered> {
-    let n = problem.graph.node_count();
-    let (s, t) = (problem.start, problem.dest);
-    let k = problem.mandatory.len();
+    let n = problem.graph().node_count();
+    let (s, t) = (problem.start(), problem.dest());
+    let k = problem.mandatory().len();
     let mut lp = LinearModel::default();
     let x: Vec<Vec<usize>> = (0..=k)
         .map(|l| {
@@ -120,7 +120,7 @@ pub(super) fn build(problem: &Problem, arcs: Vec<Arc3>, ord: &Ordering) -> Optio
         into[v as usize].push(a);
     }
     let mut mandatory_index = vec![NO_COLUMN; n];
-    for (m, &v) in problem.mandatory.iter().enumerate() {
+    for (m, &v) in problem.mandatory().iter().enumerate() {
         mandatory_index[v as usize] = m;
     }
     for (l, xl) in x.iter().enumerate() {
@@ -209,8 +209,8 @@ impl Layered {
         ord: &Ordering,
         backend: Backend,
     ) -> Result<(Vec<NodeId>, Vec<NodeId>)> {
-        let k = problem.mandatory.len();
-        let n = problem.graph.node_count();
+        let k = problem.mandatory().len();
+        let n = problem.graph().node_count();
         let on = |c: usize| c != NO_COLUMN && values[c] > 0.5;
         // Terminal index (1..=k) served at each position.
         let mut order = Vec::with_capacity(k);
@@ -231,16 +231,16 @@ impl Layered {
                 backend,
                 format!(
                     "node {} is served at position {} before node {}",
-                    problem.mandatory[order[p] - 1],
+                    problem.mandatory()[order[p] - 1],
                     p + 1,
-                    problem.mandatory[a - 1]
+                    problem.mandatory()[a - 1]
                 ),
             ));
         }
-        let mut stops = vec![problem.start];
-        stops.extend(order.iter().map(|&i| problem.mandatory[i - 1]));
-        stops.push(problem.dest);
-        let mut path = vec![problem.start];
+        let mut stops = vec![problem.start()];
+        stops.extend(order.iter().map(|&i| problem.mandatory()[i - 1]));
+        stops.push(problem.dest());
+        let mut path = vec![problem.start()];
         for (l, xl) in self.x.iter().enumerate() {
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             let counts: Vec<u32> = xl

@@ -100,9 +100,9 @@ struct Model {
 }
 
 fn build(problem: &Problem, arcs: Vec<Arc3>) -> Model {
-    let n = problem.graph.node_count();
-    let (s, t) = (problem.start, problem.dest);
-    let k = problem.mandatory.len();
+    let n = problem.graph().node_count();
+    let (s, t) = (problem.start(), problem.dest());
+    let k = problem.mandatory().len();
     #[allow(clippy::cast_precision_loss)]
     let kf = k as f64;
     let mut lp = LinearModel::default();
@@ -125,7 +125,7 @@ fn build(problem: &Problem, arcs: Vec<Arc3>) -> Model {
         into[v as usize].push(a);
     }
     let mut is_mandatory = vec![false; n];
-    for &m in &problem.mandatory {
+    for &m in problem.mandatory() {
         is_mandatory[m as usize] = true;
     }
     for v in 0..n {
@@ -207,15 +207,15 @@ pub(crate) fn solve(
     backend: Backend,
     mip_gap: f64,
 ) -> Result<SearchOutcome> {
-    let g = &*problem.graph;
+    let g = &*problem.graph();
     let n = g.node_count();
-    let (s, t) = (problem.start, problem.dest);
+    let (s, t) = (problem.start(), problem.dest());
     let (arcs, fwd, bwd) = usable_arcs(g, s, t);
     // Reachability alone rules these out: no walk start → dest exists, or one of the
     // mandatory nodes is off every such walk.
     if !bwd[s as usize]
         || problem
-            .mandatory
+            .mandatory()
             .iter()
             .any(|&m| !fwd[m as usize] || !bwd[m as usize])
     {
@@ -249,9 +249,9 @@ pub(crate) fn solve(
         .map(|&v| v.round().max(0.0) as u32)
         .collect();
     let path = euler_walk(n, &model.arcs, &counts, s);
-    let mut order = Vec::with_capacity(problem.mandatory.len());
+    let mut order = Vec::with_capacity(problem.mandatory().len());
     let mut served = vec![false; n];
-    for &m in &problem.mandatory {
+    for &m in problem.mandatory() {
         served[m as usize] = true;
     }
     for &v in &path {
@@ -259,7 +259,7 @@ pub(crate) fn solve(
             order.push(v);
         }
     }
-    if order.len() != problem.mandatory.len() || path.last() != Some(&t) {
+    if order.len() != problem.mandatory().len() || path.last() != Some(&t) {
         return Err(Error::Backend {
             strategy: "milp".into(),
             backend: backend.name().into(),
@@ -317,7 +317,7 @@ fn solve_layered(
         Err(ended) => return Ok(ended),
     };
     let (path, order) = model.decode(&values, problem, ord, backend)?;
-    Ok(outcome(&problem.graph, path, order, proof, bound))
+    Ok(outcome(&problem.graph(), path, order, proof, bound))
 }
 
 /// The outcome for the walk `path` serving `order`, with the backend's proof and bound.

@@ -183,13 +183,13 @@ impl Milp {
 
     /// The size measure of `problem` for this formulation and its limit.
     fn size_and_limit(&self, problem: &Problem) -> (usize, usize) {
-        let k = problem.mandatory.len();
+        let k = problem.mandatory().len();
         match (self.formulation, self.backend) {
             (Formulation::Closure, Backend::Microlp) => (k, CLOSURE_MAX_MANDATORY_MICROLP),
             #[cfg(feature = "highs")]
             (Formulation::Closure, Backend::Highs) => (k, CLOSURE_MAX_MANDATORY_HIGHS),
             (Formulation::Graph, b) => {
-                let size = problem.graph.arc_count().saturating_mul(k + 1);
+                let size = problem.graph().arc_count().saturating_mul(k + 1);
                 let limit = match b {
                     Backend::Microlp => GRAPH_MAX_SIZE_MICROLP,
                     #[cfg(feature = "highs")]
@@ -230,8 +230,8 @@ impl SearchStrategy for Milp {
                 "the graph formulation on the {b} backend takes arcs x (|M| + 1) <= \
                  {limit}; this instance has {} arcs and |M| = {}, so {size}; use \
                  --option formulation=closure{}, or bnb",
-                problem.graph.arc_count(),
-                problem.mandatory.len(),
+                problem.graph().arc_count(),
+                problem.mandatory().len(),
                 if cfg!(feature = "highs") && b == Backend::Microlp {
                     ", --option backend=highs"
                 } else {
@@ -246,16 +246,27 @@ impl SearchStrategy for Milp {
     }
 
     fn capabilities(&self) -> Capabilities {
-        // Both formulations model the precedence pairs exactly.
-        Capabilities::MANDATORY | Capabilities::PRECEDENCE
+        // Both formulations model the precedence pairs exactly; resources get rows in
+        // the closure formulation only (their constraints contribute them).
+        match self.formulation {
+            Formulation::Closure => {
+                Capabilities::MANDATORY | Capabilities::PRECEDENCE | Capabilities::RESOURCES
+            }
+            Formulation::Graph => Capabilities::MANDATORY | Capabilities::PRECEDENCE,
+        }
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let ord = Ordering::new(ctx.problem);
         match self.formulation {
-            Formulation::Closure => {
-                closure_model::solve(ctx.closure()?, &ord, ctx.clock, self.backend, self.mip_gap)
-            }
+            Formulation::Closure => closure_model::solve(
+                ctx.closure()?,
+                &ord,
+                ctx.problem.resources(),
+                ctx.clock,
+                self.backend,
+                self.mip_gap,
+            ),
             Formulation::Graph => {
                 graph_model::solve(ctx.problem, &ord, ctx.clock, self.backend, self.mip_gap)
             }

@@ -27,12 +27,12 @@ impl Ordering {
     /// The ordering of `problem`'s pairs.
     pub(crate) fn new(problem: &Problem) -> Ordering {
         let mut pairs = Vec::new();
-        for (b, preds) in problem.predecessors.iter().enumerate() {
+        for (b, preds) in problem.predecessors().iter().enumerate() {
             for &a in preds {
                 pairs.push((a, b));
             }
         }
-        Ordering::from_pairs(problem.mandatory.len(), pairs)
+        Ordering::from_pairs(problem.mandatory().len(), pairs)
     }
 
     /// The ordering of `pairs` between the mandatory terminals `1..=k`.
