@@ -54,6 +54,8 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("constraint", "budget"),
     ("constraint", "precedence"),
     ("constraint", "ordered"),
+    ("constraint", "time-windows"),
+    ("constraint", "capacity"),
     ("bounder", "none"),
     ("bounder", "nearest"),
     ("bounder", "local-search"),
@@ -77,8 +79,10 @@ pub fn mandatory_instance(
     dest: NodeId,
     mandatory: Vec<NodeId>,
 ) -> Result<Instance> {
-    let c: Box<dyn Constraint> = Box::new(copath_plugins::MandatoryNodes::new(mandatory));
-    Instance::new(name, graph, u64::from(start), u64::from(dest), vec![c])
+    Instance::builder(graph, u64::from(start), u64::from(dest))
+        .name(name)
+        .mandatory(mandatory.into_iter().map(u64::from))
+        .build()
 }
 
 /// Forces the plugin crates to be linked, so their `inventory` registrations run.

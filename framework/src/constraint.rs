@@ -207,4 +207,28 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
     }
 }
 
+impl SolutionView<'_> {
+    /// The cost of each leg of the walk on the original graph: start → the first
+    /// service, between consecutive services, and the last service → dest
+    /// (`order.len() + 1` legs). A step that is not an arc costs +∞ (verification
+    /// reports such a walk before any constraint sees it).
+    ///
+    /// What a resource constraint's [`Constraint::check`] simulates its resource over.
+    pub fn leg_costs(&self) -> Vec<f64> {
+        let step = |w: &[NodeId]| self.graph.arc_cost(w[0], w[1]).unwrap_or(f64::INFINITY);
+        let mut cuts: Vec<usize> = Vec::with_capacity(self.served_at.len() + 2);
+        cuts.push(0);
+        cuts.extend_from_slice(self.served_at);
+        cuts.push(self.path.len().saturating_sub(1));
+        cuts.windows(2)
+            .map(|c| {
+                let (a, b) = (c[0], c[1].max(c[0]));
+                self.path
+                    .get(a..=b)
+                    .map_or(f64::INFINITY, |seg| seg.windows(2).map(step).sum())
+            })
+            .collect()
+    }
+}
+
 dyn_clone::clone_trait_object!(Constraint);

@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use crate::closure::Closure;
+use crate::constraint::Capabilities;
 use crate::error::{Error, Result};
 use crate::instance::Instance;
 use crate::limits::Limits;
@@ -48,6 +49,21 @@ fn walk_cost(g: &crate::Graph, path: &[crate::NodeId]) -> Option<f64> {
 /// [`Error::Unsupported`] naming the strategy, the constraint and what is missing.
 pub fn check_support(problem: &Problem, strategy: &dyn SearchStrategy) -> Result<()> {
     let have = strategy.capabilities();
+    // Resources are also counted from the hook itself, in case a constraint forgot
+    // to name them in `requires`.
+    if problem.requires().contains(Capabilities::RESOURCES)
+        && !have.contains(Capabilities::RESOURCES)
+    {
+        let kind = problem.resources().kinds().next().unwrap_or("resource");
+        return Err(Error::Unsupported {
+            strategy: strategy.name().to_string(),
+            constraint: kind.to_string(),
+            reason: format!(
+                "the strategy cannot honour {}",
+                Capabilities::RESOURCES.missing_from(have).join(", ")
+            ),
+        });
+    }
     for c in problem.constraints() {
         let missing = c.requires().missing_from(have);
         if !missing.is_empty() {

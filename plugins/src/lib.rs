@@ -6,16 +6,21 @@
 #![deny(missing_docs)]
 
 pub mod budget;
+pub mod capacity;
+mod fields;
 pub mod forbidden;
 pub mod mandatory;
 pub mod ordered;
 pub mod precedence;
+pub mod time_windows;
 
 pub use budget::Budget;
+pub use capacity::{Capacity, Demand};
 pub use forbidden::{ForbiddenEdges, ForbiddenNodes};
 pub use mandatory::MandatoryNodes;
 pub use ordered::Ordered;
 pub use precedence::Precedence;
+pub use time_windows::{TimeWindows, Window};
 
 /// Parses the `nodes` array of a constraint object into node ids (range is checked
 /// later, against the graph, by `validate`).

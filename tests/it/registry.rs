@@ -54,6 +54,10 @@ fn builtin_plugins_build_by_name() {
                     "budget" => serde_json::json!({"type": name, "max": 10.0}),
                     "precedence" => serde_json::json!({"type": name, "pairs": []}),
                     "ordered" => serde_json::json!({"type": name, "nodes": []}),
+                    "time-windows" => serde_json::json!({"type": name, "windows": []}),
+                    "capacity" => {
+                        serde_json::json!({"type": name, "capacity": 1.0, "demands": []})
+                    }
                     _ => serde_json::json!({"type": name, "nodes": []}),
                 };
                 let c = r.build_constraint(&body).expect("constraint builds");

@@ -1,0 +1,358 @@
+//! The `time-windows` constraint: service at each windowed node begins within its
+//! window.
+
+use copath_framework::{
+    Capabilities, Closure, ClosureRows, Column, Constraint, ConstraintRegistration, Error,
+    InstanceView, Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
+};
+
+use crate::fields::{Fields, check_time};
+
+/// A service window at one node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    /// The node.
+    pub node: NodeId,
+    /// Service may begin no earlier than this (the vehicle waits when early).
+    pub open: f64,
+    /// Service must begin no later than this (`+∞`: no deadline).
+    pub close: f64,
+    /// How long service takes.
+    pub service: f64,
+}
+
+/// Time windows along the service order (TSPTW semantics).
+///
+/// Time runs with cost: a leg takes its closure cost. Arriving at a windowed node
+/// before `open`, the vehicle waits; service begins at `max(arrival, open)`, must
+/// begin no later than `close`, and the vehicle leaves `service` later. A window on the
+/// destination bounds the arrival there. Waiting is free: the objective stays the path
+/// cost. Every windowed node is mandatory; passing through one on another leg is a
+/// visit, not a service (DESIGN.md).
+///
+/// JSON: `{"type": "time-windows", "windows": [{"node": 3, "open": 100.0, "close":
+/// 250.0, "service": 10.0}], "start_time": 0.0}`; `open` defaults to 0, `close` to +∞,
+/// `service` to 0, `start_time` to 0. Negative or non-finite times, `open > close`,
+/// unknown nodes, a node with two windows, or a window on the start are input errors.
+///
+/// Exact for every strategy that honours resources: arriving earlier never hurts
+/// (waiting is allowed), so shortest legs are optimal, and an earlier departure
+/// dominates a later one.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeWindows {
+    windows: Vec<Window>,
+    start_time: f64,
+    nodes: Vec<NodeId>,
+}
+
+/// Slack on time comparisons: sums of the same costs in another order may differ in
+/// the last bits.
+fn slack(x: f64) -> f64 {
+    1e-9 * x.abs().max(1.0)
+}
+
+impl TimeWindows {
+    /// The constraint for `windows` with the vehicle leaving the start at `start_time`.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming the field: a negative or non-finite time, `open >
+    /// close`, or a node with two windows.
+    pub fn new(windows: Vec<Window>, start_time: f64) -> Result<Self> {
+        check_time("start_time", start_time, false)?;
+        let mut nodes = Vec::with_capacity(windows.len());
+        for (i, w) in windows.iter().enumerate() {
+            check_time(&format!("windows[{i}].open"), w.open, false)?;
+            check_time(&format!("windows[{i}].close"), w.close, true)?;
+            check_time(&format!("windows[{i}].service"), w.service, false)?;
+            if w.open > w.close {
+                return Err(Error::invalid(
+                    format!("windows[{i}]"),
+                    format!(
+                        "the window of node {} opens at {} after it closes at {}",
+                        w.node, w.open, w.close
+                    ),
+                ));
+            }
+            if nodes.contains(&w.node) {
+                return Err(Error::invalid(
+                    format!("windows[{i}].node"),
+                    format!("node {} has two windows", w.node),
+                ));
+            }
+            nodes.push(w.node);
+        }
+        Ok(TimeWindows {
+            windows,
+            start_time,
+            nodes,
+        })
+    }
+
+    /// Builds from the JSON object.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] naming the field at fault.
+    pub fn from_json(value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
+        crate::deny_unknown_fields(value, &["windows", "start_time"])?;
+        let top = Fields::new(value, "")?;
+        let start_time = top.number("start_time")?.unwrap_or(0.0);
+        let list = top.array("windows")?;
+        let mut windows = Vec::with_capacity(list.len());
+        for (i, w) in list.iter().enumerate() {
+            let f = Fields::new(w, &format!("windows[{i}]"))?;
+            f.deny_unknown(&["node", "open", "close", "service"])?;
+            windows.push(Window {
+                node: f.node("node")?,
+                open: f.number("open")?.unwrap_or(0.0),
+                close: f.number("close")?.unwrap_or(f64::INFINITY),
+                service: f.number("service")?.unwrap_or(0.0),
+            });
+        }
+        Ok(Box::new(TimeWindows::new(windows, start_time)?))
+    }
+
+    /// The windows.
+    pub fn windows(&self) -> &[Window] {
+        &self.windows
+    }
+
+    /// When the vehicle leaves the start.
+    pub fn start_time(&self) -> f64 {
+        self.start_time
+    }
+
+    fn window_of(&self, u: NodeId) -> Option<&Window> {
+        self.windows.iter().find(|w| w.node == u)
+    }
+}
+
+/// The compiled resource: the window of each terminal.
+#[derive(Debug, Clone)]
+struct Clock {
+    start_time: f64,
+    /// Per terminal index: its window, if it has one.
+    windows: Vec<Option<Window>>,
+}
+
+impl Clock {
+    /// When service at terminal `to` begins after leaving at `t` over a leg of `cost`,
+    /// or `None` when that is past its window.
+    fn begin(&self, t: f64, to: usize, cost: f64) -> Option<f64> {
+        let arrival = t + cost;
+        match self.windows.get(to).copied().flatten() {
+            None => Some(arrival),
+            Some(w) => {
+                let begin = arrival.max(w.open);
+                (begin <= w.close + slack(w.close)).then_some(begin)
+            }
+        }
+    }
+
+    fn service(&self, to: usize) -> f64 {
+        self.windows
+            .get(to)
+            .copied()
+            .flatten()
+            .map_or(0.0, |w| w.service)
+    }
+
+    /// Largest time any feasible schedule needs: every window's open time, then every
+    /// leg at its costliest and every service.
+    fn horizon(&self, rows: &dyn ClosureRows) -> f64 {
+        let t = rows.terminal_count();
+        let mut h = self.start_time;
+        for w in self.windows.iter().flatten() {
+            h = h.max(w.open);
+        }
+        for i in 0..t {
+            let worst = (0..t)
+                .map(|j| rows.cost(Terminal::new(i), Terminal::new(j)))
+                .filter(|c| c.is_finite())
+                .fold(0.0, f64::max);
+            h += worst + self.service(i);
+        }
+        h
+    }
+}
+
+impl ResourceModel for Clock {
+    /// The time the vehicle leaves the terminal served last.
+    type State = f64;
+
+    fn initial(&self) -> Option<f64> {
+        Some(self.start_time)
+    }
+
+    fn extend(&self, t: &f64, leg: &Leg) -> Option<f64> {
+        let to = leg.to.index();
+        self.begin(*t, to, leg.cost).map(|b| b + self.service(to))
+    }
+
+    /// Leaving earlier is never worse: waiting is free.
+    fn dominates(&self, a: &f64, b: &f64) -> bool {
+        a <= b
+    }
+
+    /// Each remaining window, and the destination's, must still be reachable in time
+    /// by its direct leg (a lower bound on any route to it).
+    fn may_complete(&self, t: &f64, at: Terminal, remaining: &[Terminal], c: &Closure) -> bool {
+        let from = at.index();
+        remaining
+            .iter()
+            .map(|r| r.index())
+            .chain(std::iter::once(c.dest_index()))
+            .all(|r| match self.windows.get(r).copied().flatten() {
+                None => true,
+                Some(w) => *t + c.cost(from, r) <= w.close + slack(w.close),
+            })
+    }
+
+    /// Service-start columns `T_i ∈ [open_i, close_i]` (the start's fixed at
+    /// `start_time`), linked to the arcs by `T_j ≥ T_i + service_i + c_ij` when `x_ij =
+    /// 1`, as big-M rows with `M_ij = hi_i + service_i + c_ij − lo_j`. Every feasible
+    /// schedule satisfies them; on a single path they give a schedule no earlier than
+    /// the earliest one, which is then feasible.
+    fn closure_rows(&self, rows: &mut dyn ClosureRows) -> bool {
+        let t = rows.terminal_count();
+        let h = self.horizon(rows);
+        let mut cols: Vec<(Column, f64, f64)> = Vec::with_capacity(t);
+        for i in 0..t {
+            let (lo, hi) = if i == 0 {
+                (self.start_time, self.start_time)
+            } else {
+                match self.windows.get(i).copied().flatten() {
+                    Some(w) => (w.open, w.close.min(h)),
+                    None => (0.0, h),
+                }
+            };
+            cols.push((rows.add_column(lo, hi), lo, hi));
+        }
+        for i in 0..t {
+            for j in 1..t {
+                let Some(x) = rows.arc(Terminal::new(i), Terminal::new(j)) else {
+                    continue;
+                };
+                let c = rows.cost(Terminal::new(i), Terminal::new(j));
+                let (ti, _, hi_i) = cols[i];
+                let (tj, lo_j, _) = cols[j];
+                let s = self.service(i);
+                let big = hi_i + s + c - lo_j;
+                if big <= 0.0 {
+                    continue; // T_j >= lo_j already implies the row
+                }
+                // T_i - T_j + M x_ij <= M - s_i - c_ij
+                rows.add_row(
+                    &[(ti, 1.0), (tj, -1.0), (x, big)],
+                    RowSense::Le,
+                    big - s - c,
+                );
+            }
+        }
+        true
+    }
+}
+
+impl Constraint for TimeWindows {
+    fn kind(&self) -> &str {
+        "time-windows"
+    }
+
+    fn to_json(&self) -> serde_json::Value {
+        let windows: Vec<serde_json::Value> = self
+            .windows
+            .iter()
+            .map(|w| {
+                let mut o =
+                    serde_json::json!({"node": w.node, "open": w.open, "service": w.service});
+                if w.close.is_finite() {
+                    o["close"] = serde_json::json!(w.close);
+                }
+                o
+            })
+            .collect();
+        serde_json::json!({"type": "time-windows", "windows": windows, "start_time": self.start_time})
+    }
+
+    fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
+        for (i, w) in self.windows.iter().enumerate() {
+            crate::check_node(|| format!("windows[{i}].node"), w.node, instance, false)?;
+            if w.node == instance.start {
+                return Err(Error::invalid(
+                    format!("windows[{i}].node"),
+                    format!(
+                        "node {} is the start, which has no window (set start_time instead)",
+                        w.node
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn mandatory_nodes(&self) -> &[NodeId] {
+        &self.nodes
+    }
+
+    fn requires(&self) -> Capabilities {
+        Capabilities::MANDATORY | Capabilities::RESOURCES
+    }
+
+    fn resource(&self, terminals: &[NodeId]) -> Option<Box<dyn Resource>> {
+        let last = terminals.len().saturating_sub(1);
+        let windows = terminals
+            .iter()
+            .enumerate()
+            .map(|(i, &u)| {
+                if i == 0 {
+                    None
+                } else {
+                    self.window_of(u).copied()
+                }
+            })
+            .collect::<Vec<_>>();
+        // A window on a node that is both a mandatory terminal and the dest cannot
+        // happen (M excludes the dest); the dest's own window sits at `last`.
+        debug_assert!(windows.len() == last + 1);
+        Some(Box::new(Clock {
+            start_time: self.start_time,
+            windows,
+        }))
+    }
+
+    fn check(&self, s: &SolutionView<'_>) -> std::result::Result<(), String> {
+        let legs = s.leg_costs();
+        let mut t = self.start_time;
+        let served = s
+            .order
+            .iter()
+            .copied()
+            .chain(std::iter::once(*s.path.last().ok_or("the path is empty")?));
+        for (leg, u) in legs.iter().zip(served) {
+            let arrival = t + leg;
+            match self.window_of(u) {
+                None => t = arrival,
+                Some(w) => {
+                    let begin = arrival.max(w.open);
+                    // Looser than the search's slack: the walk's cost is summed in
+                    // another order than the closure's.
+                    if begin > w.close + 1e-6 * w.close.abs().max(1.0) {
+                        return Err(format!(
+                            "service at node {u} would begin at {begin}, after its window closes at {}",
+                            w.close
+                        ));
+                    }
+                    t = begin + w.service;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+copath_framework::inventory::submit! {
+    ConstraintRegistration::new(
+        "time-windows",
+        "service at each listed node begins within [open, close] (time runs with cost; waiting is free)",
+        TimeWindows::from_json,
+    )
+}
