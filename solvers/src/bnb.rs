@@ -133,6 +133,7 @@ impl Search<'_> {
 
     /// Lower bound on the completion cost from `v` through `rem`; may also record a
     /// completion found on the way (the 1-tree being a path).
+    #[inline(always)]
     fn completion_bound(
         &mut self,
         v: usize,
@@ -251,7 +252,9 @@ impl Search<'_> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn dfs(
+    /// `RES`: whether the problem has resources; a separate instance of the search
+    /// without them keeps the plain search free of every resource check.
+    fn dfs<const RES: bool>(
         &mut self,
         v: usize,
         g: f64,
@@ -276,7 +279,7 @@ impl Search<'_> {
         self.nodes += 1;
         let dest = self.c.dest_index();
         if rem.is_empty() {
-            if !self.res.is_empty() && self.res.extend(state, &self.leg(v, dest)).is_none() {
+            if RES && self.res.extend(state, &self.leg(v, dest)).is_none() {
                 return;
             }
             let total = g + self.c.cost(v, dest);
@@ -308,7 +311,7 @@ impl Search<'_> {
             }
             let pos = rem.iter().position(|&x| x == r).unwrap_or(0);
             rem.swap_remove(pos);
-            let next = if self.res.is_empty() {
+            let next = if !RES {
                 None
             } else {
                 match self.child_state(v, r, state, rem) {
@@ -324,7 +327,7 @@ impl Search<'_> {
             };
             self.path.push(r);
             self.served[r] = true;
-            self.dfs(
+            self.dfs::<RES>(
                 r,
                 g + cv,
                 rem,
@@ -406,7 +409,11 @@ impl SearchStrategy for BranchAndBound {
         let Some(initial) = s.res.initial() else {
             return Ok(SearchOutcome::infeasible(0));
         };
-        s.dfs(0, 0.0, &mut rem, 0.0, 0, &initial);
+        if s.res.is_empty() {
+            s.dfs::<false>(0, 0.0, &mut rem, 0.0, 0, &initial);
+        } else {
+            s.dfs::<true>(0, 0.0, &mut rem, 0.0, 0, &initial);
+        }
         let incumbent = s
             .best
             .as_deref()

@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use copath::framework::generate::{Rng, augv_like};
-use copath::models::bounder::predict_order;
+use copath::models::bounder::{predict_feasible_order, predict_order};
 use copath::models::data::{DataConfig, generate};
 use copath::models::model::Scratch;
 use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
@@ -162,6 +162,51 @@ fn precedence_masks_the_predictions() {
     let order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
     let nodes: Vec<u32> = order.iter().map(|&i| p.mandatory()[i - 1]).collect();
     assert_eq!(nodes, vec![8, 6, 4, 2]);
+}
+
+#[test]
+fn resources_mask_the_predictions() {
+    // Windows that admit exactly one order: each node's window is a point at its
+    // arrival time along 8, 6, 4, 2 (closure costs from the start), so any other
+    // prediction would be rejected and the mask must steer the model.
+    let g = Arc::new(augv_like(12, 6));
+    let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 8).unwrap();
+    let mut terminals = vec![0u32, 8, 6, 4, 2, 11];
+    let c = copath::Closure::compute(&g, &terminals);
+    let mut t = 0.0;
+    let mut windows = Vec::new();
+    for i in 1..=4 {
+        t += c.cost(i - 1, i);
+        windows.push(serde_json::json!({"node": terminals[i], "open": t, "close": t}));
+    }
+    terminals.truncate(5);
+    let text = serde_json::json!({
+        "graph": copath::framework::formats::json::JsonGraph::from_graph(&g),
+        "start": 0, "dest": 11,
+        "constraints": [{"type": "time-windows", "windows": windows}]
+    })
+    .to_string();
+    let inst = copath::Instance::from_json_str(&text, std::path::Path::new("tw")).unwrap();
+    let p = Problem::new(&inst);
+    let closure = copath::Closure::compute(p.graph(), &p.terminals());
+    let order = predict_feasible_order(&model, &p, &closure, &mut Scratch::default())
+        .expect("a feasible order exists and the mask finds it");
+    let nodes: Vec<u32> = order.iter().map(|&i| p.mandatory()[i - 1]).collect();
+    // Point windows at strictly increasing times force the order (the costs between
+    // these AUGV nodes are positive).
+    assert_eq!(nodes, vec![8, 6, 4, 2]);
+    assert!(p.accepts_order(&closure, &order));
+    // Through the pipeline the bounder's order is the incumbent: bnb starts from it.
+    let dir = tempdir();
+    let path = dir.path().join("m.safetensors");
+    model.save(&path).unwrap();
+    let bounder = GcnBounder::new(ModelFile::read(&path).unwrap());
+    let bnb = registry()
+        .build_strategy("bnb", &PluginOptions::new())
+        .unwrap();
+    let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+    assert_eq!(r.status, Status::Optimal);
+    assert!(close(r.stats.upper_bound.expect("priced"), r.cost.unwrap()));
 }
 
 #[test]
