@@ -119,6 +119,10 @@ struct SolveArgs {
     /// numbered in service order, and the path; for a single instance file.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Print progress lines (incumbent, bound, gap, nodes, time) of long searches on
+    /// standard error.
+    #[arg(short, long)]
+    verbose: bool,
 }
 
 #[derive(clap::Args, Debug)]
@@ -231,10 +235,19 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         nodes: args.node_limit,
     };
     let mut code = exit::SOLVED;
+    let progress = cli::progress::ProgressLines::new(Duration::from_millis(500));
+    let observer: Option<&dyn copath::Observer> = args.verbose.then_some(&progress as _);
     for file in &args.files {
         let result: Result<SolveReport, Error> = Instance::load(file).and_then(|inst| {
             let inst = inst.renamed(file.display().to_string());
-            copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)
+            let problem = copath::Problem::new(&inst);
+            copath::solve_observed(
+                &problem,
+                strategy.as_ref(),
+                Some(bounder.as_ref()),
+                limits,
+                observer,
+            )
         });
         match result {
             Ok(report) => {

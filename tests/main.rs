@@ -32,6 +32,8 @@ mod memory;
 mod milp;
 #[path = "it/precedence.rs"]
 mod precedence;
+#[path = "it/progress.rs"]
+mod progress;
 #[path = "it/registry.rs"]
 mod registry;
 #[path = "it/resources.rs"]

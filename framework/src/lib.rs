@@ -47,10 +47,10 @@ pub use resource::{
     ClosureRows, Column, Leg, Resource, ResourceModel, ResourceState, ResourceStates, Resources,
     RowSense,
 };
-pub use solve::{check_support, solve, solve_problem};
+pub use solve::{check_support, solve, solve_observed, solve_problem};
 pub use strategy::{
-    Incumbent, PluginOptions, SearchContext, SearchOutcome, SearchStrategy, Solution,
-    UpperBoundProvider,
+    Incumbent, Observer, PluginOptions, Progress, SearchContext, SearchOutcome, SearchStrategy,
+    Solution, UpperBoundProvider,
 };
 pub use terminal::Terminal;
 pub use verify::{Verified, costs_agree, verify};

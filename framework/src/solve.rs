@@ -11,7 +11,7 @@ use crate::limits::Limits;
 use crate::problem::Problem;
 use crate::report::{SolveReport, Stats, Status, relative_gap};
 use crate::strategy::{
-    Incumbent, SearchContext, SearchStrategy, Solution, UpperBoundProvider, order_nodes,
+    Incumbent, Observer, SearchContext, SearchStrategy, Solution, UpperBoundProvider, order_nodes,
 };
 use crate::terminal::Terminal;
 use crate::verify::{costs_agree, verify};
@@ -110,6 +110,20 @@ pub fn solve_problem(
     bounder: Option<&dyn UpperBoundProvider>,
     limits: Limits,
 ) -> Result<SolveReport> {
+    solve_observed(problem, strategy, bounder, limits, None)
+}
+
+/// [`solve_problem`], reporting the search's progress to `observer`.
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_observed(
+    problem: &Problem,
+    strategy: &dyn SearchStrategy,
+    bounder: Option<&dyn UpperBoundProvider>,
+    limits: Limits,
+    observer: Option<&dyn Observer>,
+) -> Result<SolveReport> {
     check_support(problem, strategy)?;
     strategy.check_size(problem)?;
     let bounder = bounder.filter(|_| strategy.uses_bounder());
@@ -134,6 +148,7 @@ pub fn solve_problem(
             closure: Some(c),
             incumbent: None,
             clock: &clock,
+            observer,
         };
         if let Some(order) = b.propose(&ctx)? {
             let idx = Terminal::indices(&order);
@@ -155,6 +170,7 @@ pub fn solve_problem(
         closure: closure.as_ref(),
         incumbent: incumbent.as_ref(),
         clock: &clock,
+        observer,
     };
     let mut outcome = strategy.solve(&ctx)?;
     let search_ms = t1.elapsed().as_secs_f64() * 1e3;

@@ -24,6 +24,42 @@ pub struct Incumbent {
     pub cost: f64,
 }
 
+/// One progress report of a running search: the best solution's cost, the best proven
+/// lower bound, the work done and the time spent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// The registry name of the strategy reporting.
+    pub strategy: String,
+    /// Cost of the best solution found so far.
+    pub incumbent: Option<f64>,
+    /// Best proven lower bound on the optimum.
+    pub bound: Option<f64>,
+    /// Tree nodes, states, labels or LP rounds so far (as `stats.nodes`).
+    pub nodes: u64,
+    /// Time since the solve started (closure included).
+    pub elapsed: std::time::Duration,
+}
+
+impl Progress {
+    /// The relative gap between incumbent and bound, when both are known.
+    pub fn gap(&self) -> Option<f64> {
+        match (self.incumbent, self.bound) {
+            (Some(u), Some(l)) => Some(crate::report::relative_gap(u, l)),
+            _ => None,
+        }
+    }
+}
+
+/// Receives [`Progress`] reports of long searches (as argmin's observers do): the
+/// command line prints them with `-v`, a library user can collect them.
+///
+/// Strategies report when the incumbent improves and every few thousand nodes; an
+/// observer that prints should throttle itself.
+pub trait Observer: Send + Sync + Debug {
+    /// Called with each report.
+    fn observe(&self, progress: &Progress);
+}
+
 /// Everything a strategy or bounder sees of one solve.
 #[derive(Debug, Clone, Copy)]
 pub struct SearchContext<'a> {
@@ -35,9 +71,24 @@ pub struct SearchContext<'a> {
     pub incumbent: Option<&'a Incumbent>,
     /// The running limits.
     pub clock: &'a LimitClock,
+    /// Where progress goes, if anywhere.
+    pub observer: Option<&'a dyn Observer>,
 }
 
 impl<'a> SearchContext<'a> {
+    /// Reports progress to the observer, if there is one (cheap otherwise).
+    pub fn progress(&self, strategy: &str, incumbent: Option<f64>, bound: Option<f64>, nodes: u64) {
+        if let Some(o) = self.observer {
+            o.observe(&Progress {
+                strategy: strategy.to_string(),
+                incumbent: incumbent.filter(|c| c.is_finite()),
+                bound: bound.filter(|b| b.is_finite()),
+                nodes,
+                elapsed: self.clock.elapsed(),
+            });
+        }
+    }
+
     /// The closure.
     ///
     /// # Errors

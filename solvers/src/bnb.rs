@@ -115,6 +115,10 @@ struct Search<'a> {
     res: &'a Resources,
     /// Scratch for the remaining terminals handed to `may_complete`.
     rem_terms: Vec<Terminal>,
+    /// For progress reports.
+    ctx: SearchContext<'a>,
+    /// The root's lower bound (0 until computed).
+    root_bound: f64,
 }
 
 impl Search<'_> {
@@ -128,7 +132,16 @@ impl Search<'_> {
             let mut o = self.path.clone();
             o.extend_from_slice(tail);
             self.best = Some(o);
+            self.report();
         }
+    }
+
+    /// Progress for the observer: the incumbent and the root's bound (a valid bound
+    /// on the optimum for the whole search).
+    fn report(&self) {
+        let ub = self.best.as_ref().map(|_| self.ub);
+        self.ctx
+            .progress("bnb", ub, Some(self.root_bound.min(self.ub)), self.nodes);
     }
 
     /// Lower bound on the completion cost from `v` through `rem`; may also record a
@@ -269,6 +282,9 @@ impl Search<'_> {
         } else if self.nodes & 0x3f == 0 && self.clock.time_up() {
             Some(StopReason::TimeLimit)
         } else {
+            if self.nodes & 0x3fff == 0 && self.ctx.observer.is_some() {
+                self.report();
+            }
             None
         };
         if let Some(reason) = reason {
@@ -289,6 +305,9 @@ impl Search<'_> {
         let mut child_bounds = Vec::new();
         let lb = self.completion_bound(v, g, rem, depth, &mut child_bounds, state);
         let bound = parent_bound.max(g + lb);
+        if depth == 0 {
+            self.root_bound = bound;
+        }
         if self.prunes(bound) {
             return;
         }
@@ -393,6 +412,8 @@ impl SearchStrategy for BranchAndBound {
             served: vec![false; c.len()],
             res: ctx.problem.resources(),
             rem_terms: Vec::with_capacity(k),
+            ctx: *ctx,
+            root_bound: 0.0,
         };
         s.served[0] = true;
         if let Some(inc) = ctx.incumbent {

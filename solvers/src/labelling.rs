@@ -164,6 +164,7 @@ pub(crate) fn solve(ctx: &SearchContext<'_>, memory_bytes: u64) -> Result<Search
             }
         }
         layer = order;
+        ctx.progress("dp", None, None, nodes);
         if layer.is_empty() {
             return Ok(SearchOutcome::infeasible(nodes));
         }

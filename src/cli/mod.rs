@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod generate;
+pub mod progress;
 pub mod svg;
 pub mod train;
 
