@@ -10,8 +10,11 @@
 //! time: tight 5 %, medium 20 %, loose 50 %.
 //!
 //! ```sh
-//! cargo run --release --example tsptw_bench -- [INSTANCES_PER_CELL=2] [TIME_LIMIT_SECS=10]
+//! cargo run --release --example tsptw_bench -- [INSTANCES_PER_CELL=2] [TIME_LIMIT_SECS=10] [SOLVERS=all]
 //! ```
+//!
+//! `SOLVERS` is a comma-separated list of the labels in the table (`dp,auto`), to rerun
+//! some of them on the very same instances (the instances depend only on the seed).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -93,6 +96,10 @@ fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let per_cell: usize = args.first().map_or(Ok(2), |s| s.parse())?;
     let limit: f64 = args.get(1).map_or(Ok(10.0), |s| s.parse())?;
+    let only: Option<Vec<String>> = args
+        .get(2)
+        .filter(|s| s.as_str() != "all")
+        .map(|s| s.split(',').map(str::to_string).collect());
     let registry = Registry::global()?;
     let limits = Limits {
         time: Some(Duration::from_secs_f64(limit)),
@@ -128,6 +135,9 @@ fn main() -> anyhow::Result<()> {
                     made += 1;
                     let mut proofs: Vec<(String, Status, Option<f64>)> = Vec::new();
                     for (i, &(label, name, opts, bounder)) in SOLVERS.iter().enumerate() {
+                        if only.as_ref().is_some_and(|o| !o.iter().any(|x| x == label)) {
+                            continue;
+                        }
                         let mut o = PluginOptions::new();
                         for &(key, v) in opts {
                             o.set(key, v);
@@ -170,6 +180,9 @@ fn main() -> anyhow::Result<()> {
                     }
                 }
                 for (cell, &(label, ..)) in cells.iter().zip(SOLVERS) {
+                    if only.as_ref().is_some_and(|o| !o.iter().any(|x| x == label)) {
+                        continue;
+                    }
                     if cell.runs == 0 {
                         println!("| {gname} | {k} | {wname} | {label} | refused | | |");
                         continue;

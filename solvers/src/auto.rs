@@ -2,12 +2,15 @@
 
 use copath_framework::{
     Incumbent, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy,
-    StrategyRegistration, Terminal,
+    StopReason, StrategyRegistration, Terminal,
 };
 
 use crate::bnb::BranchAndBound;
 use crate::bounders::{default_kicks, iterated, nearest_order};
 use crate::held_karp::HeldKarp;
+
+/// The label budget of `dp` under `auto` with resources (bnb takes over beyond it).
+pub const AUTO_LABEL_BYTES: u64 = 256 << 20;
 
 /// Largest |M| for which `auto` uses `dp` on a symmetric closure.
 pub const DP_MAX_SYMMETRIC: usize = 10;
@@ -20,7 +23,9 @@ pub const DP_MAX_ASYMMETRIC: usize = 16;
 /// README): `dp` for |M| ≤ 10 — its 2^k·k² work is then below the cost of bounding —
 /// and `bnb` with the 1-tree bound and a local-search incumbent above. On asymmetric
 /// closures (directed graphs) `bnb` falls back to the weaker assignment bound, so `dp`
-/// is kept up to |M| = 16. The chosen strategy is reported in `stats.delegate`.
+/// is kept up to |M| = 16. With resource constraints (time windows, loads) the
+/// labelling `dp` runs first within a label budget of [`AUTO_LABEL_BYTES`], and `bnb`
+/// takes over when it runs out. The chosen strategy is reported in `stats.delegate`.
 #[derive(Debug, Clone)]
 pub struct Auto {
     dp: HeldKarp,
@@ -72,7 +77,23 @@ impl SearchStrategy for Auto {
         let c = ctx.closure()?;
         let k = c.mandatory_count();
         let fits_dp = self.dp.check_size(ctx.problem).is_ok();
-        let mut out = if fits_dp && Auto::prefers_dp(k, c.is_symmetric()) {
+        if fits_dp && !ctx.problem.resources().is_empty() {
+            // With resources the labelling DP wins by orders of magnitude on tight and
+            // medium windows and is close to bnb on loose ones (examples/tsptw_bench,
+            // docs/resources.md); when its labels outgrow a smaller budget the windows
+            // are loose, and bnb takes over for the rest of the time.
+            let o = self.dp.capped(AUTO_LABEL_BYTES).solve(ctx)?;
+            if o.stop_reason != Some(StopReason::MemoryLimit) {
+                return Ok(SearchOutcome {
+                    delegate: Some("dp".into()),
+                    ..o
+                });
+            }
+        }
+        let mut out = if fits_dp
+            && ctx.problem.resources().is_empty()
+            && Auto::prefers_dp(k, c.is_symmetric())
+        {
             let mut o = self.dp.solve(ctx)?;
             o.delegate = Some("dp".into());
             o

@@ -50,6 +50,14 @@ impl HeldKarp {
         })
     }
 
+    /// The same DP with its memory budget lowered to at most `bytes`.
+    #[must_use]
+    pub fn capped(&self, bytes: u64) -> Self {
+        HeldKarp {
+            memory_bytes: self.memory_bytes.min(bytes),
+        }
+    }
+
     /// Bytes the table needs for `k` mandatory nodes (`None` on overflow).
     pub fn table_bytes(k: usize) -> Option<u64> {
         let states = 1u64
