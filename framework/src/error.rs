@@ -194,17 +194,137 @@ impl Error {
 /// `Result` with copath's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// The largest input file copath reads, in bytes (4 GiB): a bound on what a hostile
+/// or mistaken input (a FIFO that never ends) can make it allocate. The largest graphs
+/// copath is meant for (DIMACS road networks of millions of nodes) fit well inside.
+pub const MAX_INPUT_BYTES: u64 = 4 << 30;
+
 /// Reads a whole file as UTF-8 text, with errors that name the file.
 ///
+/// A UTF-8 byte-order mark at the start is skipped. Devices (`/dev/zero`, a terminal)
+/// are refused before any byte is read, and no more than [`MAX_INPUT_BYTES`] are read
+/// from anything else (a regular file is measured first, a pipe is cut off there).
+///
 /// # Errors
-/// [`Error::Io`] when the file cannot be read, [`Error::NotUtf8`] when it is not text.
+/// [`Error::Io`] when the file cannot be read, [`Error::Parse`] when it is a device or
+/// too large, [`Error::NotUtf8`] when it is not text.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    read_text_capped(path, MAX_INPUT_BYTES)
+}
+
+/// [`read_text`] with a chosen size cap, in bytes.
+///
+/// # Errors
+/// As [`read_text`].
+pub fn read_text_capped(path: &std::path::Path, max_bytes: u64) -> Result<String> {
+    use std::io::Read as _;
+    let io = |source| Error::Io {
         path: path.to_path_buf(),
         source,
-    })?;
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    if let Some(kind) = special_file_kind(&meta.file_type()) {
+        return Err(Error::parse(
+            path,
+            format!("is a {kind}, not a regular file; give a file path"),
+        ));
+    }
+    let too_large = |len: String| {
+        Error::parse(
+            path,
+            format!("the file is larger than copath's input limit of {max_bytes} bytes ({len})"),
+        )
+    };
+    if meta.is_file() && meta.len() > max_bytes {
+        return Err(too_large(format!("{} bytes", meta.len())));
+    }
+    let capacity = if meta.is_file() {
+        usize::try_from(meta.len()).unwrap_or(0)
+    } else {
+        0
+    };
+    let mut bytes = Vec::with_capacity(capacity);
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_large("and still growing".into()));
+    }
+    decode_text(bytes, path)
+}
+
+/// The kind of a file that is neither a regular file, a folder, a symlink nor a pipe
+/// (which copath may read or write), in words: `character device`, `block device`,
+/// `socket`; `None` for the others.
+pub fn special_file_kind(t: &std::fs::FileType) -> Option<&'static str> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt as _;
+        if t.is_char_device() {
+            return Some("character device");
+        }
+        if t.is_block_device() {
+            return Some("block device");
+        }
+        if t.is_socket() {
+            return Some("socket");
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = t;
+    None
+}
+
+/// UTF-8 text from a file's bytes, without a leading byte-order mark.
+fn decode_text(mut bytes: Vec<u8>, path: &std::path::Path) -> Result<String> {
+    const BOM: &[u8] = b"\xef\xbb\xbf";
+    let skipped = if bytes.starts_with(BOM) {
+        bytes.drain(..BOM.len());
+        BOM.len()
+    } else {
+        0
+    };
+    if bytes.starts_with(b"\xff\xfe") || bytes.starts_with(b"\xfe\xff") {
+        return Err(Error::parse(
+            path,
+            "starts with a UTF-16 byte-order mark: copath reads UTF-8 text; convert the file to UTF-8",
+        ));
+    }
     String::from_utf8(bytes).map_err(|e| Error::NotUtf8 {
         path: path.to_path_buf(),
-        offset: e.utf8_error().valid_up_to(),
+        offset: e.utf8_error().valid_up_to() + skipped,
     })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn byte_order_marks() {
+        let p = std::path::Path::new("t.json");
+        assert_eq!(decode_text(b"\xef\xbb\xbf{}".to_vec(), p).unwrap(), "{}");
+        let e = decode_text(b"\xff\xfe{\0}\0".to_vec(), p).unwrap_err();
+        assert!(e.to_string().contains("UTF-16"), "{e}");
+        let e = decode_text(b"\xef\xbb\xbfab\xff".to_vec(), p).unwrap_err();
+        assert!(e.to_string().contains("byte 5"), "{e}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_are_refused_and_size_is_capped() {
+        let e = read_text(std::path::Path::new("/dev/zero")).unwrap_err();
+        assert!(e.to_string().contains("character device"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("big.txt");
+        std::fs::write(&f, "0123456789").unwrap();
+        assert_eq!(read_text_capped(&f, 10).unwrap(), "0123456789");
+        let e = read_text_capped(&f, 9).unwrap_err();
+        assert!(
+            e.to_string().contains("input limit of 9 bytes (10 bytes)"),
+            "{e}"
+        );
+    }
 }

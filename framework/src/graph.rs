@@ -209,11 +209,7 @@ impl GraphBuilder {
             if u >= self.n {
                 return Err(Error::invalid(
                     format!("edge {from}->{to} {field}"),
-                    format!(
-                        "node {u} is out of range (the graph has {} nodes, ids 0..{})",
-                        self.n,
-                        self.n.saturating_sub(1)
-                    ),
+                    out_of_range(u, self.n),
                 ));
             }
         }
@@ -300,6 +296,19 @@ fn sort_arcs(arcs: Vec<(NodeId, NodeId, f64)>, n: usize) -> Vec<(NodeId, NodeId,
             .sort_unstable_by(|a, b| a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)));
     }
     sorted
+}
+
+/// The message for a node id outside a graph of `n` nodes: the valid ids, or that the
+/// graph has none (not "ids 0..0", which reads as if node 0 existed).
+pub fn out_of_range(id: impl std::fmt::Display, n: usize) -> String {
+    if n == 0 {
+        format!("node {id} is out of range (the graph has no nodes)")
+    } else {
+        format!(
+            "node {id} is out of range (the graph has {n} nodes, ids 0..{})",
+            n - 1
+        )
+    }
 }
 
 /// Checks that an edge cost is finite and ≥ 0; the error message says which.

@@ -94,10 +94,7 @@ pub fn check_node(
     if !instance.graph.contains(u) {
         return Err(copath_framework::Error::invalid(
             field(),
-            format!(
-                "node {u} is out of range (the graph has {n} nodes, ids 0..{})",
-                n.saturating_sub(1)
-            ),
+            copath_framework::graph::out_of_range(u, n),
         ));
     }
     if service && (u == instance.start || u == instance.dest) {

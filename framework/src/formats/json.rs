@@ -1,14 +1,49 @@
 //! The JSON formats of DESIGN.md: a graph object, and an instance object that holds a
 //! graph inline or names a `graph_file`.
 
-use serde::{Deserialize, Serialize};
+use std::fmt;
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::{Error, Result};
-use crate::graph::{Graph, GraphBuilder, NodeId};
+use crate::graph::{Graph, GraphBuilder, NodeId, out_of_range};
+
+/// Implements `Deserialize` for a struct derived with `#[serde(remote = "Self")]`
+/// through a visitor that takes a JSON object only: serde's derive also accepts an
+/// array of the field values in order, so `[{"nodes": []}, null, 0, 1]` would be an
+/// instance. `Serialize` is the derived one.
+macro_rules! object_only {
+    ($t:ident, $what:literal) => {
+        impl<'de> Deserialize<'de> for $t {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+                struct ObjectVisitor;
+                impl<'de> Visitor<'de> for ObjectVisitor {
+                    type Value = $t;
+                    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                        f.write_str($what)
+                    }
+                    fn visit_map<A: MapAccess<'de>>(
+                        self,
+                        map: A,
+                    ) -> std::result::Result<$t, A::Error> {
+                        $t::deserialize(de::value::MapAccessDeserializer::new(map))
+                    }
+                }
+                d.deserialize_map(ObjectVisitor)
+            }
+        }
+        impl Serialize for $t {
+            fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+                $t::serialize(self, s)
+            }
+        }
+    };
+}
 
 /// A node of the JSON graph format.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct JsonNode {
     /// Id in `0..n`.
     pub id: u64,
@@ -23,9 +58,11 @@ pub struct JsonNode {
     pub name: Option<String>,
 }
 
+object_only!(JsonNode, "a node object {\"id\": ...}");
+
 /// An edge of the JSON graph format.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct JsonEdge {
     /// Tail node id.
     pub from: u64,
@@ -35,9 +72,14 @@ pub struct JsonEdge {
     pub cost: f64,
 }
 
+object_only!(
+    JsonEdge,
+    "an edge object {\"from\": ..., \"to\": ..., \"cost\": ...}"
+);
+
 /// The JSON graph format.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct JsonGraph {
     /// Whether edges are one-way (default false).
     #[serde(default)]
@@ -49,9 +91,14 @@ pub struct JsonGraph {
     pub edges: Vec<JsonEdge>,
 }
 
+object_only!(
+    JsonGraph,
+    "a graph object {\"nodes\": [...], \"edges\": [...]}"
+);
+
 /// The JSON instance format.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(remote = "Self", deny_unknown_fields)]
 pub struct JsonInstance {
     /// Optional display name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -67,8 +114,105 @@ pub struct JsonInstance {
     /// Destination node id.
     pub dest: u64,
     /// Constraint objects, each with a `type` field naming a registered constraint.
-    #[serde(default)]
+    /// A key given twice in one of them is an error (serde_json's `Value` would keep
+    /// the last silently: `{"type": "budget", "type": "mandatory"}`).
+    #[serde(default, deserialize_with = "strict_values")]
     pub constraints: Vec<serde_json::Value>,
+}
+
+object_only!(
+    JsonInstance,
+    "an instance object {\"graph\" or \"graph_file\", \"start\", \"dest\", ...}"
+);
+
+/// A JSON value read like `serde_json::Value`, except that an object with a key given
+/// twice is an error rather than the last copy winning.
+struct StrictValue(serde_json::Value);
+
+impl<'de> Deserialize<'de> for StrictValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        d.deserialize_any(StrictVisitor).map(StrictValue)
+    }
+}
+
+struct StrictVisitor;
+
+impl<'de> Visitor<'de> for StrictVisitor {
+    type Value = serde_json::Value;
+
+    fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("a JSON value")
+    }
+
+    fn visit_bool<E>(self, v: bool) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_i64<E>(self, v: i64) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_u64<E>(self, v: u64) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_f64<E>(self, v: f64) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_str<E>(self, v: &str) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_string<E>(self, v: String) -> std::result::Result<Self::Value, E> {
+        Ok(v.into())
+    }
+
+    fn visit_unit<E>(self) -> std::result::Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn visit_none<E>(self) -> std::result::Result<Self::Value, E> {
+        Ok(serde_json::Value::Null)
+    }
+
+    fn visit_some<D: Deserializer<'de>>(self, d: D) -> std::result::Result<Self::Value, D::Error> {
+        StrictValue::deserialize(d).map(|v| v.0)
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        let mut items = Vec::new();
+        while let Some(StrictValue(v)) = seq.next_element()? {
+            items.push(v);
+        }
+        Ok(serde_json::Value::Array(items))
+    }
+
+    fn visit_map<A: MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        let mut object = serde_json::Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if object.contains_key(&key) {
+                return Err(de::Error::custom(format_args!(
+                    "duplicate key `{key}` in a constraint object"
+                )));
+            }
+            let StrictValue(v) = map.next_value()?;
+            object.insert(key, v);
+        }
+        Ok(serde_json::Value::Object(object))
+    }
+}
+
+fn strict_values<'de, D: Deserializer<'de>>(
+    d: D,
+) -> std::result::Result<Vec<serde_json::Value>, D::Error> {
+    Vec::<StrictValue>::deserialize(d).map(|v| v.into_iter().map(|s| s.0).collect())
 }
 
 /// Checks a node id; `field` names it in the error and is only built on failure, so
@@ -78,13 +222,7 @@ fn id_field(field: impl FnOnce() -> String, id: u64, n: usize) -> Result<usize> 
         #[allow(clippy::cast_possible_truncation)]
         Ok(id as usize)
     } else {
-        Err(Error::invalid(
-            field(),
-            format!(
-                "node {id} is out of range (the graph has {n} nodes, ids 0..{})",
-                n.saturating_sub(1)
-            ),
-        ))
+        Err(Error::invalid(field(), out_of_range(id, n)))
     }
 }
 
@@ -95,6 +233,12 @@ impl JsonGraph {
     /// [`Error::Invalid`] naming the node or edge at fault.
     pub fn build(&self) -> Result<Graph> {
         let n = self.nodes.len();
+        if n == 0 {
+            return Err(Error::invalid(
+                "graph.nodes",
+                "the graph has no nodes; a path needs at least one",
+            ));
+        }
         if n > NodeId::MAX as usize - 1 {
             return Err(Error::invalid("graph.nodes", "too many nodes"));
         }
@@ -252,6 +396,58 @@ pub(crate) fn json_error(path: &std::path::Path, e: &serde_json::Error) -> Error
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn arrays_are_not_objects() {
+        let e = serde_json::from_str::<JsonInstance>(r#"[{"nodes": [{"id": 0}]}, null, 0, 0]"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("expected an instance object"), "{e}");
+        let e = serde_json::from_str::<JsonGraph>(r#"{"nodes": [[0, 1.0, 2.0, "a"]]}"#)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("expected a node object"), "{e}");
+        let e = serde_json::from_str::<JsonGraph>(
+            r#"{"nodes": [{"id": 0}, {"id": 1}], "edges": [[0, 1, 1.0]]}"#,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("expected an edge object"), "{e}");
+        let g: JsonGraph = serde_json::from_str(r#"{"nodes": [{"id": 0}]}"#).unwrap();
+        assert_eq!(g.nodes.len(), 1);
+        let e = serde_json::from_str::<JsonGraph>(r#"{"nodes": [], "nodes": []}"#).unwrap_err();
+        assert!(e.to_string().contains("duplicate field"), "{e}");
+    }
+
+    #[test]
+    fn duplicate_keys_inside_constraints_are_refused() {
+        let text = r#"{"graph": {"nodes": [{"id": 0}]}, "start": 0, "dest": 0,
+            "constraints": [{"type": "budget", "max": 1, "type": "mandatory", "nodes": []}]}"#;
+        let e = serde_json::from_str::<JsonInstance>(text)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("duplicate key `type`") && e.contains("line 2"),
+            "{e}"
+        );
+        let nested = r#"{"graph": {"nodes": [{"id": 0}]}, "start": 0, "dest": 0,
+            "constraints": [{"type": "x", "a": [{"b": 1, "b": 2}]}]}"#;
+        assert!(serde_json::from_str::<JsonInstance>(nested).is_err());
+        let fine = r#"{"graph": {"nodes": [{"id": 0}]}, "start": 0, "dest": 0,
+            "constraints": [{"type": "x", "n": [1, -2, 2.5, null, true, "s", {"k": {}}]}]}"#;
+        let i: JsonInstance = serde_json::from_str(fine).unwrap();
+        assert_eq!(
+            i.constraints[0],
+            serde_json::json!({"type": "x", "n": [1, -2, 2.5, null, true, "s", {"k": {}}]})
+        );
+    }
+
+    #[test]
+    fn empty_graphs_say_so() {
+        let g: JsonGraph = serde_json::from_str(r#"{"nodes": []}"#).unwrap();
+        let e = g.build().unwrap_err().to_string();
+        assert!(e.contains("no nodes") && !e.contains("0..0"), "{e}");
+    }
 
     #[test]
     fn written_graphs_read_back_identically() {

@@ -38,6 +38,11 @@ enum WeightFormat {
     LowerDiagRow,
 }
 
+/// The largest `DIMENSION` copath reads. A TSPLIB problem is a complete graph: 5 000
+/// nodes are 12.5 M edges, about 1 GB while the graph is built; the largest instance
+/// of the data sets (pr1002) has 1 002.
+pub const MAX_DIMENSION: usize = 5_000;
+
 const WEIGHT_TYPES: &str = "EUC_2D, CEIL_2D, GEO, ATT, EXPLICIT";
 const WEIGHT_FORMATS: &str = "FULL_MATRIX, UPPER_ROW, LOWER_ROW, UPPER_DIAG_ROW, LOWER_DIAG_ROW";
 
@@ -128,12 +133,23 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             },
             "COMMENT" | "CAPACITY" | "DISPLAY_DATA_TYPE" | "NODE_COORD_TYPE" => {}
             "DIMENSION" => {
-                let d: usize = value
+                let d: u64 = value
                     .parse()
                     .map_err(|_| err(lineno, format!("DIMENSION `{value}` is not a number")))?;
                 if d == 0 {
                     return Err(err(lineno, "DIMENSION must be at least 1".into()));
                 }
+                if d > MAX_DIMENSION as u64 {
+                    return Err(err(
+                        lineno,
+                        format!(
+                            "DIMENSION {d} is above copath's limit of {MAX_DIMENSION} nodes (its complete graph would have {} edges)",
+                            u128::from(d) * u128::from(d - 1) / 2
+                        ),
+                    ));
+                }
+                #[allow(clippy::cast_possible_truncation)] // at most MAX_DIMENSION
+                let d = d as usize;
                 dimension = Some(d);
             }
             "EDGE_WEIGHT_TYPE" => {
@@ -173,6 +189,16 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             }
             "NODE_COORD_SECTION" | "DISPLAY_DATA_SECTION" => {
                 let n = dimension.ok_or_else(|| err(lineno, format!("{key} before DIMENSION")))?;
+                // One line per node: checked before the table is allocated.
+                if lines.len() - i < n {
+                    return Err(err(
+                        lineno,
+                        format!(
+                            "{key} ends early: DIMENSION {n} needs {n} lines, the file has {} more",
+                            lines.len() - i
+                        ),
+                    ));
+                }
                 let mut c = vec![[f64::NAN; 2]; n];
                 for _ in 0..n {
                     let Some(l) = lines.get(i) else {
@@ -256,11 +282,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 "EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT",
             )
         })?;
+        // n <= MAX_DIMENSION, so none of these overflows; checked all the same.
         let expected = match format {
-            WeightFormat::FullMatrix => n * n,
-            WeightFormat::UpperRow | WeightFormat::LowerRow => n * (n - 1) / 2,
-            WeightFormat::UpperDiagRow | WeightFormat::LowerDiagRow => n * (n + 1) / 2,
-        };
+            WeightFormat::FullMatrix => n.checked_mul(n),
+            WeightFormat::UpperRow | WeightFormat::LowerRow => n.checked_mul(n - 1).map(|x| x / 2),
+            WeightFormat::UpperDiagRow | WeightFormat::LowerDiagRow => {
+                n.checked_mul(n + 1).map(|x| x / 2)
+            }
+        }
+        .ok_or_else(|| err(weights_line, format!("DIMENSION {n} is too large")))?;
         if weights.len() != expected {
             return Err(err(
                 weights_line,
@@ -404,5 +434,25 @@ mod tests {
         let e = p("DIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: UPPER_ROW\nEDGE_WEIGHT_SECTION\n-3\n")
             .unwrap_err();
         assert!(e.to_string().contains(">= 0"), "{e}");
+    }
+
+    #[test]
+    fn hostile_dimensions_are_refused_before_allocating() {
+        // 110 bytes that once wrapped n*n to 0 and built edges without end.
+        let e = p("NAME: x\nTYPE: TSP\nDIMENSION: 4294967296\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\nEOF\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 3") && e.contains("DIMENSION 4294967296 is above"),
+            "{e}"
+        );
+        for d in ["18446744073709551615", "99999999999999999999", "-1"] {
+            let e = p(&format!("DIMENSION: {d}\n")).unwrap_err().to_string();
+            assert!(e.contains("line 1: DIMENSION"), "{e}");
+        }
+        let e = p("DIMENSION: 5000\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("needs 5000 lines, the file has 1 more"), "{e}");
     }
 }
