@@ -137,6 +137,12 @@ fn reachable(g: &Graph, s: NodeId) -> Vec<bool> {
 /// The (start, dest) pairs of `plan` on `g`, in a fixed order.
 fn pairs(g: &Graph, plan: &Plan) -> Result<Vec<(NodeId, NodeId)>> {
     let n = g.node_count();
+    if plan.pairs == Some(0) {
+        return Err(Error::invalid(
+            "pairs",
+            "--pairs 0 keeps no pair, so the set would be empty; give at least 1",
+        ));
+    }
     let mut rng = Rng::new(draw_seed(plan.seed, &[u64::from(u32::MAX)]));
     match plan.protocol {
         Protocol::Paper | Protocol::All => {

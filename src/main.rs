@@ -154,7 +154,23 @@ fn parse_seconds(s: &str) -> Result<Duration, String> {
     let v: f64 = s
         .parse()
         .map_err(|_| format!("`{s}` is not a number of seconds"))?;
-    Duration::try_from_secs_f64(v).map_err(|_| format!("`{s}` must be finite and >= 0"))
+    if v.is_nan() {
+        return Err(format!("`{s}` is not a number of seconds"));
+    }
+    if v < 0.0 {
+        return Err(format!("`{s}` is negative; give seconds >= 0"));
+    }
+    if v.is_infinite() {
+        return Err(format!(
+            "`{s}` must be finite (leave the limit out for none)"
+        ));
+    }
+    Duration::try_from_secs_f64(v).map_err(|_| {
+        format!(
+            "`{s}` seconds is too long: the longest limit is {} s (leave the limit out for none)",
+            Duration::MAX.as_secs()
+        )
+    })
 }
 
 fn parse_cost(s: &str) -> Result<f64, String> {
@@ -170,6 +186,10 @@ fn parse_option(s: &str) -> Result<(String, String), String> {
         _ => Err(format!("`{s}` is not KEY=VALUE")),
     }
 }
+
+/// The flags that set a plugin option for the user, by option key: messages about the
+/// option name the flag.
+const SHORTHANDS: &[(&str, &str)] = &[("lower-bound", "--lower-bound"), ("model", "--model")];
 
 /// The `--option KEY=VALUE` pairs as plugin options.
 fn plugin_options(pairs: &[(String, String)]) -> PluginOptions {
@@ -206,6 +226,13 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         eprintln!("copath: error: --svg draws one instance; give exactly one instance file");
         return exit::USAGE;
     }
+    if let Some(svg) = &args.svg {
+        // Before the solve: the picture must not replace the instance or its graph.
+        if let Err(e) = cli::check_output(svg, &cli::inputs_of(&args.files[0])) {
+            eprintln!("copath: error: {e}");
+            return exit::BAD_INPUT;
+        }
+    }
     let registry = match Registry::global() {
         Ok(r) => r,
         Err(e) => {
@@ -226,6 +253,17 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
         return exit::BAD_INPUT;
     };
+    if let Err(e) = cli::options::check_keys(
+        &options,
+        &[
+            cli::options::Plugin::strategy(&args.strategy),
+            cli::options::Plugin::bounder(&args.bounder),
+        ],
+        SHORTHANDS,
+    ) {
+        eprintln!("copath: error: {e}");
+        return exit::BAD_INPUT;
+    }
     let limits = Limits {
         time: args.time_limit,
         nodes: args.node_limit,
@@ -298,6 +336,15 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
         return exit::BAD_INPUT;
     };
+    let mut plugins: Vec<cli::options::Plugin<'_>> = lineup
+        .iter()
+        .map(|c| cli::options::Plugin::strategy(c.label.split('(').next().unwrap_or(&c.label)))
+        .collect();
+    plugins.push(cli::options::Plugin::bounder(&args.bounder));
+    if let Err(e) = cli::options::check_keys(&options, &plugins, SHORTHANDS) {
+        eprintln!("copath: error: {e}");
+        return exit::BAD_INPUT;
+    }
     let limits = Limits {
         time: Some(args.time_limit),
         nodes: None,

@@ -65,6 +65,17 @@ pub struct BenchArgs {
     model: Option<PathBuf>,
 }
 
+/// Every file `bench` writes into `--out` (the partial results while it runs).
+const OUTPUTS: &[&str] = &[
+    "results.jsonl",
+    "summary.md",
+    "time.svg",
+    "time.png",
+    "nodes.svg",
+    "nodes.png",
+    ".results.jsonl.partial",
+];
+
 fn fail(msg: impl std::fmt::Display, code: u8) -> u8 {
     eprintln!("copath: error: {msg}");
     code
@@ -84,10 +95,45 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         Ok(s) => s,
         Err(e) => return fail(e, exit::BAD_INPUT),
     };
+    let mut plugins: Vec<super::options::Plugin<'_>> = args
+        .strategies
+        .iter()
+        .map(|s| s.trim().split(':').next().unwrap_or(""))
+        .filter(|s| !s.is_empty())
+        .map(super::options::Plugin::strategy)
+        .collect();
+    plugins.extend(
+        args.bounders
+            .iter()
+            .map(|b| b.trim())
+            .filter(|b| !b.is_empty())
+            .map(super::options::Plugin::bounder),
+    );
+    if let Err(e) = super::options::check_keys(&options, &plugins, crate::SHORTHANDS) {
+        return fail(e, exit::BAD_INPUT);
+    }
     let instances = match load_instances(&args.instances) {
         Ok(i) => i,
         Err(e) => return fail(e, exit::BAD_INPUT),
     };
+    // Stale and new results must never sit side by side: a folder that holds an
+    // earlier run's files is refused whole, before anything runs.
+    if let Some(old) = OUTPUTS
+        .iter()
+        .map(|n| args.out.join(n))
+        .find(|p| std::fs::symlink_metadata(p).is_ok())
+    {
+        return fail(
+            format!(
+                "--out {} holds the results of an earlier run ({}); choose a new folder or remove them",
+                args.out.display(),
+                old.display()
+            ),
+            exit::BAD_INPUT,
+        );
+    }
+    let mut inputs = vec![args.instances.clone()];
+    inputs.extend(args.model.clone());
     if let Err(e) = std::fs::create_dir_all(&args.out) {
         return fail(
             format!("cannot create {}: {e}", args.out.display()),
@@ -168,7 +214,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
     let mut code = exit::SOLVED;
     for (name, bytes) in files {
         let path = args.out.join(name);
-        let written = bytes.and_then(|b| super::write_file(&path, &b));
+        let written = bytes.and_then(|b| super::write_file(&path, &b, &inputs));
         if let Err(e) = written {
             eprintln!("copath: error: {e}");
             code = exit::INTERNAL;

@@ -4,7 +4,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
-use copath::framework::formats::{GraphFormat, json::write_graph, read_graph};
+use copath::framework::formats::{GraphFormat, dimacs_coordinates, json::write_graph, read_graph};
 use copath::framework::generate;
 use copath::instances::{Plan, Protocol, parse_sizes, plan};
 
@@ -237,20 +237,22 @@ fn write_set(
         .ok_or_else(|| format!("--out {} has no folder name", out.display()))?;
     std::fs::create_dir_all(parent)
         .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
-    let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp_path = parent.join(format!(".{name}.tmp{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp_path);
+    // Registered before it exists: an interrupt removes the folder however far it got.
+    let pending = super::cleanup::Pending::new(tmp_path.clone());
+    let tmp = &tmp_path;
     let result = (|| {
         let io = |p: &Path, e: std::io::Error| format!("cannot write {}: {e}", p.display());
         std::fs::create_dir(&tmp).map_err(|e| io(&tmp, e))?;
         let graph_name = graph_copy_name(&args.graph);
         let copy = tmp.join(&graph_name);
         std::fs::copy(&args.graph, &copy).map_err(|e| io(&copy, e))?;
-        if GraphFormat::of(&args.graph) == GraphFormat::Dimacs {
-            let co = args.graph.with_extension("co");
-            if co.exists() {
-                let to = copy.with_extension("co");
-                std::fs::copy(&co, &to).map_err(|e| io(&to, e))?;
-            }
+        if GraphFormat::of(&args.graph) == GraphFormat::Dimacs
+            && let Some(co) = dimacs_coordinates(&args.graph)
+        {
+            let to = copy.with_extension("co");
+            std::fs::copy(&co, &to).map_err(|e| io(&to, e))?;
         }
         for inst in set {
             let path = tmp.join(format!("{}.json", inst.name));
@@ -259,14 +261,20 @@ fn write_set(
             text.push('\n');
             std::fs::write(&path, text).map_err(|e| io(&path, e))?;
         }
-        if out.exists() {
-            // Checked empty above.
-            std::fs::remove_dir(out).map_err(|e| io(out, e))?;
-        }
-        std::fs::rename(&tmp, out).map_err(|e| io(out, e))
+        Ok(())
     })();
+    let result = result.and_then(|()| {
+        pending.finish(|tmp| {
+            if out.exists() {
+                // Checked empty above.
+                std::fs::remove_dir(out)
+                    .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+            }
+            std::fs::rename(tmp, out).map_err(|e| format!("cannot write {}: {e}", out.display()))
+        })
+    });
     if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
+        let _ = std::fs::remove_dir_all(tmp);
     }
     result
 }

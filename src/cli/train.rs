@@ -107,6 +107,12 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::exit::USAGE;
         }
     }
+    // Checked before hours of training: the model must not replace its own input.
+    let inputs = super::inputs_of(&args.graph);
+    if let Err(e) = super::check_output(&args.out, &inputs) {
+        eprintln!("copath: error: {e}");
+        return crate::exit::BAD_INPUT;
+    }
     let graph = match read_training_graph(&args.graph) {
         Ok(g) => g,
         Err(e) => {
@@ -152,7 +158,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::exit::INTERNAL;
         }
     };
-    if let Err(e) = super::write_file(&args.out, &bytes) {
+    if let Err(e) = super::write_file(&args.out, &bytes, &inputs) {
         eprintln!("copath: error: {e}");
         return crate::exit::BAD_INPUT;
     }

@@ -372,13 +372,21 @@ fn a_single_instance_file_and_the_model_shorthand() {
         .find(|p| p.file_name().unwrap() != "graph.json")
         .unwrap();
     let out = dir.path().join("out");
-    // --model is passed as option `model`; plugins that do not read it ignore it.
+    // --model is passed as option `model`: without a bounder that reads it, it is an
+    // error (it used to be ignored silently), and nothing is written.
     bench(
         &file,
         &out,
         &["--strategies", "bnb", "--model", "no-such-model.pt"],
     )
-    .assert_code(exit::SOLVED);
+    .assert_code(exit::BAD_INPUT)
+    .assert_no_panic()
+    .assert_stderr_has(&[
+        "--model is not used by strategy bnb or bounder none",
+        "bounder gcn",
+    ]);
+    assert!(!out.exists());
+    bench(&file, &out, &["--strategies", "bnb"]).assert_code(exit::SOLVED);
     assert_eq!(results(&out).len(), 1);
 }
 

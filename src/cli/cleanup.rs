@@ -1,0 +1,87 @@
+//! Temporary files and folders that an interrupted run (SIGINT, SIGTERM) removes
+//! before it exits, so a cancelled `gen graph` or `gen instances` leaves nothing
+//! behind.
+//!
+//! A [`Pending`] guard registers a path; dropping it (the work failed, or the path was
+//! renamed into place by [`Pending::finish`]) unregisters it. The signal handler,
+//! installed with the first guard, removes whatever is registered and exits with 130.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, Once};
+
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+static INSTALL: Once = Once::new();
+
+/// The exit code of a run stopped by a signal: 128 + SIGINT, as shells report it.
+pub const INTERRUPTED: i32 = 130;
+
+fn pending() -> MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while the lock was held leaves a list that is still right.
+    PENDING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+fn remove(path: &Path) {
+    let is_dir = std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir());
+    let _ = if is_dir {
+        std::fs::remove_dir_all(path)
+    } else {
+        std::fs::remove_file(path)
+    };
+}
+
+fn install() {
+    INSTALL.call_once(|| {
+        let installed = ctrlc::set_handler(|| {
+            // Holding the lock until exit: a rename in `finish` is either done (the
+            // path is no longer listed) or not started.
+            let list = pending();
+            for p in list.iter() {
+                remove(p);
+            }
+            eprintln!(
+                "copath: interrupted{}",
+                if list.is_empty() {
+                    String::new()
+                } else {
+                    format!("; removed {} temporary file(s)", list.len())
+                }
+            );
+            std::process::exit(INTERRUPTED);
+        });
+        if let Err(e) = installed {
+            eprintln!("copath: warning: no interrupt handler ({e}); an interrupted write may leave a temporary file");
+        }
+    });
+}
+
+/// A temporary path removed when the run is interrupted.
+#[derive(Debug)]
+pub struct Pending {
+    path: PathBuf,
+}
+
+impl Pending {
+    /// Registers `path` (not yet created, or just created).
+    pub fn new(path: PathBuf) -> Pending {
+        install();
+        pending().push(path.clone());
+        Pending { path }
+    }
+
+    /// Runs `rename` (which moves the temporary path into place) with the registry
+    /// locked, then forgets the path: an interrupt cannot remove it half-way.
+    pub fn finish<T>(self, rename: impl FnOnce(&Path) -> T) -> T {
+        let mut list = pending();
+        let out = rename(&self.path);
+        list.retain(|p| p != &self.path);
+        out
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        pending().retain(|p| p != &self.path);
+    }
+}
