@@ -3,7 +3,9 @@
 //! Each proposes a service order of the mandatory terminals; the pipeline prices it
 //! through the closure, and its cost becomes the search's initial upper bound.
 
-use copath_framework::{BounderRegistration, Closure, Result, SearchContext, UpperBoundProvider};
+use copath_framework::{
+    BounderRegistration, Closure, LimitClock, Result, SearchContext, UpperBoundProvider,
+};
 
 /// `none`: no initial upper bound; the search starts from +∞.
 #[derive(Debug, Clone, Copy, Default)]
@@ -72,8 +74,15 @@ pub struct LocalSearch {
 }
 
 /// Improves `order` in place with 2-opt and Or-opt until a local optimum; returns its
-/// cost through the closure.
+/// cost through the closure. Reads no clock: [`improve_within`] stops at a time limit.
 pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
+    improve_within(c, order, &LimitClock::unlimited())
+}
+
+/// [`improve`] that stops, with the best order so far (still a permutation, never
+/// worse than the one given), as soon as `clock`'s time is up. The clock is read once
+/// per outer position of each pass, every O(k) (symmetric) or O(k²) move evaluations.
+pub fn improve_within(c: &Closure, order: &mut Vec<usize>, clock: &LimitClock) -> f64 {
     let k = order.len();
     if k < 2 {
         return c.order_cost(order);
@@ -100,11 +109,14 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
     let d = |a: usize, b: usize| c.cost(a, b);
     let mut improved = true;
     let mut passes = 0;
-    while improved && passes < 1000 {
+    'passes: while improved && passes < 1000 {
         improved = false;
         passes += 1;
         // 2-opt: reverse seq[i..=j], 1 <= i < j <= k.
         for i in 1..k {
+            if clock.time_up() {
+                break 'passes;
+            }
             for j in i + 1..=k {
                 let (a, b, e, f) = (seq[i - 1], seq[i], seq[j], seq[j + 1]);
                 let mut delta = d(a, e) + d(b, f) - d(a, b) - d(e, f);
@@ -127,6 +139,9 @@ pub fn improve(c: &Closure, order: &mut Vec<usize>) -> f64 {
         for len in 1..=3.min(k) {
             let mut i = 1;
             while i + len <= k + 1 {
+                if clock.time_up() {
+                    break 'passes;
+                }
                 let (prev, first, last, next) =
                     (seq[i - 1], seq[i], seq[i + len - 1], seq[i + len]);
                 let removed = d(prev, first) + d(last, next) - d(prev, next);
@@ -183,11 +198,26 @@ pub fn default_kicks(k: usize) -> usize {
 /// double-bridge moves (segments A B C D become A C B D), each followed by [`improve`];
 /// keep the result when it is no worse. Deterministic for a seed. Returns the cost.
 ///
+/// Reads no clock: [`iterated_within`] stops at a time limit.
+///
 /// ## References
 /// - O. Martin, S. W. Otto, E. W. Felten, "Large-step Markov chains for the traveling
 ///   salesman problem", Complex Systems 5, 1991 (the double-bridge kick).
 pub fn iterated(c: &Closure, order: &mut Vec<usize>, kicks: usize, seed: u64) -> f64 {
-    let mut best = improve(c, order);
+    iterated_within(c, order, kicks, seed, &LimitClock::unlimited())
+}
+
+/// [`iterated`] that stops, with the best order found so far, as soon as `clock`'s
+/// time is up: before each kick, and inside each [`improve_within`]. With the time
+/// already up it returns `order` unchanged (its cost).
+pub fn iterated_within(
+    c: &Closure,
+    order: &mut Vec<usize>,
+    kicks: usize,
+    seed: u64,
+    clock: &LimitClock,
+) -> f64 {
+    let mut best = improve_within(c, order, clock);
     let k = order.len();
     if k < 8 {
         return best;
@@ -195,6 +225,9 @@ pub fn iterated(c: &Closure, order: &mut Vec<usize>, kicks: usize, seed: u64) ->
     let mut rng = copath_framework::generate::Rng::new(seed);
     let mut trial = Vec::with_capacity(k);
     for _ in 0..kicks {
+        if clock.time_up() {
+            break;
+        }
         let mut cuts = [
             1 + rng.below(k - 1),
             1 + rng.below(k - 1),
@@ -210,7 +243,7 @@ pub fn iterated(c: &Closure, order: &mut Vec<usize>, kicks: usize, seed: u64) ->
         trial.extend_from_slice(&order[b..d]);
         trial.extend_from_slice(&order[a..b]);
         trial.extend_from_slice(&order[d..]);
-        let cost = improve(c, &mut trial);
+        let cost = improve_within(c, &mut trial, clock);
         if cost <= best {
             best = cost;
             order.clone_from(&trial);
@@ -243,7 +276,9 @@ impl UpperBoundProvider for LocalSearch {
         let c = ctx.closure()?;
         let mut order = nearest_order(c);
         let kicks = self.kicks.unwrap_or_else(|| default_kicks(order.len()));
-        iterated(c, &mut order, kicks, 0x5eed);
+        // The kicks read the search's clock: at |M| = 400 they once took 39 s of a
+        // 0.5 s limit. The order so far is always a valid proposal.
+        iterated_within(c, &mut order, kicks, 0x5eed, ctx.clock);
         Ok(Some(order))
     }
 }
@@ -291,6 +326,41 @@ mod tests {
         assert_eq!(cost, 6.0);
         assert_eq!(order, vec![2, 4, 3, 5, 1]);
         assert_eq!(c.order_cost(&order), 6.0);
+    }
+
+    #[test]
+    fn local_search_stops_at_the_time_limit_with_a_permutation() {
+        // 300 terminals on a circle, visited in a scrambled order: many passes of work.
+        let t = 302;
+        let pts: Vec<(f64, f64)> = (0..t)
+            .map(|i| {
+                let a = (i * 97 % t) as f64 * std::f64::consts::TAU / t as f64;
+                (a.cos(), a.sin())
+            })
+            .collect();
+        let mut m = vec![0.0; t * t];
+        for i in 0..t {
+            for j in 0..t {
+                m[i * t + j] = (pts[i].0 - pts[j].0).hypot(pts[i].1 - pts[j].1);
+            }
+        }
+        let c = Closure::from_matrix((0..t as u32).collect(), m);
+        let given: Vec<usize> = (1..t - 1).collect();
+        let stopped = copath_framework::Limits {
+            time: Some(std::time::Duration::ZERO),
+            nodes: None,
+        }
+        .start();
+        let mut order = given.clone();
+        let cost = iterated_within(&c, &mut order, 3000, 1, &stopped);
+        // Time was up before the first move: the order comes back as given.
+        assert_eq!(order, given);
+        assert_eq!(cost, c.order_cost(&given));
+        let mut free = given.clone();
+        let better = iterated_within(&c, &mut free, 2, 1, &LimitClock::unlimited());
+        assert!(better < cost);
+        free.sort_unstable();
+        assert_eq!(free, given);
     }
 
     #[test]
