@@ -34,6 +34,8 @@ mod milp;
 mod precedence;
 #[path = "it/registry.rs"]
 mod registry;
+#[path = "it/reliability.rs"]
+mod reliability;
 #[path = "it/semantics.rs"]
 mod semantics;
 #[path = "it/strategies.rs"]
