@@ -217,6 +217,24 @@ pub fn read_text(path: &std::path::Path) -> Result<String> {
 /// # Errors
 /// As [`read_text`].
 pub fn read_text_capped(path: &std::path::Path, max_bytes: u64) -> Result<String> {
+    decode_text(read_bytes_capped(path, max_bytes)?, path)
+}
+
+/// Reads a whole file as bytes, refusing devices and anything larger than
+/// [`MAX_INPUT_BYTES`], as [`read_text`] does.
+///
+/// # Errors
+/// [`Error::Io`] when the file cannot be read, [`Error::Parse`] when it is a device or
+/// too large.
+pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>> {
+    read_bytes_capped(path, MAX_INPUT_BYTES)
+}
+
+/// [`read_bytes`] with a chosen size cap, in bytes.
+///
+/// # Errors
+/// As [`read_bytes`].
+pub fn read_bytes_capped(path: &std::path::Path, max_bytes: u64) -> Result<Vec<u8>> {
     use std::io::Read as _;
     let io = |source| Error::Io {
         path: path.to_path_buf(),
@@ -251,7 +269,7 @@ pub fn read_text_capped(path: &std::path::Path, max_bytes: u64) -> Result<String
     if bytes.len() as u64 > max_bytes {
         return Err(too_large("and still growing".into()));
     }
-    decode_text(bytes, path)
+    Ok(bytes)
 }
 
 /// The kind of a file that is neither a regular file, a folder, a symlink nor a pipe

@@ -872,11 +872,10 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     s
 }
 
+/// The file's bytes; devices and files beyond copath's input limit are refused unread
+/// (`--model /dev/zero` would otherwise read until memory runs out).
 fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| Error::Io {
-        path: path.to_path_buf(),
-        source,
-    })
+    copath_framework::error::read_bytes(path)
 }
 
 fn parse_meta<'a>(path: &Path, bytes: &'a [u8]) -> Result<(ModelMeta, SafeTensors<'a>)> {
