@@ -244,7 +244,7 @@ fn write_set(
     let tmp = &tmp_path;
     let result = (|| {
         let io = |p: &Path, e: std::io::Error| format!("cannot write {}: {e}", p.display());
-        std::fs::create_dir(&tmp).map_err(|e| io(&tmp, e))?;
+        std::fs::create_dir(tmp).map_err(|e| io(tmp, e))?;
         let graph_name = graph_copy_name(&args.graph);
         let copy = tmp.join(&graph_name);
         std::fs::copy(&args.graph, &copy).map_err(|e| io(&copy, e))?;

@@ -180,6 +180,7 @@ pub fn parse(gr: &str, gr_path: &Path, co: Option<(&str, &Path)>) -> Result<Grap
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

@@ -378,6 +378,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 
