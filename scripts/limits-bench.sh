@@ -8,8 +8,8 @@
 #
 # Environment (defaults in brackets):
 #   LIMITS      time limits in seconds                  [0 0.5 2]
-#   STRATEGIES  strategies run with bounder none        [auto dp bnb astar-mst milp]
-#   BOUNDERS    bounders run under bnb                  [nearest local-search]
+#   STRATEGIES  strategies run with bounder none (may be empty) [auto dp bnb astar-mst milp]
+#   BOUNDERS    bounders run under bnb (may be empty)   [nearest local-search]
 #   INSTANCES   labels of the instances below           [all of them]
 #   KILL_AFTER  seconds past the limit before a run is killed (reported as killed,
 #               its overshoot is then at least that)    [30]
@@ -25,9 +25,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 out=${1:-target/limits-bench}
-limits=${LIMITS:-0 0.5 2}
-strategies=${STRATEGIES:-auto dp bnb astar-mst milp}
-bounders=${BOUNDERS:-nearest local-search}
+limits=${LIMITS-0 0.5 2}
+strategies=${STRATEGIES-auto dp bnb astar-mst milp}
+bounders=${BOUNDERS-nearest local-search}
 all_instances="geo1k-m24 geo1k-m40 geo1k-m200 geo1k-m400 grid40k-m2999 kroA100 ch150"
 instances=${INSTANCES:-$all_instances}
 kill_after=${KILL_AFTER:-30}
