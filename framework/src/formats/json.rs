@@ -443,6 +443,17 @@ mod tests {
     }
 
     #[test]
+    fn deeply_nested_constraints_are_an_error_not_a_stack_overflow() {
+        let deep = format!(
+            r#"{{"graph": {{"nodes": [{{"id": 0}}]}}, "start": 0, "dest": 0, "constraints": [{{"type": "x", "a": {}1{}}}]}}"#,
+            "[".repeat(100_000),
+            "]".repeat(100_000)
+        );
+        let e = serde_json::from_str::<JsonInstance>(&deep).unwrap_err();
+        assert!(e.to_string().contains("recursion limit"), "{e}");
+    }
+
+    #[test]
     fn empty_graphs_say_so() {
         let g: JsonGraph = serde_json::from_str(r#"{"nodes": []}"#).unwrap();
         let e = g.build().unwrap_err().to_string();
