@@ -84,6 +84,38 @@ fn distance(t: WeightType, a: [f64; 2], b: [f64; 2]) -> f64 {
     }
 }
 
+/// The lines of a text, read one at a time: a file of empty lines costs nothing (a
+/// `Vec` of every line would cost 16 bytes per newline). `line` is the 1-based number
+/// of the last line read.
+#[derive(Debug, Clone, Copy)]
+struct Lines<'a> {
+    rest: &'a str,
+    line: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn next_line(&mut self) -> Option<&'a str> {
+        if self.rest.is_empty() {
+            return None;
+        }
+        let (line, rest) = match self.rest.find('\n') {
+            Some(p) => (&self.rest[..p], &self.rest[p + 1..]),
+            None => (self.rest, ""),
+        };
+        self.rest = rest;
+        self.line += 1;
+        Some(line.strip_suffix('\r').unwrap_or(line))
+    }
+
+    fn peek(&self) -> Option<&'a str> {
+        let mut ahead = *self;
+        ahead.next_line()
+    }
+}
+
+/// The shortest coordinate line, `1 0 0` and its newline.
+const MIN_COORD_LINE: usize = 6;
+
 /// Parses TSPLIB text. `path` only names the file in error messages.
 ///
 /// # Errors
@@ -103,12 +135,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
     let mut weights: Vec<f64> = Vec::new();
     let mut weights_line = 0;
 
-    let lines: Vec<&str> = text.lines().collect();
-    let mut i = 0;
-    while i < lines.len() {
-        let line = lines[i].trim();
-        let lineno = i + 1;
-        i += 1;
+    let mut lines = Lines {
+        rest: text,
+        line: 0,
+    };
+    while let Some(raw) = lines.next_line() {
+        let line = raw.trim();
+        let lineno = lines.line;
         if line.is_empty() {
             continue;
         }
@@ -189,22 +222,26 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             }
             "NODE_COORD_SECTION" | "DISPLAY_DATA_SECTION" => {
                 let n = dimension.ok_or_else(|| err(lineno, format!("{key} before DIMENSION")))?;
-                // One line per node: checked before the table is allocated.
-                if lines.len() - i < n {
+                // One line per node: checked against what is left of the file before
+                // the table is allocated.
+                let left = lines.rest.len();
+                if n.saturating_mul(MIN_COORD_LINE) > left + 1 {
                     return Err(err(
                         lineno,
                         format!(
-                            "{key} ends early: DIMENSION {n} needs {n} lines, the file has {} more",
-                            lines.len() - i
+                            "{key} ends early: DIMENSION {n} needs {n} lines of `id x y`, the file has {left} bytes left"
                         ),
                     ));
                 }
                 let mut c = vec![[f64::NAN; 2]; n];
                 for _ in 0..n {
-                    let Some(l) = lines.get(i) else {
-                        return Err(err(i + 1, format!("{key} ends early: expected {n} nodes")));
+                    let Some(l) = lines.next_line() else {
+                        return Err(err(
+                            lines.line + 1,
+                            format!("{key} ends early: expected {n} nodes"),
+                        ));
                     };
-                    i += 1;
+                    let i = lines.line;
                     let f: Vec<&str> = l.split_whitespace().collect();
                     if f.len() < 3 {
                         return Err(err(i, format!("expected `id x y`, found `{}`", l.trim())));
@@ -228,7 +265,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 }
                 if let Some(pos) = c.iter().position(|p| p[0].is_nan()) {
                     return Err(err(
-                        i,
+                        lines.line,
                         format!("{key} gives no coordinates for node {}", pos + 1),
                     ));
                 }
@@ -239,17 +276,24 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             }
             "EDGE_WEIGHT_SECTION" => {
                 weights_line = lineno;
-                while let Some(l) = lines.get(i) {
+                while let Some(l) = lines.peek() {
                     let t = l.trim();
-                    if t.is_empty() {
-                        i += 1;
-                        continue;
-                    }
                     if t.starts_with(|c: char| c.is_ascii_alphabetic()) {
                         break;
                     }
-                    i += 1;
+                    lines.next_line();
+                    let i = lines.line;
                     for tok in t.split_whitespace() {
+                        // No format of DIMENSION <= MAX_DIMENSION needs more.
+                        if weights.len() >= MAX_DIMENSION * MAX_DIMENSION {
+                            return Err(err(
+                                i,
+                                format!(
+                                    "EDGE_WEIGHT_SECTION holds more than {} weights, the most a DIMENSION of {MAX_DIMENSION} needs",
+                                    MAX_DIMENSION * MAX_DIMENSION
+                                ),
+                            ));
+                        }
                         let w: f64 = tok
                             .parse()
                             .map_err(|_| err(i, format!("edge weight `{tok}` is not a number")))?;
@@ -454,6 +498,9 @@ mod tests {
         let e = p("DIMENSION: 5000\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("needs 5000 lines, the file has 1 more"), "{e}");
+        assert!(
+            e.contains("needs 5000 lines of `id x y`, the file has 6 bytes left"),
+            "{e}"
+        );
     }
 }
