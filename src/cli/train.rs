@@ -69,10 +69,12 @@ pub struct TrainArgs {
 #[cfg_attr(not(feature = "gcn"), allow(dead_code))]
 pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
     let is_instance = path.extension().is_some_and(|e| e == "json")
-        && std::fs::read_to_string(path).ok().is_some_and(|text| {
-            serde_json::from_str::<serde_json::Value>(&text)
-                .is_ok_and(|v| v.get("graph").is_some() || v.get("graph_file").is_some())
-        });
+        && copath::framework::error::read_text(path)
+            .ok()
+            .is_some_and(|text| {
+                serde_json::from_str::<serde_json::Value>(&text)
+                    .is_ok_and(|v| v.get("graph").is_some() || v.get("graph_file").is_some())
+            });
     if is_instance {
         let inst = copath::Instance::load(path)?;
         Ok((*inst.graph).clone())
