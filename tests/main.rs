@@ -36,6 +36,8 @@ mod precedence;
 mod progress;
 #[path = "it/registry.rs"]
 mod registry;
+#[path = "it/reliability.rs"]
+mod reliability;
 #[path = "it/resources.rs"]
 mod resources;
 #[path = "it/semantics.rs"]

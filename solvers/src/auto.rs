@@ -6,7 +6,7 @@ use copath_framework::{
 };
 
 use crate::bnb::BranchAndBound;
-use crate::bounders::{default_kicks, iterated, nearest_order};
+use crate::bounders::{default_kicks, iterated_within, nearest_order};
 use crate::held_karp::HeldKarp;
 
 /// The label budget of `dp` under `auto` with resources (bnb takes over beyond it).
@@ -103,7 +103,7 @@ impl SearchStrategy for Auto {
             let mut sub = *ctx;
             if ctx.incumbent.is_none() {
                 let mut order = nearest_order(c);
-                let cost = iterated(c, &mut order, default_kicks(k), 0x5eed);
+                let cost = iterated_within(c, &mut order, default_kicks(k), 0x5eed, ctx.clock);
                 // Only a feasible order may become the incumbent (precedence,
                 // resources and budget are all checked).
                 if ctx.problem.accepts_order(c, &order) {

@@ -69,10 +69,12 @@ pub struct TrainArgs {
 #[cfg_attr(not(feature = "gcn"), allow(dead_code))]
 pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
     let is_instance = path.extension().is_some_and(|e| e == "json")
-        && std::fs::read_to_string(path).ok().is_some_and(|text| {
-            serde_json::from_str::<serde_json::Value>(&text)
-                .is_ok_and(|v| v.get("graph").is_some() || v.get("graph_file").is_some())
-        });
+        && copath::framework::error::read_text(path)
+            .ok()
+            .is_some_and(|text| {
+                serde_json::from_str::<serde_json::Value>(&text)
+                    .is_ok_and(|v| v.get("graph").is_some() || v.get("graph_file").is_some())
+            });
     if is_instance {
         let inst = copath::Instance::load(path)?;
         Ok((**inst.graph()).clone())
@@ -106,6 +108,12 @@ pub fn run(args: &TrainArgs) -> u8 {
             eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
             return crate::exit::USAGE;
         }
+    }
+    // Checked before hours of training: the model must not replace its own input.
+    let inputs = super::inputs_of(&args.graph);
+    if let Err(e) = super::check_output(&args.out, &inputs) {
+        eprintln!("copath: error: {e}");
+        return crate::exit::BAD_INPUT;
     }
     let graph = match read_training_graph(&args.graph) {
         Ok(g) => g,
@@ -152,7 +160,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::exit::INTERNAL;
         }
     };
-    if let Err(e) = super::write_file(&args.out, &bytes) {
+    if let Err(e) = super::write_file(&args.out, &bytes, &inputs) {
         eprintln!("copath: error: {e}");
         return crate::exit::BAD_INPUT;
     }

@@ -38,6 +38,11 @@ enum WeightFormat {
     LowerDiagRow,
 }
 
+/// The largest `DIMENSION` copath reads. A TSPLIB problem is a complete graph: 5 000
+/// nodes are 12.5 M edges, about 1 GB while the graph is built; the largest instance
+/// of the data sets (pr1002) has 1 002.
+pub const MAX_DIMENSION: usize = 5_000;
+
 const WEIGHT_TYPES: &str = "EUC_2D, CEIL_2D, GEO, ATT, EXPLICIT";
 const WEIGHT_FORMATS: &str = "FULL_MATRIX, UPPER_ROW, LOWER_ROW, UPPER_DIAG_ROW, LOWER_DIAG_ROW";
 
@@ -79,6 +84,38 @@ fn distance(t: WeightType, a: [f64; 2], b: [f64; 2]) -> f64 {
     }
 }
 
+/// The lines of a text, read one at a time: a file of empty lines costs nothing (a
+/// `Vec` of every line would cost 16 bytes per newline). `line` is the 1-based number
+/// of the last line read.
+#[derive(Debug, Clone, Copy)]
+struct Lines<'a> {
+    rest: &'a str,
+    line: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn next_line(&mut self) -> Option<&'a str> {
+        if self.rest.is_empty() {
+            return None;
+        }
+        let (line, rest) = match self.rest.find('\n') {
+            Some(p) => (&self.rest[..p], &self.rest[p + 1..]),
+            None => (self.rest, ""),
+        };
+        self.rest = rest;
+        self.line += 1;
+        Some(line.strip_suffix('\r').unwrap_or(line))
+    }
+
+    fn peek(&self) -> Option<&'a str> {
+        let mut ahead = *self;
+        ahead.next_line()
+    }
+}
+
+/// The shortest coordinate line, `1 0 0` and its newline.
+const MIN_COORD_LINE: usize = 6;
+
 /// Parses TSPLIB text. `path` only names the file in error messages.
 ///
 /// # Errors
@@ -98,12 +135,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
     let mut weights: Vec<f64> = Vec::new();
     let mut weights_line = 0;
 
-    let lines: Vec<&str> = text.lines().collect();
-    let mut i = 0;
-    while i < lines.len() {
-        let line = lines[i].trim();
-        let lineno = i + 1;
-        i += 1;
+    let mut lines = Lines {
+        rest: text,
+        line: 0,
+    };
+    while let Some(raw) = lines.next_line() {
+        let line = raw.trim();
+        let lineno = lines.line;
         if line.is_empty() {
             continue;
         }
@@ -128,12 +166,23 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             },
             "COMMENT" | "CAPACITY" | "DISPLAY_DATA_TYPE" | "NODE_COORD_TYPE" => {}
             "DIMENSION" => {
-                let d: usize = value
+                let d: u64 = value
                     .parse()
                     .map_err(|_| err(lineno, format!("DIMENSION `{value}` is not a number")))?;
                 if d == 0 {
                     return Err(err(lineno, "DIMENSION must be at least 1".into()));
                 }
+                if d > MAX_DIMENSION as u64 {
+                    return Err(err(
+                        lineno,
+                        format!(
+                            "DIMENSION {d} is above copath's limit of {MAX_DIMENSION} nodes (its complete graph would have {} edges)",
+                            u128::from(d) * u128::from(d - 1) / 2
+                        ),
+                    ));
+                }
+                #[allow(clippy::cast_possible_truncation)] // at most MAX_DIMENSION
+                let d = d as usize;
                 dimension = Some(d);
             }
             "EDGE_WEIGHT_TYPE" => {
@@ -173,12 +222,26 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             }
             "NODE_COORD_SECTION" | "DISPLAY_DATA_SECTION" => {
                 let n = dimension.ok_or_else(|| err(lineno, format!("{key} before DIMENSION")))?;
+                // One line per node: checked against what is left of the file before
+                // the table is allocated.
+                let left = lines.rest.len();
+                if n.saturating_mul(MIN_COORD_LINE) > left + 1 {
+                    return Err(err(
+                        lineno,
+                        format!(
+                            "{key} ends early: DIMENSION {n} needs {n} lines of `id x y`, the file has {left} bytes left"
+                        ),
+                    ));
+                }
                 let mut c = vec![[f64::NAN; 2]; n];
                 for _ in 0..n {
-                    let Some(l) = lines.get(i) else {
-                        return Err(err(i + 1, format!("{key} ends early: expected {n} nodes")));
+                    let Some(l) = lines.next_line() else {
+                        return Err(err(
+                            lines.line + 1,
+                            format!("{key} ends early: expected {n} nodes"),
+                        ));
                     };
-                    i += 1;
+                    let i = lines.line;
                     let f: Vec<&str> = l.split_whitespace().collect();
                     if f.len() < 3 {
                         return Err(err(i, format!("expected `id x y`, found `{}`", l.trim())));
@@ -202,7 +265,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 }
                 if let Some(pos) = c.iter().position(|p| p[0].is_nan()) {
                     return Err(err(
-                        i,
+                        lines.line,
                         format!("{key} gives no coordinates for node {}", pos + 1),
                     ));
                 }
@@ -213,17 +276,24 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
             }
             "EDGE_WEIGHT_SECTION" => {
                 weights_line = lineno;
-                while let Some(l) = lines.get(i) {
+                while let Some(l) = lines.peek() {
                     let t = l.trim();
-                    if t.is_empty() {
-                        i += 1;
-                        continue;
-                    }
                     if t.starts_with(|c: char| c.is_ascii_alphabetic()) {
                         break;
                     }
-                    i += 1;
+                    lines.next_line();
+                    let i = lines.line;
                     for tok in t.split_whitespace() {
+                        // No format of DIMENSION <= MAX_DIMENSION needs more.
+                        if weights.len() >= MAX_DIMENSION * MAX_DIMENSION {
+                            return Err(err(
+                                i,
+                                format!(
+                                    "EDGE_WEIGHT_SECTION holds more than {} weights, the most a DIMENSION of {MAX_DIMENSION} needs",
+                                    MAX_DIMENSION * MAX_DIMENSION
+                                ),
+                            ));
+                        }
                         let w: f64 = tok
                             .parse()
                             .map_err(|_| err(i, format!("edge weight `{tok}` is not a number")))?;
@@ -256,11 +326,15 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                 "EDGE_WEIGHT_TYPE EXPLICIT needs an EDGE_WEIGHT_FORMAT",
             )
         })?;
+        // n <= MAX_DIMENSION, so none of these overflows; checked all the same.
         let expected = match format {
-            WeightFormat::FullMatrix => n * n,
-            WeightFormat::UpperRow | WeightFormat::LowerRow => n * (n - 1) / 2,
-            WeightFormat::UpperDiagRow | WeightFormat::LowerDiagRow => n * (n + 1) / 2,
-        };
+            WeightFormat::FullMatrix => n.checked_mul(n),
+            WeightFormat::UpperRow | WeightFormat::LowerRow => n.checked_mul(n - 1).map(|x| x / 2),
+            WeightFormat::UpperDiagRow | WeightFormat::LowerDiagRow => {
+                n.checked_mul(n + 1).map(|x| x / 2)
+            }
+        }
+        .ok_or_else(|| err(weights_line, format!("DIMENSION {n} is too large")))?;
         if weights.len() != expected {
             return Err(err(
                 weights_line,
@@ -348,6 +422,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 
@@ -404,5 +479,28 @@ mod tests {
         let e = p("DIMENSION: 2\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: UPPER_ROW\nEDGE_WEIGHT_SECTION\n-3\n")
             .unwrap_err();
         assert!(e.to_string().contains(">= 0"), "{e}");
+    }
+
+    #[test]
+    fn hostile_dimensions_are_refused_before_allocating() {
+        // 110 bytes that once wrapped n*n to 0 and built edges without end.
+        let e = p("NAME: x\nTYPE: TSP\nDIMENSION: 4294967296\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_FORMAT: FULL_MATRIX\nEDGE_WEIGHT_SECTION\nEOF\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 3") && e.contains("DIMENSION 4294967296 is above"),
+            "{e}"
+        );
+        for d in ["18446744073709551615", "99999999999999999999", "-1"] {
+            let e = p(&format!("DIMENSION: {d}\n")).unwrap_err().to_string();
+            assert!(e.contains("line 1: DIMENSION"), "{e}");
+        }
+        let e = p("DIMENSION: 5000\nEDGE_WEIGHT_TYPE: EUC_2D\nNODE_COORD_SECTION\n1 0 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("needs 5000 lines of `id x y`, the file has 6 bytes left"),
+            "{e}"
+        );
     }
 }
