@@ -190,13 +190,7 @@ fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
         #[allow(clippy::cast_possible_truncation)]
         Ok(id as NodeId)
     } else {
-        Err(Error::invalid(
-            field,
-            format!(
-                "node {id} is out of range (the graph has {n} nodes, ids 0..{})",
-                n.saturating_sub(1)
-            ),
-        ))
+        Err(Error::invalid(field, crate::graph::out_of_range(id, n)))
     }
 }
 

@@ -30,9 +30,43 @@ pub const MAX_MANDATORY: usize = 63;
 /// consistency. `stats.nodes` counts expanded states (the paper's state visits).
 ///
 /// # Complexity
-/// Up to |V| · 2^|M| states; memory grows with the states generated.
-#[derive(Debug, Clone, Default)]
-pub struct AStarMst;
+/// Up to |V| · 2^|M| states; memory grows with the states generated and is bounded
+/// by the option `memory` (MiB, default 4096): past it the search stops with
+/// `stop_reason` `memory-limit` and its lower bound.
+#[derive(Debug, Clone)]
+pub struct AStarMst {
+    memory_bytes: u64,
+}
+
+impl Default for AStarMst {
+    fn default() -> Self {
+        AStarMst {
+            memory_bytes: DEFAULT_MEMORY_MIB << 20,
+        }
+    }
+}
+
+/// Default memory budget of the search: 4 GiB.
+pub const DEFAULT_MEMORY_MIB: u64 = 4096;
+
+/// Bytes counted per state record, index entry, heap entry and memoised MST.
+const RECORD_BYTES: u64 = 24;
+const INDEX_BYTES: u64 = 48;
+const HEAP_BYTES: u64 = 24;
+const MEMO_BYTES: u64 = 32;
+
+impl AStarMst {
+    /// Builds from options (`memory`: budget in MiB).
+    ///
+    /// # Errors
+    /// [`Error::BadOption`] when `memory` is not a number.
+    pub fn from_options(options: &copath_framework::PluginOptions) -> Result<Self> {
+        let mib: u64 = options.parse_or("strategy astar-mst", "memory", DEFAULT_MEMORY_MIB)?;
+        Ok(AStarMst {
+            memory_bytes: mib.saturating_mul(1 << 20),
+        })
+    }
+}
 
 struct Record {
     node: NodeId,
@@ -117,6 +151,7 @@ impl SearchStrategy for AStarMst {
         let dest_t = c.dest_index();
         let sym = |i: usize, j: usize| c.cost(i + 1, j + 1).min(c.cost(j + 1, i + 1));
         let mut mst_memo: HashMap<u64, f64> = HashMap::new();
+        let memo_len = std::cell::Cell::new(0u64);
         let mut mst = |mask: u64| -> f64 {
             if let Some(&v) = mst_memo.get(&mask) {
                 return v;
@@ -149,6 +184,7 @@ impl SearchStrategy for AStarMst {
                 }
             }
             mst_memo.insert(mask, total);
+            memo_len.set(mst_memo.len() as u64);
             total
         };
         let mut h = |u: NodeId, mask: u64| -> f64 {
@@ -200,6 +236,14 @@ impl SearchStrategy for AStarMst {
                 Some(StopReason::NodeLimit)
             } else if expanded & 0xff == 0 && ctx.clock.time_up() {
                 Some(StopReason::TimeLimit)
+            } else if expanded & 0xff == 0
+                && records.len() as u64 * RECORD_BYTES
+                    + index.len() as u64 * INDEX_BYTES
+                    + open.len() as u64 * HEAP_BYTES
+                    + memo_len.get() * MEMO_BYTES
+                    > self.memory_bytes
+            {
+                Some(StopReason::MemoryLimit)
             } else {
                 None
             };
@@ -280,6 +324,6 @@ copath_framework::inventory::submit! {
     StrategyRegistration::new(
         "astar-mst",
         "forward A* over (node, remaining set) states with the MST heuristic (exact)",
-        |_| Ok(Box::new(AStarMst)),
+        |o| Ok(Box::new(AStarMst::from_options(o)?)),
     )
 }

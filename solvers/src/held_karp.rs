@@ -7,7 +7,7 @@
 
 use copath_framework::{
     Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy, Solution,
-    StrategyRegistration, Terminal,
+    StopReason, StrategyRegistration, Terminal,
 };
 
 /// Default memory budget of the DP table: 4 GiB.
@@ -67,6 +67,31 @@ impl HeldKarp {
     }
 }
 
+/// A table of `len` entries set to +∞, written in chunks between which the clock is
+/// read: `None` when the time limit struck first.
+///
+/// # Errors
+/// [`Error::TooLarge`] when the system refuses the memory.
+fn allocate_table(len: usize, clock: &copath_framework::LimitClock) -> Result<Option<Vec<f64>>> {
+    const CHUNK: usize = 1 << 22;
+    let mut t: Vec<f64> = Vec::new();
+    t.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+        strategy: "dp".into(),
+        message: format!(
+            "the system refused the {:.1} GiB table; lower the option memory or use bnb",
+            (len as f64) * 8.0 / f64::from(1u32 << 30)
+        ),
+    })?;
+    while t.len() < len {
+        if clock.time_up() {
+            return Ok(None);
+        }
+        let n = CHUNK.min(len - t.len());
+        t.resize(t.len() + n, f64::INFINITY);
+    }
+    Ok(Some(t))
+}
+
 /// Iterates over the set bits of `mask`, lowest first.
 #[inline]
 fn bits(mut mask: u64) -> impl Iterator<Item = usize> {
@@ -124,6 +149,10 @@ impl SearchStrategy for HeldKarp {
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        // A limit already spent (such as 0) stops every strategy before any work.
+        if let Some(reason) = ctx.clock.check(0) {
+            return Ok(SearchOutcome::stopped(reason, None, None, 0));
+        }
         if !ctx.problem.resources().is_empty() {
             return crate::labelling::solve(ctx, self.memory_bytes);
         }
@@ -153,7 +182,13 @@ impl SearchStrategy for HeldKarp {
             }
         }
         let full: u64 = (1u64 << k) - 1;
-        let mut best = vec![f64::INFINITY; (1usize << k) * k];
+        // The clock is read before the table is allocated (above) and while it is
+        // filled (a 3 GiB table takes seconds to write); a table the system cannot
+        // give is an error, not an abort.
+        let Some(best) = allocate_table((1usize << k) * k, ctx.clock)? else {
+            return Ok(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 0));
+        };
+        let mut best = best;
         let mut nodes: u64 = 0;
         for s in 1..=full {
             if s & 0xff == 0 {

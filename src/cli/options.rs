@@ -54,7 +54,7 @@ const KNOWN_KEYS: &[(&str, &str, &[&str])] = &[
             "child-iterations",
         ],
     ),
-    ("strategy", "astar-mst", &[]),
+    ("strategy", "astar-mst", &["memory"]),
     ("strategy", "milp", &["formulation", "backend", "mip-gap"]),
     ("bounder", "none", &[]),
     ("bounder", "nearest", &[]),

@@ -516,3 +516,67 @@ fn local_search_kicks_stop_at_the_time_limit() {
     assert_eq!(report["status"], "feasible", "{report}");
     assert_eq!(report["order"].as_array().unwrap().len(), 60);
 }
+
+#[test]
+fn a_limit_of_zero_stops_every_strategy_before_any_proof() {
+    // Small enough that any strategy would prove it at once without the limit.
+    let file = crate::common::tsplib("burma14");
+    for strategy in ["dp", "bnb", "astar-mst", "milp", "auto"] {
+        let run = copath([
+            "solve".as_ref(),
+            file.as_os_str(),
+            "--strategy".as_ref(),
+            strategy.as_ref(),
+            "--time-limit".as_ref(),
+            "0".as_ref(),
+        ]);
+        run.assert_no_panic();
+        let r = run.report();
+        assert_ne!(
+            r["status"], "optimal",
+            "{strategy} proved under a limit of 0: {r}"
+        );
+        assert_eq!(r["stats"]["stop_reason"], "time-limit", "{strategy}: {r}");
+    }
+}
+
+#[test]
+fn astar_mst_stops_at_its_memory_budget_with_a_bound() {
+    // gr48's tour (|M| = 47) takes far more than 1 MiB of planning states.
+    let file = crate::common::tsplib("gr48");
+    let run = copath([
+        "solve".as_ref(),
+        file.as_os_str(),
+        "--strategy".as_ref(),
+        "astar-mst".as_ref(),
+        "--option".as_ref(),
+        "memory=1".as_ref(),
+        "--time-limit".as_ref(),
+        "60".as_ref(),
+    ]);
+    run.assert_no_panic();
+    let r = run.report();
+    assert_eq!(r["status"], "unknown", "{r}");
+    assert_eq!(r["stats"]["stop_reason"], "memory-limit", "{r}");
+    assert!(r["lower_bound"].as_f64().is_some(), "{r}");
+}
+
+#[test]
+fn dp_refuses_a_table_the_system_cannot_give() {
+    // gr48's tour has |M| = 47: its table needs 2^47 * 47 * 8 bytes (about 48 PiB).
+    // With the budget raised past it the allocation itself must fail cleanly.
+    let file = crate::common::tsplib("gr48");
+    let run = copath([
+        "solve".as_ref(),
+        file.as_os_str(),
+        "--strategy".as_ref(),
+        "dp".as_ref(),
+        "--option".as_ref(),
+        "memory=18446744073709551615".as_ref(),
+        "--time-limit".as_ref(),
+        "60".as_ref(),
+    ]);
+    run.assert_no_panic();
+    assert_ne!(run.code, 134, "aborted: {}", run.stderr);
+    assert!(run.stderr.contains("dp"), "{}", run.stderr);
+}
