@@ -9,7 +9,7 @@
 //! ```no_run
 //! use copath::prelude::*;
 //!
-//! let instance = Instance::load("examples/instances/small.json".as_ref())?;
+//! let instance = Instance::load("examples/instances/town.json".as_ref())?;
 //! let registry = Registry::global()?;
 //! let dp = registry.build_strategy("dp", &PluginOptions::new())?;
 //! let report = solve(&instance, dp.as_ref(), None, Limits::NONE)?;

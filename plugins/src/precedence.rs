@@ -6,7 +6,7 @@ use copath_framework::{
 };
 
 /// Pairs `(a, b)`: node `a` is served before node `b` in the service order. Both become
-/// mandatory. Passing through `b` on the way to `a` is a visit, not a service (DESIGN.md).
+/// mandatory. Passing through `b` on the way to `a` is a visit, not a service (the README's "Report JSON": the service order).
 ///
 /// JSON: `{"type": "precedence", "pairs": [[3, 5], [5, 9]]}`. A pair naming the start or
 /// the destination, or a node twice, is an input error; a cycle of pairs makes the

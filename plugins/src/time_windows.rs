@@ -28,7 +28,7 @@ pub struct Window {
 /// begin no later than `close`, and the vehicle leaves `service` later. A window on the
 /// destination bounds the arrival there. Waiting is free: the objective stays the path
 /// cost. Every windowed node is mandatory; passing through one on another leg is a
-/// visit, not a service (DESIGN.md).
+/// visit, not a service (the README's "Report JSON": the service order).
 ///
 /// JSON: `{"type": "time-windows", "windows": [{"node": 3, "open": 100.0, "close":
 /// 250.0, "service": 10.0}], "start_time": 0.0}`; `open` defaults to 0, `close` to +∞,

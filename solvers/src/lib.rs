@@ -5,10 +5,16 @@
 //!
 //! | name | kind | what |
 //! |---|---|---|
-//! | `dp` | strategy | Held–Karp bitmask DP over the terminal closure, exact |
 //! | `auto` | strategy | the best available exact strategy for the instance |
+//! | `dp` | strategy | Held–Karp bitmask DP over the terminal closure (a labelling DP with resources), exact |
+//! | `bnb` | strategy | depth-first branch and bound over the mandatory search tree (1-tree, π or no bound), exact |
+//! | `astar-mst` | strategy | forward A* over planning states with the MST heuristic, exact |
 //! | `milp` | strategy | MILP through good_lp (microlp; HiGHS with the `highs` feature), exact |
 //! | `none` | bounder | no initial upper bound |
+//! | `nearest` | bounder | nearest-neighbour order over the closure |
+//! | `local-search` | bounder | nearest neighbour, then 2-opt and Or-opt, iterated with kicks |
+//!
+//! The `gcn` bounder lives in `copath-models`.
 //!
 //! Binaries must reference this crate (`use copath_solvers as _;`) for the
 //! registrations to be linked.

@@ -172,7 +172,7 @@ pub fn tempdir() -> tempfile::TempDir {
     tempfile::tempdir().expect("create a temp dir")
 }
 
-/// The JSON graph object of DESIGN.md for `n` nodes and `edges`.
+/// The JSON graph object (the README's "Instance JSON") for `n` nodes and `edges`.
 pub fn graph_json(n: usize, directed: bool, edges: &[(usize, usize, f64)]) -> Value {
     serde_json::json!({
         "directed": directed,

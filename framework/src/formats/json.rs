@@ -1,4 +1,4 @@
-//! The JSON formats of DESIGN.md: a graph object, and an instance object that holds a
+//! The JSON formats (the README's "Formats" section): a graph object, and an instance object that holds a
 //! graph inline or names a `graph_file`.
 
 use std::fmt;

@@ -12,7 +12,7 @@ use crate::graph::Graph;
 /// The graph file formats copath reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GraphFormat {
-    /// The JSON graph object of DESIGN.md.
+    /// The JSON graph object (the README's "Instance JSON").
     Json,
     /// TSPLIB `.tsp`.
     Tsplib,
