@@ -10,7 +10,7 @@ use crate::bounders::{default_kicks, iterated_within, nearest_order};
 use crate::held_karp::HeldKarp;
 
 /// The label budget of `dp` under `auto` with resources (bnb takes over beyond it).
-pub const AUTO_LABEL_BYTES: u64 = 256 << 20;
+pub const AUTO_LABEL_BYTES: u64 = 96 << 20;
 
 /// Largest |M| for which `auto` uses `dp` on a symmetric closure.
 pub const DP_MAX_SYMMETRIC: usize = 10;
