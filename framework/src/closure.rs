@@ -9,9 +9,13 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use crate::graph::{Graph, NodeId};
+use crate::hierarchy::ContractionHierarchy;
+use crate::limits::LimitClock;
 
 /// Reusable Dijkstra buffers: one allocation per worker, not per search or per node.
 ///
@@ -34,6 +38,10 @@ pub struct Dijkstra {
 
 /// Closures with fewer than this many (nodes × terminals) run on one thread.
 const PARALLEL_THRESHOLD: usize = 1 << 16;
+
+/// Searches read the clock once per this many settled nodes (a few microseconds of
+/// work), so a time limit stops them promptly without a clock read per node.
+pub const CLOCK_EVERY: u32 = 1024;
 
 /// Marks "no predecessor".
 pub const NO_NODE: NodeId = NodeId::MAX;
@@ -86,7 +94,22 @@ impl Dijkstra {
     /// # Complexity
     /// O((V + E) log V) in the worst case, usually far less with early termination.
     pub fn run(&mut self, g: &Graph, source: NodeId, targets: &[NodeId]) {
+        self.run_limited(g, source, targets, &LimitClock::unlimited());
+    }
+
+    /// [`Dijkstra::run`] that reads `clock` every [`CLOCK_EVERY`] settled nodes and
+    /// stops when its time is up. Returns false when it stopped early for the clock
+    /// (the distances are then incomplete).
+    pub fn run_limited(
+        &mut self,
+        g: &Graph,
+        source: NodeId,
+        targets: &[NodeId],
+        clock: &LimitClock,
+    ) -> bool {
         self.reset(g.node_count());
+        let mut completed = true;
+        let mut pops = 0u32;
         // Count distinct targets; `is_target` is cleared again before returning.
         let mut targets_left = 0usize;
         for &t in targets {
@@ -109,6 +132,11 @@ impl Dijkstra {
                 continue;
             }
             let du = f64::from_bits(key);
+            pops = pops.wrapping_add(1);
+            if pops % CLOCK_EVERY == 0 && clock.time_up() {
+                completed = false;
+                break;
+            }
             if stop_early && self.is_target[ui] {
                 targets_left -= 1;
                 if targets_left == 0 {
@@ -131,6 +159,14 @@ impl Dijkstra {
         for &t in targets {
             self.is_target[t as usize] = false;
         }
+        completed
+    }
+
+    /// The predecessor tree of the last search: `pred[v]` is the node before `v` on
+    /// the path from the source ([`NO_NODE`] for the source and unreached nodes).
+    /// Only the entries of settled nodes are final.
+    pub fn tree(&self) -> &[NodeId] {
+        &self.pred
     }
 
     /// Distance from the last source to `v` (∞ when not reached).
@@ -183,93 +219,170 @@ fn symmetric_matrix(cost: &[f64], t: usize) -> bool {
     })
 }
 
+/// Predecessor trees above this many bytes are not kept: the legs of the final order
+/// are then recomputed one Dijkstra each (k + 1 searches, far fewer than the t²
+/// entries of the matrix).
+pub const TREE_MEMORY_BUDGET: usize = 1 << 30;
+
+/// How a closure turns a leg into its node sequence. Only the legs asked for are
+/// expanded: the closure never stores t² paths.
+#[derive(Debug, Clone)]
+enum Legs {
+    /// Each leg is the direct arc (a closure built from a matrix).
+    Direct,
+    /// One predecessor tree per distinct source terminal; `tree_of[i]` is terminal
+    /// `i`'s tree.
+    Trees {
+        trees: Vec<Vec<NodeId>>,
+        tree_of: Vec<u32>,
+    },
+    /// The trees would exceed [`TREE_MEMORY_BUDGET`]: a leg is one point-to-point
+    /// Dijkstra on this graph (the same search, so the same path, as the closure's).
+    Recompute(Arc<Graph>),
+    /// Legs unpacked from a contraction hierarchy through the meeting node of each
+    /// pair (`meet[i * t + j]`).
+    Hierarchy {
+        ch: Arc<ContractionHierarchy>,
+        meet: Vec<NodeId>,
+    },
+}
+
 /// Costs and shortest paths between the terminals of an instance.
 ///
 /// Terminal indices: `0` is the start, `1..=k` the mandatory nodes in instance order,
 /// `k + 1` the destination (a separate index even when start = dest).
+///
+/// The closure keeps the t × t cost matrix and what it needs to *expand* a leg —
+/// one predecessor tree per distinct terminal, or the contraction hierarchy and the
+/// meeting node of each pair — never the t² paths themselves: a leg's nodes are built
+/// when [`Closure::path`] or [`Closure::expand`] asks for them.
 #[derive(Debug, Clone)]
 pub struct Closure {
     terminals: Vec<NodeId>,
     cost: Vec<f64>,
-    path_nodes: Vec<NodeId>,
-    path_range: Vec<(u32, u32)>,
+    legs: Legs,
     symmetric: bool,
 }
 
 impl Closure {
-    /// Computes the closure of `terminals` on `g`: one Dijkstra per terminal, in
-    /// parallel across terminals (rayon) on large graphs, each stopping once every
-    /// terminal is settled.
+    /// Computes the closure of `terminals` on `g`, without a time limit: through the
+    /// graph's contraction hierarchy when one is attached
+    /// ([`Graph::attach_hierarchy`]), otherwise one Dijkstra per distinct terminal (see
+    /// [`Closure::compute_limited`]).
     ///
     /// # Complexity
-    /// O(t · (V + E) log V) work for t terminals, spread over the rayon pool.
+    /// O(t · (V + E) log V) work for t terminals with Dijkstra, spread over the rayon
+    /// pool; with a hierarchy, 2t upward searches.
     pub fn compute(g: &Graph, terminals: &[NodeId]) -> Closure {
+        match Closure::compute_limited(g, terminals, &LimitClock::unlimited()) {
+            Some(c) => c,
+            None => unreachable!("a closure without a time limit always completes"),
+        }
+    }
+
+    /// [`Closure::compute`] under `clock`'s time limit: `None` when the time ran out
+    /// first (a caller reports that as status `unknown`). The searches read the clock
+    /// every [`CLOCK_EVERY`] settled nodes, so the overrun is a few milliseconds.
+    pub fn compute_limited(g: &Graph, terminals: &[NodeId], clock: &LimitClock) -> Option<Closure> {
+        match g.hierarchy() {
+            Some(ch) => Closure::with_hierarchy(ch, terminals, clock),
+            None => Closure::with_dijkstra(g, terminals, clock),
+        }
+    }
+
+    /// The closure by one Dijkstra per distinct terminal, in parallel across
+    /// terminals (rayon) on large graphs, each stopping once every terminal is
+    /// settled; `None` when `clock`'s time ran out.
+    ///
+    /// Memory: one predecessor array (4 bytes a node) per distinct terminal, or none
+    /// above [`TREE_MEMORY_BUDGET`].
+    pub fn with_dijkstra(g: &Graph, terminals: &[NodeId], clock: &LimitClock) -> Option<Closure> {
         let t = terminals.len();
         let n = g.node_count();
-        // One row per source terminal: its costs, and its paths written into one flat
-        // buffer (no allocation per path).
-        struct Row {
-            costs: Vec<f64>,
-            nodes: Vec<NodeId>,
-            ends: Vec<u32>,
-        }
-        let row = |dij: &mut Dijkstra, i: usize, s: NodeId| {
-            // The row of a terminal equal to an earlier one (start = dest) is
-            // recomputed; it is cheap and keeps the code simple.
-            dij.run(g, s, terminals);
-            let mut r = Row {
-                costs: Vec::with_capacity(t),
-                nodes: Vec::new(),
-                ends: Vec::with_capacity(t),
-            };
-            for (j, &v) in terminals.iter().enumerate() {
-                if i == j {
-                    r.costs.push(0.0);
-                    r.nodes.push(s);
-                } else {
-                    r.costs.push(dij.dist(v));
-                    dij.append_path(v, &mut r.nodes);
+        // Distinct sources: start = dest, or a terminal listed twice, is searched once.
+        let mut sources: Vec<NodeId> = Vec::with_capacity(t);
+        let mut tree_of = Vec::with_capacity(t);
+        for &s in terminals {
+            let k = match sources.iter().position(|&x| x == s) {
+                Some(k) => k,
+                None => {
+                    sources.push(s);
+                    sources.len() - 1
                 }
-                r.ends.push(r.nodes.len() as u32);
+            };
+            tree_of.push(k as u32);
+        }
+        let keep_trees = sources.len().saturating_mul(n).saturating_mul(4) <= TREE_MEMORY_BUDGET;
+        let row = |dij: &mut Dijkstra, s: NodeId| -> Option<(Vec<f64>, Option<Vec<NodeId>>)> {
+            if !dij.run_limited(g, s, terminals, clock) {
+                return None;
             }
-            r
+            let costs = terminals.iter().map(|&v| dij.dist(v)).collect();
+            Some((costs, keep_trees.then(|| dij.tree().to_vec())))
         };
         // Below this much work a thread hand-off costs more than it saves.
-        let rows: Vec<Row> = if n.saturating_mul(t) < PARALLEL_THRESHOLD {
-            let mut dij = Dijkstra::new(n);
-            terminals
-                .iter()
-                .enumerate()
-                .map(|(i, &s)| row(&mut dij, i, s))
-                .collect()
-        } else {
-            terminals
-                .par_iter()
-                .enumerate()
-                .map_init(|| Dijkstra::new(n), |dij, (i, &s)| row(dij, i, s))
-                .collect()
-        };
+        let rows: Vec<(Vec<f64>, Option<Vec<NodeId>>)> =
+            if n.saturating_mul(sources.len()) < PARALLEL_THRESHOLD {
+                let mut dij = Dijkstra::new(n);
+                sources
+                    .iter()
+                    .map(|&s| row(&mut dij, s))
+                    .collect::<Option<_>>()?
+            } else {
+                sources
+                    .par_iter()
+                    .map_init(|| Dijkstra::new(n), |dij, &s| row(dij, s))
+                    .collect::<Option<_>>()?
+            };
         let mut cost = Vec::with_capacity(t * t);
-        let mut path_nodes = Vec::with_capacity(rows.iter().map(|r| r.nodes.len()).sum());
-        let mut path_range = Vec::with_capacity(t * t);
-        for r in rows {
-            cost.extend_from_slice(&r.costs);
-            let base = path_nodes.len() as u32;
-            let mut begin = base;
-            for &end in &r.ends {
-                path_range.push((begin, base + end));
-                begin = base + end;
-            }
-            path_nodes.extend_from_slice(&r.nodes);
+        for (i, &k) in tree_of.iter().enumerate() {
+            let r = &rows[k as usize].0;
+            cost.extend(
+                r.iter()
+                    .enumerate()
+                    .map(|(j, &c)| if i == j { 0.0 } else { c }),
+            );
         }
+        let legs = if keep_trees {
+            Legs::Trees {
+                trees: rows.into_iter().filter_map(|r| r.1).collect(),
+                tree_of,
+            }
+        } else {
+            Legs::Recompute(Arc::new(g.clone()))
+        };
         let symmetric = symmetric_matrix(&cost, t);
-        Closure {
+        Some(Closure {
             terminals: terminals.to_vec(),
             cost,
-            path_nodes,
-            path_range,
+            legs,
             symmetric,
+        })
+    }
+
+    /// The closure by many-to-many queries on a contraction hierarchy (bucket-based,
+    /// 2t upward searches); `None` when `clock`'s time ran out. Costs equal
+    /// Dijkstra's up to floating-point association (exactly, for integer costs).
+    pub fn with_hierarchy(
+        ch: &Arc<ContractionHierarchy>,
+        terminals: &[NodeId],
+        clock: &LimitClock,
+    ) -> Option<Closure> {
+        let t = terminals.len();
+        let (mut cost, meet) = ch.many_to_many(terminals, terminals, clock)?;
+        for i in 0..t {
+            cost[i * t + i] = 0.0;
         }
+        let symmetric = symmetric_matrix(&cost, t);
+        Some(Closure {
+            terminals: terminals.to_vec(),
+            cost,
+            legs: Legs::Hierarchy {
+                ch: Arc::clone(ch),
+                meet,
+            },
+            symmetric,
+        })
     }
 
     /// Builds a closure directly from a cost matrix, each path being the direct arc.
@@ -277,26 +390,11 @@ impl Closure {
     pub fn from_matrix(terminals: Vec<NodeId>, cost: Vec<f64>) -> Closure {
         let t = terminals.len();
         assert_eq!(cost.len(), t * t, "cost matrix must be t x t");
-        let mut path_nodes = Vec::new();
-        let mut path_range = Vec::new();
-        for i in 0..t {
-            for j in 0..t {
-                let begin = path_nodes.len() as u32;
-                if cost[i * t + j].is_finite() {
-                    path_nodes.push(terminals[i]);
-                    if i != j {
-                        path_nodes.push(terminals[j]);
-                    }
-                }
-                path_range.push((begin, path_nodes.len() as u32));
-            }
-        }
         let symmetric = symmetric_matrix(&cost, t);
         Closure {
             terminals,
             cost,
-            path_nodes,
-            path_range,
+            legs: Legs::Direct,
             symmetric,
         }
     }
@@ -347,11 +445,55 @@ impl Closure {
         self.symmetric
     }
 
+    /// Whether the closure was computed on a contraction hierarchy.
+    pub fn uses_hierarchy(&self) -> bool {
+        matches!(self.legs, Legs::Hierarchy { .. })
+    }
+
     /// The shortest path from terminal `i` to terminal `j`, both included (empty when
-    /// unreachable).
-    pub fn path(&self, i: usize, j: usize) -> &[NodeId] {
-        let (a, b) = self.path_range[i * self.terminals.len() + j];
-        &self.path_nodes[a as usize..b as usize]
+    /// unreachable), built on demand from the stored trees or hierarchy.
+    ///
+    /// # Complexity
+    /// O(path length) from trees or a hierarchy; one point-to-point Dijkstra when the
+    /// trees were over [`TREE_MEMORY_BUDGET`].
+    pub fn path(&self, i: usize, j: usize) -> Vec<NodeId> {
+        let mut out = Vec::new();
+        self.append_leg(i, j, &mut out);
+        out
+    }
+
+    /// Appends the leg `i → j` (both ends included) to `out`; appends nothing when it
+    /// is unreachable.
+    fn append_leg(&self, i: usize, j: usize, out: &mut Vec<NodeId>) {
+        let t = self.terminals.len();
+        let (s, v) = (self.terminals[i], self.terminals[j]);
+        if !self.cost[i * t + j].is_finite() {
+            return;
+        }
+        if i == j || s == v {
+            out.push(s);
+            return;
+        }
+        match &self.legs {
+            Legs::Direct => out.extend_from_slice(&[s, v]),
+            Legs::Trees { trees, tree_of } => {
+                let pred = &trees[tree_of[i] as usize];
+                let begin = out.len();
+                let mut u = v;
+                out.push(u);
+                while u != s {
+                    u = pred[u as usize];
+                    out.push(u);
+                }
+                out[begin..].reverse();
+            }
+            Legs::Recompute(g) => {
+                let mut dij = Dijkstra::new(g.node_count());
+                dij.run(g, s, &[v]);
+                dij.append_path(v, out);
+            }
+            Legs::Hierarchy { ch, meet } => ch.append_path(s, v, meet[i * t + j], out),
+        }
     }
 
     /// Cost of visiting the mandatory terminals in `order` (indices in `1..=k`) from
@@ -367,16 +509,18 @@ impl Closure {
     }
 
     /// The full walk on the graph for a terminal order (start, `order`, dest),
-    /// or `None` when a leg is unreachable.
+    /// or `None` when a leg is unreachable. Expands only these k + 1 legs.
     pub fn expand(&self, order: &[usize]) -> Option<Vec<NodeId>> {
         let mut walk = vec![self.terminals[0]];
+        let mut leg = Vec::new();
         let mut prev = 0;
         for &i in order.iter().chain(std::iter::once(&self.dest_index())) {
-            let p = self.path(prev, i);
-            if p.is_empty() {
+            leg.clear();
+            self.append_leg(prev, i, &mut leg);
+            if leg.is_empty() {
                 return None;
             }
-            walk.extend_from_slice(&p[1..]);
+            walk.extend_from_slice(&leg[1..]);
             prev = i;
         }
         Some(walk)
@@ -403,7 +547,7 @@ mod tests {
         let g = line();
         let c = Closure::compute(&g, &[0, 2, 3]);
         assert_eq!(c.cost(0, 2), 3.0);
-        assert_eq!(c.path(0, 2), &[0, 1, 2, 3]);
+        assert_eq!(c.path(0, 2), vec![0, 1, 2, 3]);
         assert_eq!(c.cost(1, 0), 2.0);
         assert!(c.is_symmetric());
         assert_eq!(c.order_cost(&[1]), 3.0);

@@ -1,9 +1,12 @@
 //! Weighted graphs on petgraph's compressed sparse row storage.
 
+use std::sync::{Arc, OnceLock};
+
 use petgraph::Directed;
 use petgraph::csr::Csr;
 
 use crate::error::{Error, Result};
+use crate::hierarchy::ContractionHierarchy;
 
 /// A node of a [`Graph`]: an index in `0..node_count`.
 pub type NodeId = u32;
@@ -31,9 +34,49 @@ pub struct Graph {
     csr: Csr<(), f64, Directed, u32>,
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
+    /// A contraction hierarchy of exactly this graph, when one was attached: the
+    /// closure then uses it ([`Graph::attach_hierarchy`]).
+    hierarchy: OnceLock<Arc<ContractionHierarchy>>,
 }
 
 impl Graph {
+    /// Attaches a contraction hierarchy of this graph, so that
+    /// [`Closure::compute`](crate::Closure::compute) answers by many-to-many queries on
+    /// it. Graphs derived from this one ([`Graph::restricted`], [`Graph::reversed`])
+    /// do not inherit it.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when the hierarchy was built on another graph (fingerprint
+    /// or size differ), or a different hierarchy is already attached.
+    pub fn attach_hierarchy(&self, ch: Arc<ContractionHierarchy>) -> Result<()> {
+        if !ch.fits(self) {
+            return Err(Error::invalid(
+                "contraction hierarchy",
+                format!(
+                    "built on another graph (fingerprint {:016x}, {} nodes; this graph {:016x}, {} nodes)",
+                    ch.fingerprint(),
+                    ch.node_count(),
+                    self.fingerprint(),
+                    self.node_count()
+                ),
+            ));
+        }
+        let attached = self.hierarchy.get_or_init(|| Arc::clone(&ch));
+        if Arc::ptr_eq(attached, &ch) || **attached == *ch {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                "contraction hierarchy",
+                "another hierarchy is already attached to this graph",
+            ))
+        }
+    }
+
+    /// The attached contraction hierarchy, if any.
+    pub fn hierarchy(&self) -> Option<&Arc<ContractionHierarchy>> {
+        self.hierarchy.get()
+    }
+
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
         self.csr.node_count()
@@ -270,6 +313,7 @@ impl GraphBuilder {
             csr,
             coords: self.coords,
             names: self.names,
+            hierarchy: OnceLock::new(),
         }
     }
 }

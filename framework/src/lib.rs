@@ -21,6 +21,7 @@ pub mod error;
 pub mod formats;
 pub mod generate;
 pub mod graph;
+pub mod hierarchy;
 pub mod instance;
 pub mod limits;
 pub mod problem;
@@ -36,6 +37,7 @@ pub use constraint::{
 };
 pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
+pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance};
 pub use limits::{LimitClock, Limits, StopReason};
 pub use problem::Problem;

@@ -101,8 +101,16 @@ pub fn solve_problem(
     let k = problem.mandatory.len();
 
     let t0 = Instant::now();
-    let closure = (strategy.needs_closure() || bounder.is_some())
-        .then(|| Closure::compute(&problem.graph, &problem.terminals()));
+    let closure = if strategy.needs_closure() || bounder.is_some() {
+        // The closure reads the clock: a time limit it exhausts ends the solve as
+        // `unknown` (no search ran, so there is neither a solution nor a bound).
+        match Closure::compute_limited(&problem.graph, &problem.terminals(), &clock) {
+            Some(c) => Some(c),
+            None => return Ok(closure_timed_out(problem, strategy, bounder, t0)),
+        }
+    } else {
+        None
+    };
     let closure_ms = t0.elapsed().as_secs_f64() * 1e3;
 
     let t1 = Instant::now();
@@ -245,4 +253,32 @@ pub fn solve_problem(
             delegate: outcome.delegate,
         },
     })
+}
+
+/// The report of a solve whose closure ran out of time: status `unknown`.
+fn closure_timed_out(
+    problem: &Problem,
+    strategy: &dyn SearchStrategy,
+    bounder: Option<&dyn UpperBoundProvider>,
+    t0: Instant,
+) -> SolveReport {
+    SolveReport {
+        instance: problem.name.clone(),
+        status: Status::Unknown,
+        cost: None,
+        lower_bound: None,
+        gap: None,
+        order: None,
+        path: None,
+        strategy: strategy.name().to_string(),
+        bounder: bounder.map_or("none", |b| b.name()).to_string(),
+        stats: Stats {
+            nodes: 0,
+            closure_ms: t0.elapsed().as_secs_f64() * 1e3,
+            search_ms: 0.0,
+            upper_bound: None,
+            stop_reason: Some(crate::limits::StopReason::TimeLimit),
+            delegate: None,
+        },
+    }
 }

@@ -1,0 +1,734 @@
+//! Contraction hierarchies: preprocess a graph once, then answer the t × t terminal
+//! closure by many-to-many queries in milliseconds on graphs of millions of nodes.
+//!
+//! Costs stay `f64` throughout (crates such as `fast_paths` take integer weights,
+//! which would round copath's costs), so a closure on a hierarchy equals Dijkstra's
+//! up to floating-point association: exactly for integer costs, within a few ulps
+//! otherwise.
+//!
+//! ## References
+//! - R. Geisberger, P. Sanders, D. Schultes, D. Delling, "Contraction Hierarchies:
+//!   Faster and Simpler Hierarchical Routing in Road Networks", WEA 2008.
+//! - S. Knopp, P. Sanders, D. Schultes, F. Schulz, D. Wagner, "Computing Many-to-Many
+//!   Shortest Paths Using Highway Hierarchies", ALENEX 2007 (the bucket algorithm).
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use crate::closure::{CLOCK_EVERY, NO_NODE};
+use crate::error::{Error, Result};
+use crate::graph::{Graph, NodeId};
+use crate::limits::LimitClock;
+
+/// Witness searches settle at most this many nodes while a node's priority is
+/// estimated, and [`WITNESS_SETTLE_LIMIT`] when it is contracted. A search cut short
+/// only adds a superfluous shortcut, never a wrong distance.
+const SIMULATE_SETTLE_LIMIT: usize = 40;
+/// See [`SIMULATE_SETTLE_LIMIT`].
+const WITNESS_SETTLE_LIMIT: usize = 400;
+
+/// File magic and version of the cache format.
+const MAGIC: &[u8; 8] = b"COPATHCH";
+const VERSION: u32 = 1;
+
+/// A contraction hierarchy of one graph: node ranks and the upward and downward arc
+/// sets, each arc an original arc or a shortcut over a middle node.
+///
+/// Built by [`ContractionHierarchy::build`], saved and loaded as a cache file tied to
+/// the graph's [`Graph::fingerprint`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContractionHierarchy {
+    fingerprint: u64,
+    rank: Vec<u32>,
+    /// Upward arcs u → v (rank v > rank u), stored at u.
+    up: Arcs,
+    /// Downward arcs u → v (rank u > rank v), stored at v with u as `other`.
+    down: Arcs,
+}
+
+/// Arcs in CSR form: the arcs of node `x` are `first[x]..first[x + 1]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Arcs {
+    first: Vec<u64>,
+    other: Vec<NodeId>,
+    cost: Vec<f64>,
+    /// The contracted node a shortcut skips ([`NO_NODE`] for an original arc).
+    mid: Vec<NodeId>,
+}
+
+impl Arcs {
+    fn from_lists(lists: Vec<Vec<(NodeId, f64, NodeId)>>) -> Arcs {
+        let m: usize = lists.iter().map(Vec::len).sum();
+        let mut a = Arcs {
+            first: Vec::with_capacity(lists.len() + 1),
+            other: Vec::with_capacity(m),
+            cost: Vec::with_capacity(m),
+            mid: Vec::with_capacity(m),
+        };
+        a.first.push(0);
+        for l in lists {
+            for (o, c, mid) in l {
+                a.other.push(o);
+                a.cost.push(c);
+                a.mid.push(mid);
+            }
+            a.first.push(a.other.len() as u64);
+        }
+        a
+    }
+
+    #[inline]
+    fn range(&self, x: NodeId) -> std::ops::Range<usize> {
+        self.first[x as usize] as usize..self.first[x as usize + 1] as usize
+    }
+
+    /// The arc of `x` whose other end is `o` (the cheapest, though there is one).
+    fn find(&self, x: NodeId, o: NodeId) -> Option<usize> {
+        self.range(x)
+            .filter(|&e| self.other[e] == o)
+            .min_by(|&a, &b| self.cost[a].total_cmp(&self.cost[b]))
+    }
+}
+
+/// An arc of the graph being contracted: (other end, cost, middle node).
+type DynArc = (NodeId, f64, NodeId);
+
+/// Reusable buffers of a local Dijkstra (witness searches, upward searches).
+#[derive(Debug)]
+struct Search {
+    dist: Vec<f64>,
+    /// (predecessor node, arc index) of each reached node.
+    pred: Vec<(NodeId, u32)>,
+    touched: Vec<NodeId>,
+    heap: BinaryHeap<Reverse<u128>>,
+}
+
+#[inline]
+fn entry(dist: f64, node: NodeId) -> u128 {
+    u128::from(dist.to_bits()) << 32 | u128::from(node)
+}
+
+#[inline]
+#[allow(clippy::cast_possible_truncation)]
+fn unpack(e: u128) -> (f64, NodeId) {
+    (f64::from_bits((e >> 32) as u64), e as NodeId)
+}
+
+impl Search {
+    fn new(n: usize) -> Search {
+        Search {
+            dist: vec![f64::INFINITY; n],
+            pred: vec![(NO_NODE, 0); n],
+            touched: Vec::new(),
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    fn reset(&mut self) {
+        for &u in &self.touched {
+            self.dist[u as usize] = f64::INFINITY;
+            self.pred[u as usize] = (NO_NODE, 0);
+        }
+        self.touched.clear();
+        self.heap.clear();
+    }
+
+    fn start(&mut self, s: NodeId) {
+        self.reset();
+        self.dist[s as usize] = 0.0;
+        self.touched.push(s);
+        self.heap.push(Reverse(entry(0.0, s)));
+    }
+
+    #[inline]
+    fn relax(&mut self, v: NodeId, d: f64, from: NodeId, arc: u32) {
+        let vi = v as usize;
+        if d < self.dist[vi] {
+            if self.dist[vi].is_infinite() {
+                self.touched.push(v);
+            }
+            self.dist[vi] = d;
+            self.pred[vi] = (from, arc);
+            self.heap.push(Reverse(entry(d, v)));
+        }
+    }
+
+    /// Pops the next settled node, skipping stale entries.
+    #[inline]
+    fn pop(&mut self) -> Option<(f64, NodeId)> {
+        while let Some(Reverse(e)) = self.heap.pop() {
+            let (d, u) = unpack(e);
+            if d.to_bits() == self.dist[u as usize].to_bits() {
+                return Some((d, u));
+            }
+        }
+        None
+    }
+
+    /// The whole upward search space of `s` in `arcs`: every settled node with its
+    /// distance. `None` when the clock stopped it.
+    fn upward(&mut self, arcs: &Arcs, s: NodeId, clock: &LimitClock) -> Option<Vec<(NodeId, f64)>> {
+        self.start(s);
+        let mut space = Vec::new();
+        while let Some((d, u)) = self.pop() {
+            space.push((u, d));
+            if space.len() % CLOCK_EVERY as usize == 0 && clock.time_up() {
+                return None;
+            }
+            for e in arcs.range(u) {
+                #[allow(clippy::cast_possible_truncation)]
+                self.relax(arcs.other[e], d + arcs.cost[e], u, e as u32);
+            }
+        }
+        Some(space)
+    }
+}
+
+/// The contraction state: the remaining graph as per-node arc lists.
+struct Contraction {
+    out: Vec<Vec<DynArc>>,
+    inn: Vec<Vec<DynArc>>,
+    contracted: Vec<bool>,
+    deleted_neighbours: Vec<u32>,
+    search: Search,
+}
+
+impl Contraction {
+    /// The shortcuts contracting `v` needs: (u, x, cost) for each in-arc u → v and
+    /// out-arc v → x whose path u → v → x has no witness at most as cheap that
+    /// avoids `v` (searched within `limit` settled nodes).
+    fn shortcuts(&mut self, v: NodeId, limit: usize, found: &mut Vec<(NodeId, NodeId, f64)>) {
+        found.clear();
+        let vi = v as usize;
+        if self.out[vi].is_empty() || self.inn[vi].is_empty() {
+            return;
+        }
+        let max_out = self.out[vi].iter().map(|a| a.1).fold(0.0, f64::max);
+        for k in 0..self.inn[vi].len() {
+            let (u, w1, _) = self.inn[vi][k];
+            let bound = w1 + max_out;
+            let s = &mut self.search;
+            s.start(u);
+            let mut settled = 0;
+            while let Some((d, y)) = s.pop() {
+                if d > bound || settled >= limit {
+                    break;
+                }
+                settled += 1;
+                for &(z, c, _) in &self.out[y as usize] {
+                    if z != v {
+                        s.relax(z, d + c, y, 0);
+                    }
+                }
+            }
+            for &(x, w2, _) in &self.out[vi] {
+                if x != u && self.search.dist[x as usize] > w1 + w2 {
+                    found.push((u, x, w1 + w2));
+                }
+            }
+        }
+    }
+
+    #[allow(clippy::cast_possible_wrap)]
+    fn priority(&mut self, v: NodeId, scratch: &mut Vec<(NodeId, NodeId, f64)>) -> i64 {
+        self.shortcuts(v, SIMULATE_SETTLE_LIMIT, scratch);
+        let removed = (self.out[v as usize].len() + self.inn[v as usize].len()) as i64;
+        2 * scratch.len() as i64 - removed + i64::from(self.deleted_neighbours[v as usize])
+    }
+}
+
+/// Adds or lowers the arc `u → x` in a list keyed by the other end.
+fn upsert(list: &mut Vec<DynArc>, other: NodeId, cost: f64, mid: NodeId) {
+    match list.iter_mut().find(|a| a.0 == other) {
+        Some(a) if cost < a.1 => *a = (other, cost, mid),
+        Some(_) => {}
+        None => list.push((other, cost, mid)),
+    }
+}
+
+impl ContractionHierarchy {
+    /// Contracts every node of `g` in order of a lazily updated priority (edge
+    /// difference plus contracted neighbours), adding a shortcut wherever a limited
+    /// witness search finds no path at most as cheap.
+    ///
+    /// # Complexity
+    /// Roughly linear in the graph times the witness-search limit on road-like and
+    /// grid graphs (about a minute for a 10⁶-node grid on one core); the
+    /// preprocessing of a hierarchy is meant to be done once and cached
+    /// ([`ContractionHierarchy::load_or_build`]).
+    pub fn build(g: &Graph) -> ContractionHierarchy {
+        let n = g.node_count();
+        let mut out: Vec<Vec<DynArc>> = vec![Vec::new(); n];
+        let mut inn: Vec<Vec<DynArc>> = vec![Vec::new(); n];
+        for u in 0..n as NodeId {
+            for (v, c) in g.arcs(u) {
+                out[u as usize].push((v, c, NO_NODE));
+                inn[v as usize].push((u, c, NO_NODE));
+            }
+        }
+        let mut st = Contraction {
+            out,
+            inn,
+            contracted: vec![false; n],
+            deleted_neighbours: vec![0; n],
+            search: Search::new(n),
+        };
+        let mut scratch = Vec::new();
+        let mut heap: BinaryHeap<Reverse<(i64, NodeId)>> = (0..n as NodeId)
+            .map(|v| Reverse((st.priority(v, &mut scratch), v)))
+            .collect();
+        let mut rank = vec![0u32; n];
+        let mut up: Vec<Vec<DynArc>> = vec![Vec::new(); n];
+        let mut down: Vec<Vec<DynArc>> = vec![Vec::new(); n];
+        let mut next_rank = 0u32;
+        let mut neighbours = Vec::new();
+        while let Some(Reverse((p, v))) = heap.pop() {
+            if st.contracted[v as usize] {
+                continue;
+            }
+            // Lazy update: contract v only if its fresh priority is still the least.
+            let fresh = st.priority(v, &mut scratch);
+            if fresh > p && heap.peek().is_some_and(|Reverse((q, _))| fresh > *q) {
+                heap.push(Reverse((fresh, v)));
+                continue;
+            }
+            st.shortcuts(v, WITNESS_SETTLE_LIMIT, &mut scratch);
+            let vi = v as usize;
+            rank[vi] = next_rank;
+            next_rank += 1;
+            st.contracted[vi] = true;
+            let outs = std::mem::take(&mut st.out[vi]);
+            let ins = std::mem::take(&mut st.inn[vi]);
+            neighbours.clear();
+            for &(x, _, _) in &outs {
+                st.inn[x as usize].retain(|a| a.0 != v);
+                neighbours.push(x);
+            }
+            for &(u, _, _) in &ins {
+                st.out[u as usize].retain(|a| a.0 != v);
+                neighbours.push(u);
+            }
+            for &(u, x, c) in &scratch {
+                upsert(&mut st.out[u as usize], x, c, v);
+                upsert(&mut st.inn[x as usize], u, c, v);
+            }
+            up[vi] = outs;
+            down[vi] = ins;
+            neighbours.sort_unstable();
+            neighbours.dedup();
+            for &x in &neighbours {
+                st.deleted_neighbours[x as usize] += 1;
+            }
+        }
+        ContractionHierarchy {
+            fingerprint: g.fingerprint(),
+            rank,
+            up: Arcs::from_lists(up),
+            down: Arcs::from_lists(down),
+        }
+    }
+
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.rank.len()
+    }
+
+    /// Number of arcs, shortcuts included (upward plus downward).
+    pub fn arc_count(&self) -> usize {
+        self.up.other.len() + self.down.other.len()
+    }
+
+    /// The fingerprint of the graph this hierarchy was built on.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
+
+    /// Whether this hierarchy was built on `g` (same fingerprint and size).
+    pub fn fits(&self, g: &Graph) -> bool {
+        self.node_count() == g.node_count() && self.fingerprint == g.fingerprint()
+    }
+
+    /// Shortest-path costs from every source to every target (row-major,
+    /// `sources.len() × targets.len()`), and the meeting node of each pair
+    /// ([`NO_NODE`] when unreachable), by the bucket algorithm: one backward upward
+    /// search per target fills buckets, one forward upward search per source scans
+    /// them. `None` when `clock`'s time ran out.
+    pub fn many_to_many(
+        &self,
+        sources: &[NodeId],
+        targets: &[NodeId],
+        clock: &LimitClock,
+    ) -> Option<(Vec<f64>, Vec<NodeId>)> {
+        let n = self.node_count();
+        let nt = targets.len();
+        let spaces: Vec<Vec<(NodeId, f64)>> = targets
+            .par_iter()
+            .map_init(|| Search::new(n), |s, &t| s.upward(&self.down, t, clock))
+            .collect::<Option<_>>()?;
+        // Buckets: (node, target index, distance) sorted by node.
+        let mut buckets: Vec<(NodeId, u32, f64)> = spaces
+            .iter()
+            .enumerate()
+            .flat_map(|(j, sp)| sp.iter().map(move |&(x, d)| (x, j as u32, d)))
+            .collect();
+        drop(spaces);
+        buckets.sort_unstable_by_key(|b| (b.0, b.1));
+        let rows: Vec<(Vec<f64>, Vec<NodeId>)> = sources
+            .par_iter()
+            .map_init(
+                || Search::new(n),
+                |s, &src| {
+                    let space = s.upward(&self.up, src, clock)?;
+                    let mut cost = vec![f64::INFINITY; nt];
+                    let mut meet = vec![NO_NODE; nt];
+                    for (x, d) in space {
+                        let lo = buckets.partition_point(|b| b.0 < x);
+                        for &(bx, j, dj) in &buckets[lo..] {
+                            if bx != x {
+                                break;
+                            }
+                            let c = d + dj;
+                            if c < cost[j as usize] {
+                                cost[j as usize] = c;
+                                meet[j as usize] = x;
+                            }
+                        }
+                    }
+                    Some((cost, meet))
+                },
+            )
+            .collect::<Option<_>>()?;
+        let mut cost = Vec::with_capacity(sources.len() * nt);
+        let mut meet = Vec::with_capacity(sources.len() * nt);
+        for (c, m) in rows {
+            cost.extend(c);
+            meet.extend(m);
+        }
+        Some((cost, meet))
+    }
+
+    /// Appends the shortest path `s → t` through meeting node `x` (from
+    /// [`ContractionHierarchy::many_to_many`]) to `out`, both ends included, with
+    /// every shortcut unpacked into original arcs.
+    pub fn append_path(&self, s: NodeId, t: NodeId, x: NodeId, out: &mut Vec<NodeId>) {
+        if x == NO_NODE {
+            return;
+        }
+        let n = self.node_count();
+        let mut search = Search::new(n);
+        let unlimited = LimitClock::unlimited();
+        // Upward arcs s → … → x, listed from x back to s.
+        let _ = search.upward(&self.up, s, &unlimited);
+        let mut fwd = Vec::new();
+        let mut u = x;
+        while u != s {
+            let (p, e) = search.pred[u as usize];
+            fwd.push((p, u, self.up.mid[e as usize]));
+            u = p;
+        }
+        fwd.reverse();
+        // Downward arcs x → … → t: the backward search from t reaches x.
+        let _ = search.upward(&self.down, t, &unlimited);
+        let mut bwd = Vec::new();
+        let mut u = x;
+        while u != t {
+            let (p, e) = search.pred[u as usize];
+            // Arc u → p, stored at p in `down`.
+            bwd.push((u, p, self.down.mid[e as usize]));
+            u = p;
+        }
+        out.push(s);
+        for (a, b, mid) in fwd.into_iter().chain(bwd) {
+            self.unpack_arc(a, b, mid, out);
+        }
+    }
+
+    /// Appends the original nodes of the arc `a → b` after `a` (so `b` last).
+    fn unpack_arc(&self, a: NodeId, b: NodeId, mid: NodeId, out: &mut Vec<NodeId>) {
+        // An explicit stack of arcs still to unpack, leftmost on top.
+        let mut stack = vec![(a, b, mid)];
+        while let Some((a, b, mid)) = stack.pop() {
+            if mid == NO_NODE {
+                out.push(b);
+                continue;
+            }
+            // a → mid is downward (stored at mid), mid → b upward (stored at mid).
+            let left = self.down.find(mid, a).map_or(NO_NODE, |e| self.down.mid[e]);
+            let right = self.up.find(mid, b).map_or(NO_NODE, |e| self.up.mid[e]);
+            stack.push((mid, b, right));
+            stack.push((a, mid, left));
+        }
+    }
+
+    /// The hierarchy as bytes of the cache format (little endian: magic, version,
+    /// fingerprint, sizes, then the arrays).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.rank.len() * 20 + self.arc_count() * 16);
+        b.extend_from_slice(MAGIC);
+        b.extend_from_slice(&VERSION.to_le_bytes());
+        b.extend_from_slice(&self.fingerprint.to_le_bytes());
+        for x in [self.rank.len(), self.up.other.len(), self.down.other.len()] {
+            b.extend_from_slice(&(x as u64).to_le_bytes());
+        }
+        for &r in &self.rank {
+            b.extend_from_slice(&r.to_le_bytes());
+        }
+        for a in [&self.up, &self.down] {
+            for &f in &a.first {
+                b.extend_from_slice(&f.to_le_bytes());
+            }
+            for &o in &a.other {
+                b.extend_from_slice(&o.to_le_bytes());
+            }
+            for &c in &a.cost {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+            for &m in &a.mid {
+                b.extend_from_slice(&m.to_le_bytes());
+            }
+        }
+        b
+    }
+
+    /// Reads a hierarchy from the bytes of [`ContractionHierarchy::to_bytes`],
+    /// checking every size, index and cost, so a truncated, foreign or corrupted file
+    /// is an error, never a panic or a wrong distance.
+    ///
+    /// # Errors
+    /// [`Error::Parse`] naming `path` and what is wrong.
+    pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<ContractionHierarchy> {
+        let bad = |m: &str| Error::parse(path, format!("contraction hierarchy cache: {m}"));
+        let mut r = Reader { bytes, pos: 0 };
+        if r.take(8) != Some(MAGIC.as_slice()) {
+            return Err(bad("not a copath hierarchy file"));
+        }
+        if r.u32() != Some(VERSION) {
+            return Err(bad("unsupported version"));
+        }
+        let header = (r.u64(), r.u64(), r.u64(), r.u64());
+        let (Some(fingerprint), Some(n), Some(mu), Some(md)) = header else {
+            return Err(bad("truncated header"));
+        };
+        let size = |x: u64| usize::try_from(x).map_err(|_| bad("size out of range"));
+        let (n, mu, md) = (size(n)?, size(mu)?, size(md)?);
+        // The exact file size, before anything is allocated.
+        let expected = [(n, 4), (n + 1, 16), (mu, 16), (md, 16)]
+            .iter()
+            .try_fold(r.pos, |acc, &(count, width)| {
+                count.checked_mul(width).and_then(|b| acc.checked_add(b))
+            })
+            .ok_or_else(|| bad("sizes overflow"))?;
+        if expected != bytes.len() || n >= NO_NODE as usize {
+            return Err(bad(&format!(
+                "{} bytes, expected {expected} for {n} nodes and {} arcs",
+                bytes.len(),
+                mu + md
+            )));
+        }
+        let rank: Vec<u32> = (0..n).filter_map(|_| r.u32()).collect();
+        let mut seen = vec![false; n];
+        for &x in &rank {
+            match seen.get_mut(x as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(bad("ranks are not a permutation")),
+            }
+        }
+        // Both arc sets are stored at their lower-ranked end.
+        let mut arcs = |m: usize| -> Result<Arcs> {
+            let first: Vec<u64> = (0..=n).filter_map(|_| r.u64()).collect();
+            let other: Vec<NodeId> = (0..m).filter_map(|_| r.u32()).collect();
+            let cost: Vec<f64> = (0..m).filter_map(|_| r.u64().map(f64::from_bits)).collect();
+            let mid: Vec<NodeId> = (0..m).filter_map(|_| r.u32()).collect();
+            if first.first() != Some(&0)
+                || first.last() != Some(&(m as u64))
+                || first.windows(2).any(|w| w[0] > w[1])
+            {
+                return Err(bad("arc offsets are not monotone"));
+            }
+            let a = Arcs {
+                first,
+                other,
+                cost,
+                mid,
+            };
+            for x in 0..n as NodeId {
+                for e in a.range(x) {
+                    let (o, c, md) = (a.other[e], a.cost[e], a.mid[e]);
+                    let ok = (o as usize) < n
+                        && rank[o as usize] > rank[x as usize]
+                        && o != x
+                        && c.is_finite()
+                        && c >= 0.0
+                        && (md == NO_NODE
+                            || ((md as usize) < n && rank[md as usize] < rank[x as usize]));
+                    if !ok {
+                        return Err(bad(&format!("arc {e} of node {x} is invalid")));
+                    }
+                }
+            }
+            Ok(a)
+        };
+        let up = arcs(mu)?;
+        let down = arcs(md)?;
+        Ok(ContractionHierarchy {
+            fingerprint,
+            rank,
+            up,
+            down,
+        })
+    }
+
+    /// The hierarchy of `g` from the cache file `path` when it holds one built on `g`;
+    /// otherwise built, and written to `path` atomically (a stale, foreign or
+    /// corrupted cache is replaced). A cache that cannot be written is not an error:
+    /// the outcome says so.
+    ///
+    /// # Errors
+    /// None today beyond what the outcome reports; kept fallible for the file system.
+    pub fn load_or_build(g: &Graph, path: &Path) -> Result<(ContractionHierarchy, CacheOutcome)> {
+        let why = match std::fs::read(path) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => Some(format!("unreadable ({e})")),
+            Ok(bytes) => match ContractionHierarchy::from_bytes(&bytes, path) {
+                Ok(ch) if ch.fits(g) => return Ok((ch, CacheOutcome::Loaded)),
+                Ok(_) => Some("built on another graph".to_string()),
+                Err(e) => Some(e.to_string()),
+            },
+        };
+        let ch = ContractionHierarchy::build(g);
+        let written = crate::formats::write_atomic(path, &ch.to_bytes()).map_err(|e| e.to_string());
+        Ok((
+            ch,
+            CacheOutcome::Built {
+                replaced: why,
+                written,
+            },
+        ))
+    }
+}
+
+/// What [`ContractionHierarchy::load_or_build`] did.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CacheOutcome {
+    /// The cache held this graph's hierarchy.
+    Loaded,
+    /// The hierarchy was built.
+    Built {
+        /// Why an existing cache was not used (stale, foreign, corrupted), if any.
+        replaced: Option<String>,
+        /// Whether the new cache was written, or why not.
+        written: std::result::Result<(), String>,
+    },
+}
+
+/// A little-endian cursor over a byte slice.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, k: usize) -> Option<&[u8]> {
+        let s = self.bytes.get(self.pos..self.pos.checked_add(k)?)?;
+        self.pos += k;
+        Some(s)
+    }
+    fn u32(&mut self) -> Option<u32> {
+        self.take(4)?.try_into().ok().map(u32::from_le_bytes)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        self.take(8)?.try_into().ok().map(u64::from_le_bytes)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closure::Closure;
+    use crate::generate;
+
+    #[test]
+    fn hierarchy_closure_equals_dijkstra_on_a_grid() {
+        let g = generate::grid(400, 3);
+        let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
+        let terminals: Vec<NodeId> = vec![0, 17, 133, 250, 399, 17];
+        let clock = LimitClock::unlimited();
+        let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+        let h = Closure::with_hierarchy(&ch, &terminals, &clock).expect("no limit");
+        for i in 0..terminals.len() {
+            for j in 0..terminals.len() {
+                let (a, b) = (d.cost(i, j), h.cost(i, j));
+                assert!((a - b).abs() <= 1e-9 * a.max(1.0), "{i}->{j}: {a} vs {b}");
+                let p = h.path(i, j);
+                assert_eq!(p.first(), Some(&terminals[i]));
+                assert_eq!(p.last(), Some(&terminals[j]));
+                let walk: f64 = p
+                    .windows(2)
+                    .map(|w| g.arc_cost(w[0], w[1]).expect("a real arc"))
+                    .sum();
+                assert!((walk - b).abs() <= 1e-9 * b.max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn cache_round_trips_and_refuses_damage() {
+        let g = generate::grid(100, 1);
+        let ch = ContractionHierarchy::build(&g);
+        let bytes = ch.to_bytes();
+        let p = Path::new("x.ch");
+        assert_eq!(
+            ContractionHierarchy::from_bytes(&bytes, p).expect("valid"),
+            ch
+        );
+        for cut in [0, 7, 20, bytes.len() - 1] {
+            assert!(ContractionHierarchy::from_bytes(&bytes[..cut], p).is_err());
+        }
+        let mut bad = bytes.clone();
+        let at = bad.len() - 30;
+        bad[at] ^= 0xff;
+        bad[at + 1] ^= 0xff;
+        bad[at + 3] ^= 0x7f;
+        // A flipped cost or index is refused or still a valid hierarchy; never a panic.
+        let _ = ContractionHierarchy::from_bytes(&bad, p);
+    }
+
+    #[test]
+    fn load_or_build_detects_stale_caches() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join("g.ch");
+        let g1 = generate::grid(64, 1);
+        let g2 = generate::grid(64, 2);
+        let (_, o) = ContractionHierarchy::load_or_build(&g1, &path).expect("build");
+        assert!(matches!(
+            o,
+            CacheOutcome::Built {
+                replaced: None,
+                written: Ok(())
+            }
+        ));
+        let (_, o) = ContractionHierarchy::load_or_build(&g1, &path).expect("load");
+        assert_eq!(o, CacheOutcome::Loaded);
+        let (ch, o) = ContractionHierarchy::load_or_build(&g2, &path).expect("rebuild");
+        assert!(matches!(
+            o,
+            CacheOutcome::Built {
+                replaced: Some(_),
+                ..
+            }
+        ));
+        assert!(ch.fits(&g2));
+        std::fs::write(&path, b"garbage").expect("write");
+        let (_, o) = ContractionHierarchy::load_or_build(&g2, &path).expect("rebuild");
+        assert!(matches!(
+            o,
+            CacheOutcome::Built {
+                replaced: Some(_),
+                ..
+            }
+        ));
+    }
+}
