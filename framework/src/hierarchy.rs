@@ -26,9 +26,9 @@ use crate::limits::LimitClock;
 /// Witness searches settle at most this many nodes while a node's priority is
 /// estimated, and [`WITNESS_SETTLE_LIMIT`] when it is contracted. A search cut short
 /// only adds a superfluous shortcut, never a wrong distance.
-const SIMULATE_SETTLE_LIMIT: usize = 40;
+const SIMULATE_SETTLE_LIMIT: usize = 50;
 /// See [`SIMULATE_SETTLE_LIMIT`].
-const WITNESS_SETTLE_LIMIT: usize = 400;
+const WITNESS_SETTLE_LIMIT: usize = 100;
 
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
@@ -170,14 +170,32 @@ impl Search {
 
     /// The whole upward search space of `s` in `arcs`: every settled node with its
     /// distance. `None` when the clock stopped it.
-    fn upward(&mut self, arcs: &Arcs, s: NodeId, clock: &LimitClock) -> Option<Vec<(NodeId, f64)>> {
+    ///
+    /// Stall on demand: a node reached more cheaply through a higher node's arc into
+    /// it (`stall`, the opposite arc set) is not on any shortest up-down path, so it
+    /// is neither reported nor expanded.
+    fn upward(
+        &mut self,
+        arcs: &Arcs,
+        stall: &Arcs,
+        s: NodeId,
+        clock: &LimitClock,
+    ) -> Option<Vec<(NodeId, f64)>> {
         self.start(s);
         let mut space = Vec::new();
+        let mut pops = 0u32;
         while let Some((d, u)) = self.pop() {
-            space.push((u, d));
-            if space.len() % CLOCK_EVERY as usize == 0 && clock.time_up() {
+            pops = pops.wrapping_add(1);
+            if pops % CLOCK_EVERY == 0 && clock.time_up() {
                 return None;
             }
+            if stall
+                .range(u)
+                .any(|e| self.dist[stall.other[e] as usize] + stall.cost[e] < d)
+            {
+                continue;
+            }
+            space.push((u, d));
             for e in arcs.range(u) {
                 #[allow(clippy::cast_possible_truncation)]
                 self.relax(arcs.other[e], d + arcs.cost[e], u, e as u32);
@@ -193,6 +211,9 @@ struct Contraction {
     inn: Vec<Vec<DynArc>>,
     contracted: Vec<bool>,
     deleted_neighbours: Vec<u32>,
+    /// One more than the highest level of a contracted neighbour: keeps the
+    /// hierarchy shallow (uniform contraction across the graph).
+    level: Vec<u32>,
     search: Search,
 }
 
@@ -219,7 +240,8 @@ impl Contraction {
                 }
                 settled += 1;
                 for &(z, c, _) in &self.out[y as usize] {
-                    if z != v {
+                    // Paths dearer than the bound can witness nothing.
+                    if z != v && d + c <= bound {
                         s.relax(z, d + c, y, 0);
                     }
                 }
@@ -236,7 +258,12 @@ impl Contraction {
     fn priority(&mut self, v: NodeId, scratch: &mut Vec<(NodeId, NodeId, f64)>) -> i64 {
         self.shortcuts(v, SIMULATE_SETTLE_LIMIT, scratch);
         let removed = (self.out[v as usize].len() + self.inn[v as usize].len()) as i64;
-        2 * scratch.len() as i64 - removed + i64::from(self.deleted_neighbours[v as usize])
+        // Edge difference, contracted neighbours and level, equally weighted: the
+        // last two spread the contraction evenly over the graph (measured best of the
+        // weightings tried on generated grids).
+        scratch.len() as i64 - removed
+            + i64::from(self.deleted_neighbours[v as usize])
+            + i64::from(self.level[v as usize])
     }
 }
 
@@ -274,11 +301,18 @@ impl ContractionHierarchy {
             inn,
             contracted: vec![false; n],
             deleted_neighbours: vec![0; n],
+            level: vec![0; n],
             search: Search::new(n),
         };
         let mut scratch = Vec::new();
-        let mut heap: BinaryHeap<Reverse<(i64, NodeId)>> = (0..n as NodeId)
-            .map(|v| Reverse((st.priority(v, &mut scratch), v)))
+        // The priority each node was last pushed with: older heap entries are stale.
+        let mut current: Vec<i64> = (0..n as NodeId)
+            .map(|v| st.priority(v, &mut scratch))
+            .collect();
+        let mut heap: BinaryHeap<Reverse<(i64, NodeId)>> = current
+            .iter()
+            .enumerate()
+            .map(|(v, &p)| Reverse((p, v as NodeId)))
             .collect();
         let mut rank = vec![0u32; n];
         let mut up: Vec<Vec<DynArc>> = vec![Vec::new(); n];
@@ -286,12 +320,15 @@ impl ContractionHierarchy {
         let mut next_rank = 0u32;
         let mut neighbours = Vec::new();
         while let Some(Reverse((p, v))) = heap.pop() {
-            if st.contracted[v as usize] {
+            if st.contracted[v as usize] || current[v as usize] != p {
                 continue;
             }
-            // Lazy update: contract v only if its fresh priority is still the least.
+            // Lazy update (neighbours are not re-evaluated eagerly: measured slower
+            // for no better hierarchy): contract v only if its fresh priority is
+            // still the least.
             let fresh = st.priority(v, &mut scratch);
             if fresh > p && heap.peek().is_some_and(|Reverse((q, _))| fresh > *q) {
+                current[v as usize] = fresh;
                 heap.push(Reverse((fresh, v)));
                 continue;
             }
@@ -321,6 +358,8 @@ impl ContractionHierarchy {
             neighbours.dedup();
             for &x in &neighbours {
                 st.deleted_neighbours[x as usize] += 1;
+                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
+                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
             }
         }
         ContractionHierarchy {
@@ -366,7 +405,10 @@ impl ContractionHierarchy {
         let nt = targets.len();
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
-            .map_init(|| Search::new(n), |s, &t| s.upward(&self.down, t, clock))
+            .map_init(
+                || Search::new(n),
+                |s, &t| s.upward(&self.down, &self.up, t, clock),
+            )
             .collect::<Option<_>>()?;
         // Buckets: (node, target index, distance) sorted by node.
         let mut buckets: Vec<(NodeId, u32, f64)> = spaces
@@ -381,7 +423,7 @@ impl ContractionHierarchy {
             .map_init(
                 || Search::new(n),
                 |s, &src| {
-                    let space = s.upward(&self.up, src, clock)?;
+                    let space = s.upward(&self.up, &self.down, src, clock)?;
                     let mut cost = vec![f64::INFINITY; nt];
                     let mut meet = vec![NO_NODE; nt];
                     for (x, d) in space {
@@ -421,7 +463,7 @@ impl ContractionHierarchy {
         let mut search = Search::new(n);
         let unlimited = LimitClock::unlimited();
         // Upward arcs s → … → x, listed from x back to s.
-        let _ = search.upward(&self.up, s, &unlimited);
+        let _ = search.upward(&self.up, &self.down, s, &unlimited);
         let mut fwd = Vec::new();
         let mut u = x;
         while u != s {
@@ -431,7 +473,7 @@ impl ContractionHierarchy {
         }
         fwd.reverse();
         // Downward arcs x → … → t: the backward search from t reaches x.
-        let _ = search.upward(&self.down, t, &unlimited);
+        let _ = search.upward(&self.down, &self.up, t, &unlimited);
         let mut bwd = Vec::new();
         let mut u = x;
         while u != t {

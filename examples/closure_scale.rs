@@ -1,0 +1,95 @@
+//! Benchmark (not a test): the terminal closure on a large generated graph, by
+//! Dijkstra and by a contraction hierarchy, with preprocessing time, cache size,
+//! load times and peak memory.
+//!
+//! ```text
+//! cargo run --release --example closure_scale -- [grid|road] NODES M [CACHE_DIR]
+//! ```
+//! Runs once and prints one line per measurement; checks that both closures agree.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Context;
+use copath::framework::generate;
+use copath::{Closure, ContractionHierarchy, LimitClock, NodeId};
+
+fn peak_mib() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM"))
+                .map(|l| l.split_whitespace().nth(1).unwrap_or("?").to_string())
+        })
+        .and_then(|kb| kb.parse::<f64>().ok())
+        .map_or_else(|| "?".into(), |kb| format!("{:.0} MiB", kb / 1024.0))
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let kind = args.first().map_or("grid", String::as_str);
+    let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
+    let m: usize = args.get(2).map_or(Ok(100), |s| s.parse())?;
+    let dir = PathBuf::from(args.get(3).map_or("/tmp", String::as_str));
+    let t = Instant::now();
+    let g = match kind {
+        "road" => generate::road_like(n, 1),
+        _ => generate::grid(n, 1),
+    };
+    println!(
+        "graph {kind}: {} nodes, {} arcs, generated in {:.2} s",
+        g.node_count(),
+        g.arc_count(),
+        t.elapsed().as_secs_f64()
+    );
+    let mut rng = generate::Rng::new(7);
+    let terminals: Vec<NodeId> = (0..m + 2).map(|_| rng.below(n) as NodeId).collect();
+    let clock = LimitClock::unlimited();
+
+    let t = Instant::now();
+    let d = Closure::with_dijkstra(&g, &terminals, &clock).context("no limit")?;
+    println!(
+        "closure dijkstra |M|={m}: {:.3} s",
+        t.elapsed().as_secs_f64()
+    );
+
+    let cache = dir.join(format!("closure_scale_{kind}_{n}.ch"));
+    let _ = std::fs::remove_file(&cache);
+    let t = Instant::now();
+    let (ch, _) = ContractionHierarchy::load_or_build(&g, &cache)?;
+    println!(
+        "ch preprocessing: {:.2} s, {} arcs with shortcuts, cache {:.1} MB",
+        t.elapsed().as_secs_f64(),
+        ch.arc_count(),
+        std::fs::metadata(&cache).map(|m| m.len()).unwrap_or(0) as f64 / 1e6
+    );
+    let t = Instant::now();
+    let (ch, outcome) = ContractionHierarchy::load_or_build(&g, &cache)?;
+    println!(
+        "ch cache load: {:.3} s ({outcome:?})",
+        t.elapsed().as_secs_f64()
+    );
+    let ch = Arc::new(ch);
+    let t = Instant::now();
+    let h = Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?;
+    println!("closure ch |M|={m}: {:.3} s", t.elapsed().as_secs_f64());
+    let t = Instant::now();
+    let order: Vec<usize> = (1..=m).collect();
+    let walk = h.expand(&order).context("reachable")?;
+    println!(
+        "expand {} legs: {:.3} s ({} nodes)",
+        m + 1,
+        t.elapsed().as_secs_f64(),
+        walk.len()
+    );
+    let worst = (0..terminals.len())
+        .flat_map(|i| (0..terminals.len()).map(move |j| (i, j)))
+        .map(|(i, j)| (d.cost(i, j) - h.cost(i, j)).abs() / d.cost(i, j).max(1.0))
+        .fold(0.0, f64::max);
+    println!("max relative difference ch vs dijkstra: {worst:e}");
+    println!("peak memory: {}", peak_mib());
+    let _ = std::fs::remove_file(&cache);
+    Ok(())
+}
