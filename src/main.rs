@@ -119,6 +119,11 @@ struct SolveArgs {
     /// numbered in service order, and the path; for a single instance file.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// How the terminal closure is computed: `dijkstra`, `ch` (contraction
+    /// hierarchy, built once and cached in `.copath-cache/` beside the graph), or
+    /// `auto` (the hierarchy when a cache for this graph exists).
+    #[arg(long, value_enum, default_value = "auto")]
+    closure: cli::closure::ClosureMethod,
 }
 
 #[derive(clap::Args, Debug)]
@@ -234,6 +239,8 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     for file in &args.files {
         let result: Result<SolveReport, Error> = Instance::load(file).and_then(|mut inst| {
             inst.name = file.display().to_string();
+            cli::closure::prepare(&inst.graph, file, args.closure)
+                .map_err(|e| Error::invalid("--closure", e.to_string()))?;
             copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)
         });
         match result {

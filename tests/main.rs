@@ -18,6 +18,8 @@ mod bad_input;
 mod bench;
 #[path = "it/budget.rs"]
 mod budget;
+#[path = "it/closure.rs"]
+mod closure;
 #[path = "it/dp_props.rs"]
 mod dp_props;
 #[path = "it/forbidden.rs"]

@@ -590,6 +590,31 @@ mod tests {
     }
 
     #[test]
+    fn a_spent_time_limit_stops_the_closure() {
+        let g = crate::generate::grid(20_000, 1);
+        let terminals = [0, 19_999, 10_000];
+        let spent = crate::Limits {
+            time: Some(std::time::Duration::ZERO),
+            nodes: None,
+        }
+        .start();
+        assert!(Closure::compute_limited(&g, &terminals, &spent).is_none());
+        let c = Closure::compute_limited(&g, &terminals, &LimitClock::unlimited()).expect("done");
+        assert!(c.cost(0, 1).is_finite());
+        assert_eq!(c.path(0, 1).first(), Some(&0));
+    }
+
+    #[test]
+    fn trees_are_shared_by_equal_terminals_and_paths_built_on_demand() {
+        let g = line();
+        let c = Closure::compute(&g, &[2, 0, 2]);
+        assert_eq!(c.path(0, 1), vec![2, 1, 0]);
+        assert_eq!(c.path(2, 1), vec![2, 1, 0]);
+        assert_eq!(c.path(0, 2), vec![2]);
+        assert_eq!(c.expand(&[1]).expect("reachable"), vec![2, 1, 0, 1, 2]);
+    }
+
+    #[test]
     fn directed_closure_is_asymmetric() {
         let mut b = GraphBuilder::new(3, true);
         b.add_edge(0, 1, 1.0).unwrap();

@@ -716,6 +716,52 @@ mod tests {
         }
     }
 
+    use proptest::prelude::*;
+
+    prop_compose! {
+        /// A random graph of 2..40 nodes, directed or not, with integer costs (exact
+        /// in f64 whatever the order of summation) including zeros.
+        fn random_graph()(n in 2usize..40, directed in any::<bool>())
+            (arcs in proptest::collection::vec((0..n, 0..n, 0u32..20), 0..4 * n),
+             n in Just(n), directed in Just(directed)) -> Graph {
+            let mut b = crate::GraphBuilder::new(n, directed);
+            for (u, v, c) in arcs {
+                b.add_edge(u, v, f64::from(c)).expect("valid edge");
+            }
+            b.build()
+        }
+    }
+
+    proptest! {
+        /// Every closure entry on the hierarchy equals Dijkstra's, and every leg is a
+        /// real walk of that cost.
+        #[test]
+        fn hierarchy_closure_equals_dijkstra(g in random_graph(), picks in proptest::collection::vec(0usize..1000, 2..8)) {
+            let n = g.node_count();
+            let terminals: Vec<NodeId> = picks.iter().map(|&p| (p % n) as NodeId).collect();
+            let clock = LimitClock::unlimited();
+            let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+            let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
+            let h = Closure::with_hierarchy(&ch, &terminals, &clock).expect("no limit");
+            for i in 0..terminals.len() {
+                for j in 0..terminals.len() {
+                    prop_assert_eq!(d.cost(i, j).to_bits(), h.cost(i, j).to_bits(), "entry {} -> {}", i, j);
+                    let p = h.path(i, j);
+                    if d.cost(i, j).is_finite() {
+                        prop_assert_eq!(p.first(), Some(&terminals[i]));
+                        prop_assert_eq!(p.last(), Some(&terminals[j]));
+                        let walk: f64 = p.windows(2).map(|w| g.arc_cost(w[0], w[1]).expect("a real arc")).sum();
+                        prop_assert_eq!(walk, d.cost(i, j));
+                    } else {
+                        prop_assert!(p.is_empty());
+                    }
+                }
+            }
+            let order: Vec<usize> = (1..terminals.len() - 1).collect();
+            prop_assert_eq!(d.order_cost(&order).to_bits(), h.order_cost(&order).to_bits());
+        }
+    }
+
     #[test]
     fn cache_round_trips_and_refuses_damage() {
         let g = generate::grid(100, 1);

@@ -1,6 +1,7 @@
 //! Subcommands of the `copath` binary that live outside `main.rs`: one module each.
 
 pub mod bench;
+pub mod closure;
 pub mod generate;
 pub mod svg;
 pub mod train;
