@@ -72,6 +72,29 @@ impl Graph {
         }
     }
 
+    /// A graph from arcs already sorted by (tail, head) without duplicates or loops,
+    /// as a binary graph file stores them (checked by its reader).
+    pub(crate) fn from_sorted_arcs(
+        n: usize,
+        directed: bool,
+        arcs: &[(NodeId, NodeId, f64)],
+        coords: Option<Vec<[f64; 2]>>,
+        names: Option<Vec<Option<String>>>,
+    ) -> Graph {
+        let mut csr = Csr::from_sorted_edges(arcs)
+            .expect("arcs are sorted and unique, checked by the caller");
+        while csr.node_count() < n {
+            csr.add_node(());
+        }
+        Graph {
+            directed,
+            csr,
+            coords,
+            names,
+            hierarchy: OnceLock::new(),
+        }
+    }
+
     /// The attached contraction hierarchy, if any.
     pub fn hierarchy(&self) -> Option<&Arc<ContractionHierarchy>> {
         self.hierarchy.get()

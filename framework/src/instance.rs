@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::constraint::{Constraint, InstanceView};
 use crate::error::{Error, Result, read_text};
 use crate::formats::json::{JsonGraph, JsonInstance, json_error};
-use crate::formats::{GraphFormat, read_graph, tsplib};
+use crate::formats::{GraphFormat, read_graph_cached, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
 
@@ -33,17 +33,18 @@ pub struct GraphCache {
 }
 
 impl GraphCache {
-    /// The graph in `path` (any format [`read_graph`] takes), read on first use.
+    /// The graph in `path` (any format [`read_graph_cached`] takes, through its binary
+    /// cache for large JSON files), read on first use.
     ///
     /// # Errors
-    /// As [`read_graph`].
+    /// As [`read_graph_cached`].
     pub fn read(&mut self, path: &Path) -> Result<Arc<Graph>> {
         // The canonical path, so `a/../g.json` and `g.json` are one entry.
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         if let Some(g) = self.graphs.get(&key) {
             return Ok(Arc::clone(g));
         }
-        let g = Arc::new(read_graph(path)?);
+        let g = Arc::new(read_graph_cached(path)?);
         self.graphs.insert(key, Arc::clone(&g));
         Ok(g)
     }

@@ -1,5 +1,6 @@
 //! File formats: JSON instances and graphs, TSPLIB `.tsp`, DIMACS `.gr` / `.co`.
 
+pub mod binary;
 pub mod dimacs;
 pub mod json;
 pub mod tsplib;
@@ -57,6 +58,47 @@ pub fn read_graph(path: &Path) -> Result<Graph> {
     }
 }
 
+/// JSON graph files at least this large are cached in binary beside them.
+pub const BINARY_CACHE_MIN_BYTES: u64 = 8 << 20;
+
+/// [`read_graph`] through the binary cache: a JSON graph file of at least
+/// [`BINARY_CACHE_MIN_BYTES`] is read from `.copath-cache/NAME.graph.bin` beside it
+/// when that cache was made from this very file (same length and modification time),
+/// and otherwise parsed and cached (atomically; a cache that cannot be written, or a
+/// damaged one, only costs the parse).
+///
+/// # Errors
+/// As [`read_graph`].
+pub fn read_graph_cached(path: &Path) -> Result<Graph> {
+    read_graph_cached_from(path, BINARY_CACHE_MIN_BYTES)
+}
+
+/// [`read_graph_cached`] for JSON files of at least `min_bytes`.
+///
+/// # Errors
+/// As [`read_graph`].
+pub fn read_graph_cached_from(path: &Path, min_bytes: u64) -> Result<Graph> {
+    let stamp = binary::SourceStamp::of(path);
+    let big = stamp.is_some_and(|s| s.len >= min_bytes);
+    if !big || GraphFormat::of(path) != GraphFormat::Json {
+        return read_graph(path);
+    }
+    let cache = binary::cache_path(path);
+    if let Ok(bytes) = std::fs::read(&cache) {
+        if binary::stamp_of(&bytes) == stamp {
+            if let Ok(g) = binary::from_bytes(&bytes, &cache) {
+                return Ok(g);
+            }
+        }
+    }
+    let g = read_graph(path)?;
+    if let Some(dir) = cache.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let _ = write_atomic(&cache, &binary::to_bytes(&g, stamp.unwrap_or_default()));
+    Ok(g)
+}
+
 /// Writes `contents` to `path` atomically: to a temporary file beside it, then a
 /// rename, so a failure never leaves a half-written file.
 ///
@@ -81,4 +123,48 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_binary_cache_is_used_refreshed_and_survives_damage() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let path = dir.path().join("g.json");
+        let g = crate::generate::grid(300, 4);
+        let text = |g: &Graph| {
+            let mut v = Vec::new();
+            json::write_graph(g, &mut v).expect("in memory");
+            v
+        };
+        std::fs::write(&path, text(&g)).expect("write");
+        let first = read_graph_cached_from(&path, 0).expect("parsed");
+        let cache = binary::cache_path(&path);
+        assert!(cache.exists());
+        assert_eq!(first.fingerprint(), g.fingerprint());
+        let cached = read_graph_cached_from(&path, 0).expect("cached");
+        assert_eq!(cached.fingerprint(), g.fingerprint());
+        // An edited source makes the cache stale; a damaged cache is reparsed.
+        let h = crate::generate::grid(200, 5);
+        // Same length would be possible; a different size makes the stamp differ.
+        std::fs::write(&path, text(&h)).expect("write");
+        assert_eq!(
+            read_graph_cached_from(&path, 0)
+                .expect("reparsed")
+                .fingerprint(),
+            h.fingerprint()
+        );
+        let mut bytes = std::fs::read(&cache).expect("cache");
+        let at = bytes.len() / 2;
+        bytes.truncate(at);
+        std::fs::write(&cache, bytes).expect("write");
+        assert_eq!(
+            read_graph_cached_from(&path, 0)
+                .expect("reparsed")
+                .fingerprint(),
+            h.fingerprint()
+        );
+    }
 }
