@@ -4,8 +4,10 @@
 //!
 //! ```text
 //! cargo run --release --example closure_scale -- [grid|road] NODES M [CACHE_DIR]
+//! cargo run --release --example closure_scale -- load GRAPH.json
 //! ```
 //! Runs once and prints one line per measurement; checks that both closures agree.
+//! `load` times reading a JSON graph file directly and through its binary cache.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -30,6 +32,34 @@ fn peak_mib() -> String {
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let kind = args.first().map_or("grid", String::as_str);
+    if kind == "load" {
+        use copath::framework::formats::{binary, read_graph, read_graph_cached};
+        let path = PathBuf::from(args.get(1).context("load GRAPH.json")?);
+        let _ = std::fs::remove_file(binary::cache_path(&path));
+        let t = Instant::now();
+        let g = read_graph(&path)?;
+        println!(
+            "json load: {:.3} s ({} nodes)",
+            t.elapsed().as_secs_f64(),
+            g.node_count()
+        );
+        let t = Instant::now();
+        let _ = read_graph_cached(&path)?;
+        println!(
+            "json load + binary cache write: {:.3} s",
+            t.elapsed().as_secs_f64()
+        );
+        let t = Instant::now();
+        let h = read_graph_cached(&path)?;
+        println!(
+            "binary cache load: {:.3} s ({:.1} MB), same graph: {}",
+            t.elapsed().as_secs_f64(),
+            std::fs::metadata(binary::cache_path(&path))?.len() as f64 / 1e6,
+            h.fingerprint() == g.fingerprint()
+        );
+        println!("peak memory: {}", peak_mib());
+        return Ok(());
+    }
     let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
     let m: usize = args.get(2).map_or(Ok(100), |s| s.parse())?;
     let dir = PathBuf::from(args.get(3).map_or("/tmp", String::as_str));
