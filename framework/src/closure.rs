@@ -133,7 +133,7 @@ impl Dijkstra {
             }
             let du = f64::from_bits(key);
             pops = pops.wrapping_add(1);
-            if pops % CLOCK_EVERY == 0 && clock.time_up() {
+            if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
                 completed = false;
                 break;
             }

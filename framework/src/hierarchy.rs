@@ -186,7 +186,7 @@ impl Search {
         let mut pops = 0u32;
         while let Some((d, u)) = self.pop() {
             pops = pops.wrapping_add(1);
-            if pops % CLOCK_EVERY == 0 && clock.time_up() {
+            if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
                 return None;
             }
             if stall

@@ -70,10 +70,10 @@ pub fn prepare(graph: &Arc<Graph>, instance: &Path, method: ClosureMethod) -> an
         let Ok(bytes) = std::fs::read(&path) else {
             return Ok(());
         };
-        if let Ok(ch) = ContractionHierarchy::from_bytes(&bytes, &path) {
-            if ch.fits(graph) {
-                graph.attach_hierarchy(Arc::new(ch))?;
-            }
+        if let Ok(ch) = ContractionHierarchy::from_bytes(&bytes, &path)
+            && ch.fits(graph)
+        {
+            graph.attach_hierarchy(Arc::new(ch))?;
         }
         return Ok(());
     }

@@ -84,12 +84,11 @@ pub fn read_graph_cached_from(path: &Path, min_bytes: u64) -> Result<Graph> {
         return read_graph(path);
     }
     let cache = binary::cache_path(path);
-    if let Ok(bytes) = std::fs::read(&cache) {
-        if binary::stamp_of(&bytes) == stamp {
-            if let Ok(g) = binary::from_bytes(&bytes, &cache) {
-                return Ok(g);
-            }
-        }
+    if let Ok(bytes) = std::fs::read(&cache)
+        && binary::stamp_of(&bytes) == stamp
+        && let Ok(g) = binary::from_bytes(&bytes, &cache)
+    {
+        return Ok(g);
     }
     let g = read_graph(path)?;
     if let Some(dir) = cache.parent() {
