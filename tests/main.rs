@@ -28,6 +28,8 @@ mod forbidden;
 mod gcn;
 #[path = "it/gen.rs"]
 mod generate;
+#[path = "it/maps.rs"]
+mod maps;
 #[path = "it/memory.rs"]
 mod memory;
 #[path = "it/milp.rs"]

@@ -149,6 +149,7 @@ fn graph_copy_name(graph: &Path) -> String {
         GraphFormat::Tsplib => "graph.tsp".into(),
         GraphFormat::Dimacs => "graph.gr".into(),
         GraphFormat::Json => "graph.json".into(),
+        GraphFormat::Csv => "graph.csv".into(),
     }
 }
 
@@ -250,6 +251,13 @@ fn write_set(
             if co.exists() {
                 let to = copy.with_extension("co");
                 std::fs::copy(&co, &to).map_err(|e| io(&to, e))?;
+            }
+        }
+        if GraphFormat::of(&args.graph) == GraphFormat::Csv {
+            let nodes = copath::framework::formats::csv::nodes_path(&args.graph);
+            if nodes.exists() {
+                let to = copath::framework::formats::csv::nodes_path(&copy);
+                std::fs::copy(&nodes, &to).map_err(|e| io(&to, e))?;
             }
         }
         for inst in set {

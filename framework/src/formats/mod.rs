@@ -1,6 +1,7 @@
 //! File formats: JSON instances and graphs, TSPLIB `.tsp`, DIMACS `.gr` / `.co`.
 
 pub mod binary;
+pub mod csv;
 pub mod dimacs;
 pub mod json;
 pub mod tsplib;
@@ -19,6 +20,8 @@ pub enum GraphFormat {
     Tsplib,
     /// DIMACS `.gr` (with `.co` beside it when present).
     Dimacs,
+    /// A CSV edge list `.csv` (with `NAME.nodes.csv` beside it when present).
+    Csv,
 }
 
 impl GraphFormat {
@@ -27,6 +30,7 @@ impl GraphFormat {
         match path.extension().and_then(|e| e.to_str()) {
             Some("tsp") => GraphFormat::Tsplib,
             Some("gr") => GraphFormat::Dimacs,
+            Some("csv") => GraphFormat::Csv,
             _ => GraphFormat::Json,
         }
     }
@@ -49,6 +53,19 @@ pub fn read_graph(path: &Path) -> Result<Graph> {
                 None
             };
             dimacs::parse(&text, path, co.as_deref().map(|c| (c, co_path.as_path())))
+        }
+        GraphFormat::Csv => {
+            let nodes_path = csv::nodes_path(path);
+            let nodes = if nodes_path.exists() {
+                Some(read_text(&nodes_path)?)
+            } else {
+                None
+            };
+            csv::parse(
+                &text,
+                path,
+                nodes.as_deref().map(|n| (n, nodes_path.as_path())),
+            )
         }
         GraphFormat::Json => {
             let g: json::JsonGraph =

@@ -1,0 +1,47 @@
+//! Graphs from maps and edge lists: CSV (`graph_file: "x.csv"`, pgRouting's
+//! convention) through the binary.
+
+use crate::common::{copath_in, exit, tempdir, write, write_json};
+
+#[test]
+fn a_csv_edge_list_is_a_graph_file() {
+    let dir = tempdir();
+    // a -> b -> c one way (reverse_cost -1), c <-> a both ways.
+    write(
+        dir.path(),
+        "roads.csv",
+        "id,source,target,cost,reverse_cost\n1,a,b,1,-1\n2,b,c,1,-1\n3,c,a,5,5\n",
+    );
+    write(
+        dir.path(),
+        "roads.nodes.csv",
+        "id,x,y,name\na,0,0,Depot\nb,1,0,\nc,1,1,\n",
+    );
+    write_json(
+        dir.path(),
+        "i.json",
+        &serde_json::json!({"graph_file": "roads.csv", "start": 2, "dest": 2,
+            "constraints": [{"type": "mandatory", "nodes": [1]}]}),
+    );
+    let run = copath_in(dir.path(), ["solve", "i.json", "--time-limit", "10"]);
+    run.assert_no_panic().assert_code(exit::SOLVED);
+    let r = run.report();
+    // c -> a (5), a -> b (1), b -> c (1): the one-way arcs have no reverse.
+    assert_eq!(r["cost"], 7.0);
+    assert_eq!(r["path"], serde_json::json!([2, 0, 1, 2]));
+}
+
+#[test]
+fn a_bad_csv_row_is_an_input_error_with_its_line() {
+    let dir = tempdir();
+    write(dir.path(), "e.csv", "from,to,cost\na,b,1\nb,c,-3\n");
+    write_json(
+        dir.path(),
+        "i.json",
+        &serde_json::json!({"graph_file": "e.csv", "start": 0, "dest": 1}),
+    );
+    let run = copath_in(dir.path(), ["solve", "i.json", "--time-limit", "10"]);
+    run.assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["e.csv", "line 3", "negative"]);
+}
