@@ -511,6 +511,9 @@ impl Closure {
     /// The full walk on the graph for a terminal order (start, `order`, dest),
     /// or `None` when a leg is unreachable. Expands only these k + 1 legs.
     pub fn expand(&self, order: &[usize]) -> Option<Vec<NodeId>> {
+        if let Legs::Hierarchy { ch, meet } = &self.legs {
+            return self.expand_on(ch, meet, order);
+        }
         let mut walk = vec![self.terminals[0]];
         let mut leg = Vec::new();
         let mut prev = 0;
@@ -522,6 +525,35 @@ impl Closure {
             }
             walk.extend_from_slice(&leg[1..]);
             prev = i;
+        }
+        Some(walk)
+    }
+
+    /// [`Closure::expand`] on a hierarchy: the legs unpacked in parallel.
+    fn expand_on(
+        &self,
+        ch: &ContractionHierarchy,
+        meet: &[NodeId],
+        order: &[usize],
+    ) -> Option<Vec<NodeId>> {
+        let t = self.terminals.len();
+        let mut stops = vec![0];
+        stops.extend_from_slice(order);
+        stops.push(self.dest_index());
+        let mut legs = Vec::with_capacity(stops.len());
+        for w in stops.windows(2) {
+            let (i, j) = (w[0], w[1]);
+            if !self.cost[i * t + j].is_finite() {
+                return None;
+            }
+            let (s, v) = (self.terminals[i], self.terminals[j]);
+            if s != v {
+                legs.push((s, v, meet[i * t + j]));
+            }
+        }
+        let mut walk = vec![self.terminals[0]];
+        for leg in ch.leg_paths(&legs) {
+            walk.extend_from_slice(leg.get(1..)?);
         }
         Some(walk)
     }

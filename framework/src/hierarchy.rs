@@ -456,11 +456,36 @@ impl ContractionHierarchy {
     /// [`ContractionHierarchy::many_to_many`]) to `out`, both ends included, with
     /// every shortcut unpacked into original arcs.
     pub fn append_path(&self, s: NodeId, t: NodeId, x: NodeId, out: &mut Vec<NodeId>) {
+        self.append_path_with(&mut Search::new(self.node_count()), s, t, x, out);
+    }
+
+    /// The paths of many legs `(s, t, meeting node)` at once, in parallel, with one
+    /// set of search buffers per thread (a buffer is as large as the graph).
+    pub fn leg_paths(&self, legs: &[(NodeId, NodeId, NodeId)]) -> Vec<Vec<NodeId>> {
+        let n = self.node_count();
+        legs.par_iter()
+            .map_init(
+                || Search::new(n),
+                |search, &(s, t, x)| {
+                    let mut out = Vec::new();
+                    self.append_path_with(search, s, t, x, &mut out);
+                    out
+                },
+            )
+            .collect()
+    }
+
+    fn append_path_with(
+        &self,
+        search: &mut Search,
+        s: NodeId,
+        t: NodeId,
+        x: NodeId,
+        out: &mut Vec<NodeId>,
+    ) {
         if x == NO_NODE {
             return;
         }
-        let n = self.node_count();
-        let mut search = Search::new(n);
         let unlimited = LimitClock::unlimited();
         // Upward arcs s → … → x, listed from x back to s.
         let _ = search.upward(&self.up, &self.down, s, &unlimited);
@@ -759,6 +784,16 @@ mod tests {
             }
             let order: Vec<usize> = (1..terminals.len() - 1).collect();
             prop_assert_eq!(d.order_cost(&order).to_bits(), h.order_cost(&order).to_bits());
+            match (d.expand(&order), h.expand(&order)) {
+                (None, None) => {}
+                (Some(_), Some(w)) => {
+                    let walk: f64 = w.windows(2).map(|p| g.arc_cost(p[0], p[1]).expect("a real arc")).sum();
+                    prop_assert_eq!(walk, h.order_cost(&order));
+                    prop_assert_eq!(w.first(), Some(&terminals[0]));
+                    prop_assert_eq!(w.last(), terminals.last());
+                }
+                (a, b) => prop_assert!(false, "expand differs: {:?} vs {:?}", a, b),
+            }
         }
     }
 
