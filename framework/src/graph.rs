@@ -34,6 +34,8 @@ pub struct Graph {
     csr: Csr<(), f64, Directed, u32>,
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
+    /// The OpenStreetMap node id of each node, for graphs read from OSM.
+    osm_ids: Option<Vec<i64>>,
     /// A contraction hierarchy of exactly this graph, when one was attached: the
     /// closure then uses it ([`Graph::attach_hierarchy`]).
     hierarchy: OnceLock<Arc<ContractionHierarchy>>,
@@ -91,6 +93,7 @@ impl Graph {
             csr,
             coords,
             names,
+            osm_ids: None,
             hierarchy: OnceLock::new(),
         }
     }
@@ -152,6 +155,16 @@ impl Graph {
         self.coords.as_deref()
     }
 
+    /// The OpenStreetMap id of node `u`, for graphs imported from OSM.
+    pub fn osm_id(&self, u: NodeId) -> Option<i64> {
+        self.osm_ids.as_ref()?.get(u as usize).copied()
+    }
+
+    /// Whether the nodes carry OpenStreetMap ids.
+    pub fn has_osm_ids(&self) -> bool {
+        self.osm_ids.is_some()
+    }
+
     /// The name of node `u`, when the input gave one.
     pub fn name(&self, u: NodeId) -> Option<&str> {
         self.names.as_ref()?.get(u as usize)?.as_deref()
@@ -181,6 +194,7 @@ impl Graph {
         let mut g = b.build();
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
+        g.osm_ids.clone_from(&self.osm_ids);
         g
     }
 
@@ -207,6 +221,7 @@ impl Graph {
         g.directed = self.directed;
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
+        g.osm_ids.clone_from(&self.osm_ids);
         g
     }
 
@@ -240,6 +255,7 @@ pub struct GraphBuilder {
     arcs: Vec<(NodeId, NodeId, f64)>,
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
+    osm_ids: Option<Vec<i64>>,
 }
 
 impl GraphBuilder {
@@ -251,6 +267,7 @@ impl GraphBuilder {
             arcs: Vec::new(),
             coords: None,
             names: None,
+            osm_ids: None,
         }
     }
 
@@ -308,6 +325,15 @@ impl GraphBuilder {
         }
     }
 
+    /// Sets the OpenStreetMap id of node `u`.
+    pub fn set_osm_id(&mut self, u: usize, id: i64) {
+        let n = self.n;
+        let ids = self.osm_ids.get_or_insert_with(|| vec![0; n]);
+        if let Some(slot) = ids.get_mut(u) {
+            *slot = id;
+        }
+    }
+
     /// Sets the name of node `u`.
     pub fn set_name(&mut self, u: usize, name: String) {
         let n = self.n;
@@ -336,6 +362,7 @@ impl GraphBuilder {
             csr,
             coords: self.coords,
             names: self.names,
+            osm_ids: self.osm_ids,
             hierarchy: OnceLock::new(),
         }
     }

@@ -144,9 +144,9 @@ impl Instance {
                 Instance::tour(path.display().to_string(), Arc::new(t.graph))
                     .map_err(|e| e.in_file(path))
             }
-            GraphFormat::Csv => Err(Error::parse(
+            GraphFormat::Csv | GraphFormat::Osm => Err(Error::parse(
                 path,
-                "a CSV edge list has no start or destination; name it as `graph_file` in an instance JSON",
+                "a CSV edge list or OSM extract has no start or destination; name it as `graph_file` in an instance JSON",
             )),
             GraphFormat::Dimacs => Err(Error::parse(
                 path,

@@ -150,6 +150,7 @@ fn graph_copy_name(graph: &Path) -> String {
         GraphFormat::Dimacs => "graph.gr".into(),
         GraphFormat::Json => "graph.json".into(),
         GraphFormat::Csv => "graph.csv".into(),
+        GraphFormat::Osm => "graph.osm.pbf".into(),
     }
 }
 

@@ -21,6 +21,9 @@ pub struct JsonNode {
     /// Optional name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// The OpenStreetMap node id, for graphs imported from OSM.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub osm_id: Option<i64>,
 }
 
 /// An edge of the JSON graph format.
@@ -121,6 +124,9 @@ impl JsonGraph {
                     }
                 }
             }
+            if let Some(osm) = node.osm_id {
+                b.set_osm_id(id, osm);
+            }
             if let Some(name) = &node.name {
                 b.set_name(id, name.clone());
             }
@@ -145,6 +151,8 @@ impl JsonGraph {
                 y: coords.map(|c| c[u][1]),
                 #[allow(clippy::cast_possible_truncation)]
                 name: g.name(u as NodeId).map(str::to_string),
+                #[allow(clippy::cast_possible_truncation)]
+                osm_id: g.osm_id(u as NodeId),
             })
             .collect();
         let mut edges = Vec::new();
@@ -206,6 +214,10 @@ pub fn write_graph<W: std::io::Write>(g: &Graph, mut out: W) -> std::io::Result<
             json(&mut out, &c[u][0])?;
             out.write_all(b", \"y\": ")?;
             json(&mut out, &c[u][1])?;
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        if let Some(osm) = g.osm_id(u as NodeId) {
+            write!(out, ", \"osm_id\": {osm}")?;
         }
         #[allow(clippy::cast_possible_truncation)]
         if let Some(name) = g.name(u as NodeId) {

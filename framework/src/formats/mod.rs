@@ -4,6 +4,7 @@ pub mod binary;
 pub mod csv;
 pub mod dimacs;
 pub mod json;
+pub mod osm;
 pub mod tsplib;
 
 use std::path::Path;
@@ -22,6 +23,8 @@ pub enum GraphFormat {
     Dimacs,
     /// A CSV edge list `.csv` (with `NAME.nodes.csv` beside it when present).
     Csv,
+    /// An OpenStreetMap extract `.osm.pbf` (car profile, travel time).
+    Osm,
 }
 
 impl GraphFormat {
@@ -31,6 +34,7 @@ impl GraphFormat {
             Some("tsp") => GraphFormat::Tsplib,
             Some("gr") => GraphFormat::Dimacs,
             Some("csv") => GraphFormat::Csv,
+            Some("pbf") => GraphFormat::Osm,
             _ => GraphFormat::Json,
         }
     }
@@ -42,8 +46,14 @@ impl GraphFormat {
 /// [`Error::Io`], [`Error::NotUtf8`], [`Error::Parse`] or [`Error::Invalid`], each
 /// naming the file.
 pub fn read_graph(path: &Path) -> Result<Graph> {
-    let text = read_text(path)?;
-    match GraphFormat::of(path) {
+    let format = GraphFormat::of(path);
+    // A PBF is binary: not read as text.
+    let text = match format {
+        GraphFormat::Osm => String::new(),
+        _ => read_text(path)?,
+    };
+    match format {
+        GraphFormat::Osm => Ok(osm::read(path, osm::Profile::Car, osm::Metric::Time)?.graph),
         GraphFormat::Tsplib => Ok(tsplib::parse(&text, path)?.graph),
         GraphFormat::Dimacs => {
             let co_path = path.with_extension("co");
@@ -108,6 +118,10 @@ pub fn read_graph_cached_from(path: &Path, min_bytes: u64) -> Result<Graph> {
         return Ok(g);
     }
     let g = read_graph(path)?;
+    // The binary format does not carry OSM ids: such graphs are not cached.
+    if g.has_osm_ids() {
+        return Ok(g);
+    }
     if let Some(dir) = cache.parent() {
         let _ = std::fs::create_dir_all(dir);
     }
