@@ -70,6 +70,8 @@ enum Command {
     /// Generate seeded graphs (`gen graph`) and benchmark instance sets by the paper's
     /// protocol (`gen instances`).
     Gen(cli::generate::GenArgs),
+    /// Convert a map into a graph file: `import osm FILE --profile car --out G.json`.
+    Import(cli::import::ImportArgs),
     /// Benchmark: every strategy x bounder on every instance of a folder; writes
     /// results.jsonl, the paper's table (summary.md) and plots.
     Bench(cli::bench::BenchArgs),
@@ -413,6 +415,7 @@ fn main() -> ExitCode {
         Command::Verify(args) => verify_cmd(args),
         Command::Train(args) => cli::train::run(args),
         Command::Gen(args) => cli::generate::gen_cmd(args),
+        Command::Import(args) => cli::import::run(args),
         Command::Bench(args) => cli::bench::bench_cmd(args),
     };
     ExitCode::from(code)

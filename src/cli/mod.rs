@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod closure;
 pub mod generate;
+pub mod import;
 pub mod svg;
 pub mod train;
 
