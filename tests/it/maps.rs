@@ -45,3 +45,60 @@ fn a_bad_csv_row_is_an_input_error_with_its_line() {
         .assert_code(exit::BAD_INPUT)
         .assert_stderr_has(&["e.csv", "line 3", "negative"]);
 }
+
+#[test]
+fn import_osm_writes_a_json_graph_with_osm_ids() {
+    let dir = tempdir();
+    let pbf = crate::common::data_dir().join("osm/test.osm.pbf");
+    let out = dir.path().join("g.json");
+    let run = copath_in(
+        dir.path(),
+        [
+            "import".as_ref(),
+            "osm".as_ref(),
+            pbf.as_os_str(),
+            "--profile".as_ref(),
+            "foot".as_ref(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ],
+    );
+    run.assert_no_panic()
+        .assert_code(exit::SOLVED)
+        .assert_stderr_has(&["kept", "dropped", "OpenStreetMap contributors"]);
+    let g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(g["directed"], true);
+    let nodes = g["nodes"].as_array().unwrap();
+    assert!(nodes.len() > 100);
+    assert!(
+        nodes
+            .iter()
+            .all(|n| n["osm_id"].is_i64() && n["x"].is_f64())
+    );
+    // A file that is not a PBF is an input error and writes nothing.
+    let bad = copath_in(dir.path(), ["import", "osm", "g.json", "--out", "h.json"]);
+    bad.assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["g.json", "not a readable OSM PBF"]);
+    assert!(!dir.path().join("h.json").exists());
+}
+
+#[test]
+fn an_osm_extract_is_a_graph_file() {
+    let dir = tempdir();
+    std::fs::copy(
+        crate::common::data_dir().join("osm/test.osm.pbf"),
+        dir.path().join("t.osm.pbf"),
+    )
+    .unwrap();
+    write_json(
+        dir.path(),
+        "i.json",
+        &serde_json::json!({"graph_file": "t.osm.pbf", "start": 0, "dest": 40,
+            "constraints": [{"type": "mandatory", "nodes": [10, 20, 30]}]}),
+    );
+    let run = copath_in(dir.path(), ["solve", "i.json", "--time-limit", "20"]);
+    run.assert_no_panic().assert_code(exit::SOLVED);
+    assert_eq!(run.report()["status"], "optimal");
+}
