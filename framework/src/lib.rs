@@ -24,6 +24,7 @@ pub mod graph;
 pub mod hierarchy;
 pub mod instance;
 pub mod limits;
+pub mod noderef;
 pub mod problem;
 pub mod registry;
 pub mod report;

@@ -1,0 +1,190 @@
+//! Node references: one syntax wherever a user names a node.
+//!
+//! - `17` — the graph's own node id (the JSON `id`, `0..n`);
+//! - `osm:123` — the node whose OpenStreetMap id is 123 (graphs imported from OSM);
+//! - `name:Kauppatori` — the node with that name (CSV ids are names too); an error
+//!   when no node or more than one node has it;
+//! - `@LAT,LON` on graphs with OSM ids (lon/lat coordinates), `@X,Y` on planar
+//!   graphs — snapped to the nearest node; an error when the nearest node is far
+//!   (over 1 km on a map, or outside the graph's bounding box grown by a tenth of its larger side).
+
+use crate::error::{Error, Result};
+use crate::formats::osm::haversine_m;
+use crate::graph::{Graph, NodeId};
+
+/// A point further than this from every node of a map is refused.
+pub const MAX_SNAP_METRES: f64 = 1000.0;
+
+/// Resolves `reference` on `g`; `field` names it in errors (e.g. `--start`).
+///
+/// # Errors
+/// [`Error::Invalid`] naming the field and the reference: malformed, unknown id,
+/// ambiguous name, a coordinate far from every node, a coordinate on a graph without
+/// coordinates.
+pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
+    let r = reference.trim();
+    let bad = |m: String| Error::invalid(field, format!("node reference `{r}`: {m}"));
+    if let Some(osm) = r.strip_prefix("osm:") {
+        let id: i64 = osm
+            .trim()
+            .parse()
+            .map_err(|_| bad("an OSM id is an integer".into()))?;
+        if !g.has_osm_ids() {
+            return Err(bad("this graph has no OSM ids".into()));
+        }
+        return (0..g.node_count() as NodeId)
+            .find(|&u| g.osm_id(u) == Some(id))
+            .ok_or_else(|| bad(format!("no node has OSM id {id}")));
+    }
+    if let Some(name) = r.strip_prefix("name:") {
+        let mut hits = (0..g.node_count() as NodeId).filter(|&u| g.name(u) == Some(name));
+        return match (hits.next(), hits.next()) {
+            (Some(u), None) => Ok(u),
+            (None, _) => Err(bad(format!("no node is named `{name}`"))),
+            (Some(a), Some(b)) => Err(bad(format!(
+                "the name `{name}` is not unique (nodes {a}, {b}, ...); use an id"
+            ))),
+        };
+    }
+    if let Some(at) = r.strip_prefix('@') {
+        let (a, b) = at
+            .split_once(',')
+            .ok_or_else(|| bad("a coordinate is @LAT,LON or @X,Y".into()))?;
+        let num = |s: &str| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(format!("`{s}` is not a number")))
+        };
+        let (a, b) = (num(a)?, num(b)?);
+        return snap(g, a, b).map_err(bad);
+    }
+    let id: u64 = r
+        .parse()
+        .map_err(|_| bad("not a node id, `osm:ID`, `name:NAME`, `@LAT,LON` or `@X,Y`".into()))?;
+    if id < g.node_count() as u64 {
+        #[allow(clippy::cast_possible_truncation)]
+        Ok(id as NodeId)
+    } else {
+        Err(bad(format!(
+            "node {id} is out of range (the graph has {} nodes)",
+            g.node_count()
+        )))
+    }
+}
+
+/// The nearest node to a point: `(lat, lon)` on maps, `(x, y)` otherwise.
+///
+/// A linear scan: O(n) per reference, a few milliseconds on 10⁶ nodes, and a
+/// command line names only a few places.
+fn snap(g: &Graph, a: f64, b: f64) -> std::result::Result<NodeId, String> {
+    let xy = g
+        .coords()
+        .ok_or_else(|| "this graph has no coordinates".to_string())?;
+    if xy.is_empty() {
+        return Err("the graph has no nodes".into());
+    }
+    if g.has_osm_ids() {
+        let p = [b, a];
+        let (u, d) = nearest(xy, |q| haversine_m(p, q));
+        if d > MAX_SNAP_METRES {
+            return Err(format!(
+                "the nearest node ({u}) is {:.0} m away (more than {MAX_SNAP_METRES} m); is it @LAT,LON inside the map?",
+                d
+            ));
+        }
+        return Ok(u);
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for q in xy {
+        for k in 0..2 {
+            lo[k] = lo[k].min(q[k]);
+            hi[k] = hi[k].max(q[k]);
+        }
+    }
+    // A tenth of the larger side on every side (a line of nodes has a flat box).
+    let m = 0.1 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let margin = [m, m];
+    if a < lo[0] - margin[0]
+        || a > hi[0] + margin[0]
+        || b < lo[1] - margin[1]
+        || b > hi[1] + margin[1]
+    {
+        return Err(format!(
+            "({a}, {b}) is outside the graph's extent ({}..{} x {}..{})",
+            lo[0], hi[0], lo[1], hi[1]
+        ));
+    }
+    Ok(nearest(xy, |q| (q[0] - a).hypot(q[1] - b)).0)
+}
+
+fn nearest(xy: &[[f64; 2]], dist: impl Fn([f64; 2]) -> f64) -> (NodeId, f64) {
+    let mut best = (0, f64::INFINITY);
+    for (u, &q) in xy.iter().enumerate() {
+        let d = dist(q);
+        if d < best.1 {
+            #[allow(clippy::cast_possible_truncation)]
+            {
+                best = (u as NodeId, d);
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GraphBuilder;
+
+    fn planar() -> Graph {
+        let mut b = GraphBuilder::new(3, false);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        for (u, x) in [(0, 0.0), (1, 10.0), (2, 20.0)] {
+            b.set_coords(u, x, 0.0);
+        }
+        b.set_name(0, "base".into());
+        b.set_name(1, "dup".into());
+        b.set_name(2, "dup".into());
+        b.build()
+    }
+
+    #[test]
+    fn every_reference_form_resolves_or_says_why() {
+        let g = planar();
+        assert_eq!(resolve(&g, "2", "start").unwrap(), 2);
+        assert_eq!(resolve(&g, "name:base", "start").unwrap(), 0);
+        assert_eq!(resolve(&g, "@11,1", "start").unwrap(), 1);
+        let err = |r: &str| resolve(&g, r, "--dest").unwrap_err().to_string();
+        assert!(err("3").contains("out of range"));
+        assert!(err("name:dup").contains("not unique"));
+        assert!(err("name:nowhere").contains("no node is named"));
+        assert!(err("@500,0").contains("outside the graph's extent"));
+        assert!(err("osm:5").contains("no OSM ids"));
+        assert!(err("@1").contains("@LAT,LON"));
+        assert!(err("x").contains("--dest") && err("x").contains("`x`"));
+    }
+
+    #[test]
+    fn map_coordinates_snap_within_a_kilometre() {
+        let mut b = GraphBuilder::new(2, true);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.set_coords(0, 24.9384, 60.1699);
+        b.set_coords(1, 24.9500, 60.1700);
+        b.set_osm_id(0, 42);
+        b.set_osm_id(1, 43);
+        let g = b.build();
+        assert_eq!(resolve(&g, "@60.1699,24.9390", "start").unwrap(), 0);
+        assert_eq!(resolve(&g, "osm:43", "start").unwrap(), 1);
+        let far = resolve(&g, "@61.0,25.0", "start").unwrap_err().to_string();
+        assert!(far.contains("m away"), "{far}");
+        assert!(
+            resolve(&g, "osm:44", "start")
+                .unwrap_err()
+                .to_string()
+                .contains("no node has OSM id 44")
+        );
+    }
+}
