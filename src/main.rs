@@ -88,8 +88,25 @@ enum Format {
 #[derive(clap::Args, Debug)]
 struct SolveArgs {
     /// Instance files, solved in order.
-    #[arg(required = true)]
+    #[arg(required_unless_present = "graph")]
     files: Vec<PathBuf>,
+    /// Build the instance from the command line instead: the graph file (any format,
+    /// `.osm.pbf` and `.csv` included), with --start, --dest and --mandatory.
+    #[arg(long, value_name = "FILE", requires_all = ["start", "dest"])]
+    graph: Option<PathBuf>,
+    /// Start node, by node reference: an id, `osm:ID`, `name:NAME`, `@LAT,LON` or `@X,Y`.
+    #[arg(long, value_name = "REF", requires = "graph")]
+    start: Option<String>,
+    /// Destination node, by node reference.
+    #[arg(long, value_name = "REF", requires = "graph")]
+    dest: Option<String>,
+    /// Mandatory nodes, comma separated node references (`@A,B` stays one).
+    #[arg(long, value_name = "REFS", requires = "graph")]
+    mandatory: Option<String>,
+    /// Write the solution as GeoJSON into FILE (one instance only): the path as a
+    /// LineString, start, dest and served nodes as Points.
+    #[arg(long, value_name = "FILE")]
+    geojson: Option<PathBuf>,
     /// Search strategy (see `copath list`).
     #[arg(long, default_value = "auto")]
     strategy: String,
@@ -209,6 +226,20 @@ fn status_code(s: Status) -> u8 {
 }
 
 fn solve_cmd(args: &SolveArgs) -> u8 {
+    if args.graph.is_some() && !args.files.is_empty() {
+        eprintln!(
+            "copath: error: give instance files or --graph with --start/--dest/--mandatory, not both"
+        );
+        return exit::USAGE;
+    }
+    if args.geojson.is_some() && args.files.len() + usize::from(args.graph.is_some()) != 1 {
+        eprintln!("copath: error: --geojson writes one solution; give exactly one instance");
+        return exit::USAGE;
+    }
+    if args.svg.is_some() && args.graph.is_some() {
+        eprintln!("copath: error: --svg draws an instance file; with --graph use --geojson");
+        return exit::USAGE;
+    }
     if args.svg.is_some() && args.files.len() != 1 {
         eprintln!("copath: error: --svg draws one instance; give exactly one instance file");
         return exit::USAGE;
@@ -238,15 +269,38 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         nodes: args.node_limit,
     };
     let mut code = exit::SOLVED;
-    for file in &args.files {
-        let result: Result<SolveReport, Error> = Instance::load(file).and_then(|mut inst| {
-            inst.name = file.display().to_string();
+    let inputs: Vec<PathBuf> = match &args.graph {
+        Some(g) => vec![g.clone()],
+        None => args.files.clone(),
+    };
+    for file in &inputs {
+        let load = || match (&args.graph, &args.start, &args.dest) {
+            (Some(g), Some(s), Some(d)) => {
+                let m = args
+                    .mandatory
+                    .as_deref()
+                    .map(cli::maps::split_references)
+                    .unwrap_or_default();
+                cli::maps::instance_from_flags(g, s, d, &m)
+            }
+            _ => Instance::load(file).map(|mut inst| {
+                inst.name = file.display().to_string();
+                inst
+            }),
+        };
+        let mut solved = None;
+        let result: Result<SolveReport, Error> = load().and_then(|inst| {
             cli::closure::prepare(&inst.graph, file, args.closure)
                 .map_err(|e| Error::invalid("--closure", e.to_string()))?;
-            copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)
+            let report = copath::solve(&inst, strategy.as_ref(), Some(bounder.as_ref()), limits)?;
+            solved = Some(inst);
+            Ok(report)
         });
         match result {
             Ok(report) => {
+                if let (Some(out), Some(inst)) = (&args.geojson, &solved) {
+                    code = exit::worst(code, cli::maps::write_geojson(inst, &report, out));
+                }
                 let text = match args.format {
                     Format::Json => report.to_json_line(),
                     Format::Text => format!("{}\n", report.to_text()),

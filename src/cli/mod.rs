@@ -4,6 +4,7 @@ pub mod bench;
 pub mod closure;
 pub mod generate;
 pub mod import;
+pub mod maps;
 pub mod svg;
 pub mod train;
 
