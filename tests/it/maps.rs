@@ -102,3 +102,101 @@ fn an_osm_extract_is_a_graph_file() {
     run.assert_no_panic().assert_code(exit::SOLVED);
     assert_eq!(run.report()["status"], "optimal");
 }
+
+#[test]
+fn solve_from_the_command_line_by_coordinates_writes_geojson() {
+    let dir = tempdir();
+    let pbf = crate::common::data_dir().join("osm/helsinki.osm.pbf");
+    let out = dir.path().join("route.geojson");
+    let args: Vec<std::ffi::OsString> = vec![
+        "solve".into(),
+        "--graph".into(),
+        pbf.into(),
+        "--start".into(),
+        "@60.1699,24.9384".into(),
+        "--dest".into(),
+        "@60.165,24.95".into(),
+        "--mandatory".into(),
+        "@60.168,24.94,@60.17,24.945".into(),
+        "--time-limit".into(),
+        "20".into(),
+        "--geojson".into(),
+        out.clone().into(),
+    ];
+    let run = copath_in(dir.path(), &args);
+    run.assert_no_panic().assert_code(exit::SOLVED);
+    let report = run.report();
+    let path: Vec<u64> = report["path"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let gj: geojson::GeoJson = text.parse().expect("valid GeoJSON");
+    let geojson::GeoJson::FeatureCollection(fc) = gj else {
+        panic!("not a FeatureCollection: {text}");
+    };
+    let line = &fc.features[0];
+    let Some(geojson::Value::LineString(coords)) = line.geometry.as_ref().map(|g| &g.value) else {
+        panic!("the first feature is not the path");
+    };
+    assert_eq!(coords.len(), path.len());
+    // Coordinates are lon/lat around central Helsinki.
+    assert!(
+        coords
+            .iter()
+            .all(|c| (24.8..25.1).contains(&c[0]) && (60.1..60.3).contains(&c[1]))
+    );
+    assert_eq!(line.property("cost"), Some(&report["cost"]));
+    assert_eq!(line.property("status").unwrap(), "optimal");
+    let roles: Vec<&str> = fc
+        .features
+        .iter()
+        .map(|f| f.property("role").and_then(|r| r.as_str()).unwrap())
+        .collect();
+    assert_eq!(roles, ["path", "start", "dest", "served", "served"]);
+    let served = &fc.features[3];
+    assert_eq!(served.property("position").unwrap(), 1);
+    assert!(served.property("osm_id").unwrap().is_i64());
+    assert_eq!(served.property("node"), Some(&report["order"][0]));
+}
+
+#[test]
+fn command_line_references_fail_clearly() {
+    let dir = tempdir();
+    let pbf = crate::common::data_dir().join("osm/test.osm.pbf");
+    let solve = |start: &str| {
+        let args: Vec<std::ffi::OsString> = vec![
+            "solve".into(),
+            "--graph".into(),
+            pbf.clone().into(),
+            "--start".into(),
+            start.into(),
+            "--dest".into(),
+            "0".into(),
+            "--time-limit".into(),
+            "5".into(),
+        ];
+        copath_in(dir.path(), &args)
+    };
+    solve("@0,0")
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["--start", "m away"]);
+    solve("osm:1")
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["no node has OSM id 1"]);
+    solve("99999999")
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["out of range"]);
+    let both = copath_in(
+        dir.path(),
+        [
+            "solve", "i.json", "--graph", "g.json", "--start", "0", "--dest", "1",
+        ],
+    );
+    both.assert_no_panic().assert_code(exit::USAGE);
+}
