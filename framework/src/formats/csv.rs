@@ -213,10 +213,10 @@ pub fn parse(edges: &str, edges_path: &Path, nodes: Option<(&str, &Path)>) -> Re
         if let Some(c) = number(cost, "cost", reverse.is_some())? {
             arcs.push((u, v, c));
         }
-        if let Some(rc) = reverse {
-            if let Some(c) = number(rc, "reverse_cost", true)? {
-                arcs.push((v, u, c));
-            }
+        if let Some(rc) = reverse
+            && let Some(c) = number(rc, "reverse_cost", true)?
+        {
+            arcs.push((v, u, c));
         }
     }
     let mut b = GraphBuilder::new(ids.len(), reverse.is_some());
