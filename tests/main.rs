@@ -18,6 +18,8 @@ mod bad_input;
 mod bench;
 #[path = "it/budget.rs"]
 mod budget;
+#[path = "it/closure.rs"]
+mod closure;
 #[path = "it/dp_props.rs"]
 mod dp_props;
 #[path = "it/forbidden.rs"]
@@ -26,6 +28,8 @@ mod forbidden;
 mod gcn;
 #[path = "it/gen.rs"]
 mod generate;
+#[path = "it/maps.rs"]
+mod maps;
 #[path = "it/memory.rs"]
 mod memory;
 #[path = "it/milp.rs"]

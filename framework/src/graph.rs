@@ -1,9 +1,12 @@
 //! Weighted graphs on petgraph's compressed sparse row storage.
 
+use std::sync::{Arc, OnceLock};
+
 use petgraph::Directed;
 use petgraph::csr::Csr;
 
 use crate::error::{Error, Result};
+use crate::hierarchy::ContractionHierarchy;
 
 /// A node of a [`Graph`]: an index in `0..node_count`.
 pub type NodeId = u32;
@@ -31,9 +34,75 @@ pub struct Graph {
     csr: Csr<(), f64, Directed, u32>,
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
+    /// The OpenStreetMap node id of each node, for graphs read from OSM.
+    osm_ids: Option<Vec<i64>>,
+    /// A contraction hierarchy of exactly this graph, when one was attached: the
+    /// closure then uses it ([`Graph::attach_hierarchy`]).
+    hierarchy: OnceLock<Arc<ContractionHierarchy>>,
 }
 
 impl Graph {
+    /// Attaches a contraction hierarchy of this graph, so that
+    /// [`Closure::compute`](crate::Closure::compute) answers by many-to-many queries on
+    /// it. Graphs derived from this one ([`Graph::restricted`], [`Graph::reversed`])
+    /// do not inherit it.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`] when the hierarchy was built on another graph (fingerprint
+    /// or size differ), or a different hierarchy is already attached.
+    pub fn attach_hierarchy(&self, ch: Arc<ContractionHierarchy>) -> Result<()> {
+        if !ch.fits(self) {
+            return Err(Error::invalid(
+                "contraction hierarchy",
+                format!(
+                    "built on another graph (fingerprint {:016x}, {} nodes; this graph {:016x}, {} nodes)",
+                    ch.fingerprint(),
+                    ch.node_count(),
+                    self.fingerprint(),
+                    self.node_count()
+                ),
+            ));
+        }
+        let attached = self.hierarchy.get_or_init(|| Arc::clone(&ch));
+        if Arc::ptr_eq(attached, &ch) || **attached == *ch {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                "contraction hierarchy",
+                "another hierarchy is already attached to this graph",
+            ))
+        }
+    }
+
+    /// A graph from arcs already sorted by (tail, head) without duplicates or loops,
+    /// as a binary graph file stores them (checked by its reader).
+    pub(crate) fn from_sorted_arcs(
+        n: usize,
+        directed: bool,
+        arcs: &[(NodeId, NodeId, f64)],
+        coords: Option<Vec<[f64; 2]>>,
+        names: Option<Vec<Option<String>>>,
+    ) -> Graph {
+        let mut csr = Csr::from_sorted_edges(arcs)
+            .expect("arcs are sorted and unique, checked by the caller");
+        while csr.node_count() < n {
+            csr.add_node(());
+        }
+        Graph {
+            directed,
+            csr,
+            coords,
+            names,
+            osm_ids: None,
+            hierarchy: OnceLock::new(),
+        }
+    }
+
+    /// The attached contraction hierarchy, if any.
+    pub fn hierarchy(&self) -> Option<&Arc<ContractionHierarchy>> {
+        self.hierarchy.get()
+    }
+
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
         self.csr.node_count()
@@ -86,6 +155,16 @@ impl Graph {
         self.coords.as_deref()
     }
 
+    /// The OpenStreetMap id of node `u`, for graphs imported from OSM.
+    pub fn osm_id(&self, u: NodeId) -> Option<i64> {
+        self.osm_ids.as_ref()?.get(u as usize).copied()
+    }
+
+    /// Whether the nodes carry OpenStreetMap ids.
+    pub fn has_osm_ids(&self) -> bool {
+        self.osm_ids.is_some()
+    }
+
     /// The name of node `u`, when the input gave one.
     pub fn name(&self, u: NodeId) -> Option<&str> {
         self.names.as_ref()?.get(u as usize)?.as_deref()
@@ -115,6 +194,7 @@ impl Graph {
         let mut g = b.build();
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
+        g.osm_ids.clone_from(&self.osm_ids);
         g
     }
 
@@ -141,6 +221,7 @@ impl Graph {
         g.directed = self.directed;
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
+        g.osm_ids.clone_from(&self.osm_ids);
         g
     }
 
@@ -174,6 +255,7 @@ pub struct GraphBuilder {
     arcs: Vec<(NodeId, NodeId, f64)>,
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
+    osm_ids: Option<Vec<i64>>,
 }
 
 impl GraphBuilder {
@@ -185,6 +267,7 @@ impl GraphBuilder {
             arcs: Vec::new(),
             coords: None,
             names: None,
+            osm_ids: None,
         }
     }
 
@@ -238,6 +321,15 @@ impl GraphBuilder {
         }
     }
 
+    /// Sets the OpenStreetMap id of node `u`.
+    pub fn set_osm_id(&mut self, u: usize, id: i64) {
+        let n = self.n;
+        let ids = self.osm_ids.get_or_insert_with(|| vec![0; n]);
+        if let Some(slot) = ids.get_mut(u) {
+            *slot = id;
+        }
+    }
+
     /// Sets the name of node `u`.
     pub fn set_name(&mut self, u: usize, name: String) {
         let n = self.n;
@@ -266,6 +358,8 @@ impl GraphBuilder {
             csr,
             coords: self.coords,
             names: self.names,
+            osm_ids: self.osm_ids,
+            hierarchy: OnceLock::new(),
         }
     }
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::constraint::{Constraint, InstanceView};
 use crate::error::{Error, Result, read_text};
 use crate::formats::json::{JsonGraph, JsonInstance, json_error};
-use crate::formats::{GraphFormat, read_graph, tsplib};
+use crate::formats::{GraphFormat, read_graph_cached, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
 
@@ -158,17 +158,18 @@ pub struct GraphCache {
 }
 
 impl GraphCache {
-    /// The graph in `path` (any format [`read_graph`] takes), read on first use.
+    /// The graph in `path` (any format [`read_graph_cached`] takes, through its binary
+    /// cache for large JSON files), read on first use.
     ///
     /// # Errors
-    /// As [`read_graph`].
+    /// As [`read_graph_cached`].
     pub fn read(&mut self, path: &Path) -> Result<Arc<Graph>> {
         // The canonical path, so `a/../g.json` and `g.json` are one entry.
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         if let Some(g) = self.graphs.get(&key) {
             return Ok(Arc::clone(g));
         }
-        let g = Arc::new(read_graph(path)?);
+        let g = Arc::new(read_graph_cached(path)?);
         self.graphs.insert(key, Arc::clone(&g));
         Ok(g)
     }
@@ -299,6 +300,10 @@ impl Instance {
                 Instance::tour(path.display().to_string(), Arc::new(t.graph))
                     .map_err(|e| e.in_file(path))
             }
+            GraphFormat::Csv | GraphFormat::Osm => Err(Error::parse(
+                path,
+                "a CSV edge list or OSM extract has no start or destination; name it as `graph_file` in an instance JSON",
+            )),
             GraphFormat::Dimacs => Err(Error::parse(
                 path,
                 "a DIMACS graph has no start or destination; name it as `graph_file` in an instance JSON",

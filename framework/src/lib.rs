@@ -21,8 +21,10 @@ pub mod error;
 pub mod formats;
 pub mod generate;
 pub mod graph;
+pub mod hierarchy;
 pub mod instance;
 pub mod limits;
+pub mod noderef;
 pub mod problem;
 pub mod registry;
 pub mod report;
@@ -38,6 +40,7 @@ pub use constraint::{
 };
 pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
+pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance, InstanceBuilder};
 pub use limits::{LimitClock, Limits, StopReason};
 pub use problem::Problem;

@@ -23,12 +23,27 @@ fn pending() -> MutexGuard<'static, Vec<PathBuf>> {
 }
 
 fn remove(path: &Path) {
-    let is_dir = std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir());
-    let _ = if is_dir {
-        std::fs::remove_dir_all(path)
+    // The work may still be writing into a folder while the handler runs: moved
+    // aside first (one atomic rename), later writes find no folder, and the moved copy
+    // is removed whole.
+    let mut aside = path.as_os_str().to_owned();
+    aside.push(".removing");
+    let aside = PathBuf::from(aside);
+    let target = if std::fs::rename(path, &aside).is_ok() {
+        aside.as_path()
     } else {
-        std::fs::remove_file(path)
+        path
     };
+    for _ in 0..10 {
+        let gone = match std::fs::symlink_metadata(target) {
+            Err(_) => true,
+            Ok(m) if m.is_dir() => std::fs::remove_dir_all(target).is_ok(),
+            Ok(_) => std::fs::remove_file(target).is_ok(),
+        };
+        if gone {
+            break;
+        }
+    }
 }
 
 fn install() {

@@ -2,7 +2,10 @@
 
 pub mod bench;
 pub mod cleanup;
+pub mod closure;
 pub mod generate;
+pub mod import;
+pub mod maps;
 pub mod options;
 pub mod progress;
 pub mod svg;
