@@ -1,0 +1,404 @@
+//! Separation of subtour and blossom cuts at a fractional point of the tour LP.
+//!
+//! Subtours are separated **exactly**: the connected components of the support graph
+//! first (each component is violated when there are several); on a connected support,
+//! Padberg–Rinaldi shrinking of edges at 1 followed by the Stoer–Wagner global minimum
+//! cut, keeping every phase cut below 2 (the global minimum is one of them, so a
+//! violated subtour is found whenever one exists). Blossoms by the Padberg–Hong
+//! odd-component heuristic.
+//!
+//! ## References
+//! - M. Padberg, G. Rinaldi, "Facet identification for the symmetric traveling
+//!   salesman polytope", Mathematical Programming 47, 1990; "A branch-and-cut algorithm
+//!   for the resolution of large-scale symmetric traveling salesman problems", SIAM
+//!   Review 33(1), 1991 (shrinking).
+//! - M. Padberg, S. Hong, "On the symmetric travelling salesman problem: a computational
+//!   study", Mathematical Programming Study 12, 1980 (odd components as blossoms).
+//! - M. Stoer, F. Wagner, "A simple min-cut algorithm", JACM 44(4), 1997.
+//! - D. Applegate, R. Bixby, V. Chvátal, W. Cook, *The Traveling Salesman Problem: A
+//!   Computational Study*, Princeton 2006 (ch. 6–7, the same cascade in Concorde).
+
+use super::cuts::Cut;
+
+/// Values below this count as zero, above 1 − this as one.
+pub(crate) const EPS: f64 = 1e-6;
+/// A subtour cut is violated when x(δ(S)) < 2 − this.
+pub(crate) const VIOLATION: f64 = 1e-4;
+
+/// Disjoint sets with path halving.
+pub(crate) struct UnionFind(Vec<usize>);
+
+impl UnionFind {
+    pub(crate) fn new(n: usize) -> Self {
+        UnionFind((0..n).collect())
+    }
+    pub(crate) fn find(&mut self, mut v: usize) -> usize {
+        while self.0[v] != v {
+            self.0[v] = self.0[self.0[v]];
+            v = self.0[v];
+        }
+        v
+    }
+    /// Joins the sets of u and v; false when they were one already.
+    pub(crate) fn union(&mut self, u: usize, v: usize) -> bool {
+        let (a, b) = (self.find(u), self.find(v));
+        if a == b {
+            return false;
+        }
+        self.0[a] = b;
+        true
+    }
+}
+
+/// The connected components of the support graph (edges with x > EPS).
+pub(crate) fn components(n: usize, x: &[(usize, usize, f64)]) -> Vec<Vec<usize>> {
+    let mut uf = UnionFind::new(n);
+    for &(u, v, val) in x {
+        if val > EPS {
+            uf.union(u, v);
+        }
+    }
+    let mut by_root: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for v in 0..n {
+        let r = uf.find(v);
+        by_root[r].push(v);
+    }
+    by_root.into_iter().filter(|c| !c.is_empty()).collect()
+}
+
+/// Violated subtour cuts at `x`; empty exactly when x(δ(S)) ≥ 2 − [`VIOLATION`] for
+/// every proper nonempty S.
+///
+/// # Complexity
+/// O(n + m) for the components; O(n'³) for Stoer–Wagner on the n' nodes left after
+/// shrinking.
+pub(crate) fn subtour_cuts(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
+    let comps = components(n, x);
+    if comps.len() > 1 {
+        let mut cuts: Vec<Cut> = comps.into_iter().map(|c| Cut::subtour(c, n)).collect();
+        dedup(&mut cuts);
+        return cuts;
+    }
+    // Shrink edges at 1 (Padberg–Rinaldi): with every degree at 2, a violated cut that
+    // separates the two ends of a 1-edge can be moved to one that does not.
+    let mut uf = UnionFind::new(n);
+    for &(u, v, val) in x {
+        if val >= 1.0 - EPS {
+            uf.union(u, v);
+        }
+    }
+    let mut id = vec![usize::MAX; n];
+    let mut members: Vec<Vec<usize>> = Vec::new();
+    for v in 0..n {
+        let r = uf.find(v);
+        if id[r] == usize::MAX {
+            id[r] = members.len();
+            members.push(Vec::new());
+        }
+        id[v] = id[r];
+        members[id[v]].push(v);
+    }
+    let m = members.len();
+    if m < 2 {
+        return Vec::new();
+    }
+    let mut w = vec![0.0f64; m * m];
+    for &(u, v, val) in x {
+        let (a, b) = (id[u], id[v]);
+        if a != b && val > EPS {
+            w[a * m + b] += val;
+            w[b * m + a] += val;
+        }
+    }
+    let mut cuts = Vec::new();
+    for set in stoer_wagner_phase_cuts(m, &mut w, &mut members, 2.0 - VIOLATION) {
+        cuts.push(Cut::subtour(set, n));
+    }
+    dedup(&mut cuts);
+    cuts
+}
+
+/// Runs Stoer–Wagner on the dense weights `w` (m × m, destroyed) with node groups
+/// `members`; returns the groups of every phase cut lighter than `limit`.
+fn stoer_wagner_phase_cuts(
+    m: usize,
+    w: &mut [f64],
+    members: &mut [Vec<usize>],
+    limit: f64,
+) -> Vec<Vec<usize>> {
+    let mut alive: Vec<usize> = (0..m).collect();
+    let mut out = Vec::new();
+    let mut key = vec![0.0f64; m];
+    let mut added = vec![false; m];
+    while alive.len() > 1 {
+        for &v in &alive {
+            key[v] = 0.0;
+            added[v] = false;
+        }
+        let mut prev = alive[0];
+        let mut last = alive[0];
+        added[last] = true;
+        for &v in &alive {
+            key[v] += w[last * m + v];
+        }
+        for _ in 1..alive.len() {
+            let mut best = usize::MAX;
+            for &v in &alive {
+                if !added[v] && (best == usize::MAX || key[v] > key[best]) {
+                    best = v;
+                }
+            }
+            prev = last;
+            last = best;
+            added[best] = true;
+            for &v in &alive {
+                if !added[v] {
+                    key[v] += w[best * m + v];
+                }
+            }
+        }
+        // The cut of the phase: `last` against everything else.
+        if key[last] < limit {
+            out.push(members[last].clone());
+        }
+        // Merge `last` into `prev`.
+        let moved = std::mem::take(&mut members[last]);
+        members[prev].extend(moved);
+        for &v in &alive {
+            let add = w[last * m + v];
+            w[prev * m + v] += add;
+            w[v * m + prev] += add;
+        }
+        w[prev * m + prev] = 0.0;
+        alive.retain(|&v| v != last);
+    }
+    out
+}
+
+/// Violated blossoms by the Padberg–Hong odd-component heuristic: each component H of
+/// the fractional edges, with the edges at 1 leaving H as teeth.
+pub(crate) fn blossom_cuts(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
+    let mut uf = UnionFind::new(n);
+    let mut frac_node = vec![false; n];
+    for &(u, v, val) in x {
+        if val > EPS && val < 1.0 - EPS {
+            uf.union(u, v);
+            frac_node[u] = true;
+            frac_node[v] = true;
+        }
+    }
+    let mut one_edges: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &(u, v, val) in x {
+        if val >= 1.0 - EPS {
+            one_edges[u].push(v);
+            one_edges[v].push(u);
+        }
+    }
+    let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for v in (0..n).filter(|&v| frac_node[v]) {
+        let r = uf.find(v);
+        groups[r].push(v);
+    }
+    let mut cuts = Vec::new();
+    let mut inside = vec![false; n];
+    for handle in groups.into_iter().filter(|g| g.len() >= 3) {
+        let mut handle = handle;
+        for &v in &handle {
+            inside[v] = true;
+        }
+        // Teeth; an outside node with two teeth joins the handle (parity unchanged).
+        loop {
+            let mut hits: Vec<(usize, usize)> = Vec::new();
+            for &v in &handle {
+                for &w in &one_edges[v] {
+                    if !inside[w] {
+                        hits.push((w, v));
+                    }
+                }
+            }
+            hits.sort_unstable();
+            let shared: Vec<usize> = hits
+                .windows(2)
+                .filter(|p| p[0].0 == p[1].0)
+                .map(|p| p[0].0)
+                .collect();
+            if shared.is_empty() {
+                let teeth: Vec<(usize, usize)> =
+                    hits.iter().map(|&(w, v)| (w.min(v), w.max(v))).collect();
+                if teeth.len() >= 3 && teeth.len() % 2 == 1 {
+                    let cut = Cut::blossom(handle.clone(), teeth);
+                    if cut.lhs(n, x) > cut.rhs + VIOLATION {
+                        cuts.push(cut);
+                    }
+                }
+                break;
+            }
+            for w in shared {
+                if !inside[w] {
+                    inside[w] = true;
+                    handle.push(w);
+                }
+            }
+        }
+        for &v in &handle {
+            inside[v] = false;
+        }
+    }
+    cuts
+}
+
+/// Removes duplicate cuts.
+fn dedup(cuts: &mut Vec<Cut>) {
+    cuts.sort_by(|a, b| a.set.cmp(&b.set).then(a.teeth.cmp(&b.teeth)));
+    cuts.dedup_by(|a, b| a.set == b.set && a.teeth == b.teeth);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// x(δ(S)) for S given as a bit mask.
+    fn cut_value(mask: u32, x: &[(usize, usize, f64)]) -> f64 {
+        x.iter()
+            .filter(|&&(u, v, _)| ((mask >> u) & 1) != ((mask >> v) & 1))
+            .map(|&(_, _, val)| val)
+            .sum()
+    }
+
+    fn brute_min_cut(n: usize, x: &[(usize, usize, f64)]) -> f64 {
+        (1..(1u32 << n) - 1)
+            .map(|m| cut_value(m, x))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn delta(cut: &Cut, n: usize, x: &[(usize, usize, f64)]) -> f64 {
+        let mask = cut.set.iter().fold(0u32, |m, &v| m | (1 << v));
+        assert!(cut.set.len() < n && !cut.set.is_empty());
+        cut_value(mask, x)
+    }
+
+    prop_compose! {
+        /// A fractional point with every degree exactly 2: a random convex combination
+        /// of two permutations' cycle covers (each a union of cycles of length ≥ 3 or
+        /// a tour), so subtours are likely.
+        fn degree_two_point()(n in 5usize..11, p in proptest::collection::vec(any::<u32>(), 22),
+                              split in proptest::collection::vec(3usize..6, 4), lam in 0.1f64..0.9)
+            -> (usize, Vec<(usize, usize, f64)>) {
+            let covers: Vec<Vec<(usize, usize)>> = (0..2).map(|c| {
+                // A random permutation cut into cycles of the given lengths.
+                let mut perm: Vec<usize> = (0..n).collect();
+                for i in (1..n).rev() {
+                    let j = (p[c * 11 + i] as usize) % (i + 1);
+                    perm.swap(i, j);
+                }
+                let mut edges = Vec::new();
+                let mut start = 0;
+                let mut k = 0;
+                while start < n {
+                    let mut len = split[(k + c) % 4].min(n - start);
+                    if n - start - len < 3 { len = n - start; }
+                    for i in 0..len {
+                        let (a, b) = (perm[start + i], perm[start + (i + 1) % len]);
+                        edges.push((a.min(b), a.max(b)));
+                    }
+                    start += len;
+                    k += 1;
+                }
+                edges
+            }).collect();
+            let mut x: Vec<(usize, usize, f64)> = Vec::new();
+            for (c, w) in [(0, lam), (1, 1.0 - lam)] {
+                for &(u, v) in &covers[c] {
+                    match x.iter_mut().find(|e| e.0 == u && e.1 == v) {
+                        Some(e) => e.2 += w,
+                        None => x.push((u, v, w)),
+                    }
+                }
+            }
+            (n, x)
+        }
+    }
+
+    proptest! {
+        /// Exactness: a violated subtour is reported iff the brute-force minimum cut
+        /// is below 2, every reported cut is violated, and the minimum is among them.
+        #[test]
+        fn subtour_separation_is_exact((n, x) in degree_two_point()) {
+            let best = brute_min_cut(n, &x);
+            let cuts = subtour_cuts(n, &x);
+            prop_assert_eq!(cuts.is_empty(), best >= 2.0 - VIOLATION, "min cut {}", best);
+            let mut found = f64::INFINITY;
+            for c in &cuts {
+                let d = delta(c, n, &x);
+                prop_assert!(d < 2.0 - VIOLATION, "reported cut of value {}", d);
+                found = found.min(d);
+            }
+            if !cuts.is_empty() {
+                prop_assert!((found - best).abs() < 1e-9, "found {} best {}", found, best);
+            }
+        }
+
+        /// Every blossom reported is violated and has an odd number (≥ 3) of teeth.
+        #[test]
+        fn blossoms_are_violated((n, x) in degree_two_point()) {
+            for c in blossom_cuts(n, &x) {
+                prop_assert!(c.lhs(n, &x) > c.rhs + VIOLATION);
+                prop_assert!(c.teeth.len() % 2 == 1 && c.teeth.len() >= 3);
+            }
+        }
+    }
+
+    #[test]
+    fn two_triangles_give_their_subtours() {
+        let x = [
+            (0, 1, 1.0),
+            (1, 2, 1.0),
+            (0, 2, 1.0),
+            (3, 4, 1.0),
+            (4, 5, 1.0),
+            (3, 5, 1.0),
+        ];
+        let cuts = subtour_cuts(6, &x);
+        assert_eq!(cuts.len(), 1, "{cuts:?}");
+        assert_eq!(cuts[0].set.len(), 3);
+    }
+
+    #[test]
+    fn connected_point_with_a_light_cut() {
+        // Two triangles joined by two half edges: connected, x(δ) = 1 for each side.
+        let x = [
+            (0, 1, 1.0),
+            (1, 2, 0.5),
+            (0, 2, 0.5),
+            (3, 4, 1.0),
+            (4, 5, 0.5),
+            (3, 5, 0.5),
+            (2, 5, 0.5),
+            (1, 4, 0.5),
+            (0, 3, 0.0),
+        ];
+        let cuts = subtour_cuts(6, &x);
+        assert!(!cuts.is_empty());
+        assert!(cuts.iter().all(|c| c.set.len() == 3));
+    }
+
+    #[test]
+    fn the_classic_blossom_is_found() {
+        // Triangle 0-1-2 at 1/2, teeth 0-3, 1-4, 2-5 at 1, outer triangle 3-4-5 at 1/2.
+        let x = [
+            (0, 1, 0.5),
+            (1, 2, 0.5),
+            (0, 2, 0.5),
+            (0, 3, 1.0),
+            (1, 4, 1.0),
+            (2, 5, 1.0),
+            (3, 4, 0.5),
+            (4, 5, 0.5),
+            (3, 5, 0.5),
+        ];
+        assert!(subtour_cuts(6, &x).is_empty());
+        let b = blossom_cuts(6, &x);
+        assert!(!b.is_empty());
+    }
+}
