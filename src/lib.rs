@@ -61,6 +61,7 @@ pub const BUILTIN_PLUGINS: &[(&str, &str)] = &[
     ("strategy", "auto"),
     ("strategy", "dp"),
     ("strategy", "bnb"),
+    ("strategy", "bnc"),
     ("strategy", "astar-mst"),
     ("strategy", "milp"),
 ];

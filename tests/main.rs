@@ -16,6 +16,8 @@ mod common;
 mod bad_input;
 #[path = "it/bench.rs"]
 mod bench;
+#[path = "it/bnc.rs"]
+mod bnc;
 #[path = "it/budget.rs"]
 mod budget;
 #[path = "it/dp_props.rs"]

@@ -2,7 +2,8 @@
 //! `common`: on small random instances `dp`, `bnb` (every lower bound × every bounder)
 //! and `astar-mst` agree with a brute force over Floyd–Warshall; every lower bound of
 //! `copath_solvers::bounds` ≤ the optimal completion ≤ every bounder's cost; limits never
-//! fake a proof; and the published TSPLIB optima through the CLI.
+//! fake a proof; and the published TSPLIB optima through the CLI. With the `highs`
+//! feature, `bnc` joins the exact lineup and the limit checks.
 
 use std::ffi::OsString;
 use std::sync::Arc;
@@ -591,6 +592,11 @@ proptest! {
         let astar = run(&inst, "astar-mst", None, None, Limits::NONE);
         prop_assert_eq!(astar.strategy.as_str(), "astar-mst");
         check_exact(&case, &astar, optimum, "astar-mst")?;
+        #[cfg(feature = "highs")]
+        for b in ["none", "local-search"] {
+            let r = run(&inst, "bnc", None, Some(b), Limits::NONE);
+            check_exact(&case, &r, optimum, &format!("bnc bounder={b}"))?;
+        }
     }
 
     /// Every lower bound ≤ the optimal completion, at the root and along random orders.
@@ -621,6 +627,11 @@ proptest! {
         }
         let r = run(&inst, "astar-mst", None, None, limits);
         check_limited(&case, &r, optimum, &format!("astar-mst {limits:?}"))?;
+        #[cfg(feature = "highs")]
+        for b in ["none", "local-search"] {
+            let r = run(&inst, "bnc", None, Some(b), limits);
+            check_limited(&case, &r, optimum, &format!("bnc bounder={b} {limits:?}"))?;
+        }
     }
 }
 

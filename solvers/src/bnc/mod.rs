@@ -144,15 +144,21 @@ impl SearchStrategy for BranchAndCut {
         true
     }
 
+    /// Exact with HiGHS; without it `bnc` refuses every instance, so it is no
+    /// contender of `verify`.
+    fn is_exact(&self) -> bool {
+        cfg!(feature = "highs")
+    }
+
+    /// Refuses every instance in a build without the `highs` feature.
     fn check_size(&self, _problem: &Problem) -> Result<()> {
         if cfg!(feature = "highs") {
             Ok(())
         } else {
-            Err(Error::Backend {
+            Err(Error::TooLarge {
                 strategy: "bnc".into(),
-                backend: "highs".into(),
-                message: "bnc needs the HiGHS LP engine: build copath with `--features highs` \
-                          (or use `milp`, `bnb` or `dp`)"
+                message: "bnc needs the HiGHS LP engine, which this build lacks: build copath \
+                          with `--features highs` (or use `milp`, `bnb` or `dp`)"
                     .into(),
             })
         }

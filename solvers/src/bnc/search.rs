@@ -619,13 +619,14 @@ impl<'a> BranchAndCut<'a> {
     /// Runs the search to the proof or to a limit.
     pub(crate) fn run(mut self) -> Result<SearchResult> {
         let mut open = BinaryHeap::new();
+        // Costs are ≥ 0: 0 bounds every tour before any LP.
         open.push(Node {
-            bound: f64::NEG_INFINITY,
+            bound: 0.0,
             depth: 0,
             fix: Vec::new(),
         });
         let mut stopped = None;
-        let mut root_bound = f64::NEG_INFINITY;
+        let mut root_bound = 0.0;
         // The smallest bound of a node left unfinished by a stop.
         let mut cut_short = f64::INFINITY;
         while let Some(node) = open.pop() {
