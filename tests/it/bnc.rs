@@ -37,7 +37,11 @@ mod with_highs {
     /// length, except brazil58, whose matrix breaks the triangle inequality so that
     /// the optimal *walk* (through the closure) is shorter than the published tour.
     fn expected(name: &str, published: f64) -> f64 {
-        if name == "brazil58" { 25386.0 } else { published }
+        if name == "brazil58" {
+            25386.0
+        } else {
+            published
+        }
     }
 
     #[test]
@@ -74,7 +78,12 @@ mod with_highs {
 
     /// A complete graph on `t` terminals from a cost function; start 0, dest t − 1
     /// (or 0 when `tour`), every other node mandatory.
-    fn complete_instance(t: usize, directed: bool, tour: bool, cost: impl Fn(usize, usize) -> f64) -> Instance {
+    fn complete_instance(
+        t: usize,
+        directed: bool,
+        tour: bool,
+        cost: impl Fn(usize, usize) -> f64,
+    ) -> Instance {
         let mut b = GraphBuilder::new(t, directed);
         for u in 0..t {
             for v in 0..t {

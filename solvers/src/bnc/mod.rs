@@ -30,6 +30,10 @@
 //! - D. Applegate, R. Bixby, V. Chvátal, W. Cook, *The Traveling Salesman Problem: A
 //!   Computational Study*, Princeton 2006.
 
+// Without HiGHS only the refusal is reachable; the pure-Rust parts (tour graph, cuts,
+// separation, heuristics) stay compiled and unit-tested.
+#![cfg_attr(not(feature = "highs"), allow(dead_code))]
+
 pub(crate) mod cuts;
 pub(crate) mod graph;
 pub(crate) mod heuristic;
@@ -196,6 +200,12 @@ impl BranchAndCut {
             }
             _ => heuristic::initial_order(c),
         };
+        if self.settings.progress {
+            eprintln!(
+                "bnc: start incumbent {cost:.6} after {:.3}s",
+                ctx.clock.elapsed().as_secs_f64()
+            );
+        }
         let incumbent = cost.is_finite().then_some((order, cost));
         let r = search::BranchAndCut::new(&g, c, ctx.clock, self.settings, incumbent)?.run()?;
         if self.settings.progress {

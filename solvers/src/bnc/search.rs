@@ -475,12 +475,13 @@ impl<'a> BranchAndCut<'a> {
             }
             // Cuts and columns settled: the LP optimum is a valid bound up to its
             // tolerances; `bound` is the safe one.
-            if root && (self.nodes == 1 || self.ub.is_infinite()) || self.nodes % 8 == 0 {
-                if let Some((order, cost)) = lp_guided_order(self.g, self.c, &x) {
-                    self.record(order, cost);
-                    if self.prunes(bound) {
-                        return Ok((NodeEnd::Pruned, bound));
-                    }
+            let guide = root || self.ub.is_infinite() || self.nodes.is_multiple_of(8);
+            if let Some((order, cost)) =
+                guide.then(|| lp_guided_order(self.g, self.c, &x)).flatten()
+            {
+                self.record(order, cost);
+                if self.prunes(bound) {
+                    return Ok((NodeEnd::Pruned, bound));
                 }
             }
             let integral = x.iter().all(|e| e.2 > 1.0 - EPS);

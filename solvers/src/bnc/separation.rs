@@ -359,24 +359,26 @@ mod tests {
             (4, 5, 1.0),
             (3, 5, 1.0),
         ];
+        // One cut per component (the two are the same cut under the degree
+        // equations; both are valid rows).
         let cuts = subtour_cuts(6, &x);
-        assert_eq!(cuts.len(), 1, "{cuts:?}");
-        assert_eq!(cuts[0].set.len(), 3);
+        assert!(!cuts.is_empty() && cuts.len() <= 2, "{cuts:?}");
+        assert!(cuts.iter().all(|c| c.set.len() == 3), "{cuts:?}");
     }
 
     #[test]
     fn connected_point_with_a_light_cut() {
-        // Two triangles joined by two half edges: connected, x(δ) = 1 for each side.
+        // Two paths 0-1-2 and 3-4-5 at 1, closed by half edges, joined by two half
+        // edges: every degree 2, connected, x(δ({0, 1, 2})) = 1.
         let x = [
             (0, 1, 1.0),
-            (1, 2, 0.5),
+            (1, 2, 1.0),
             (0, 2, 0.5),
             (3, 4, 1.0),
-            (4, 5, 0.5),
+            (4, 5, 1.0),
             (3, 5, 0.5),
+            (0, 3, 0.5),
             (2, 5, 0.5),
-            (1, 4, 0.5),
-            (0, 3, 0.0),
         ];
         let cuts = subtour_cuts(6, &x);
         assert!(!cuts.is_empty());
