@@ -394,13 +394,12 @@ impl<'a> BranchAndCut<'a> {
         self.root = Some((rb, rc));
     }
 
-    fn seconds_left(&self) -> Option<f64> {
-        self.clock.remaining().map(|d| d.as_secs_f64())
-    }
-
     fn solve_lp(&mut self) -> Result<LpStatus> {
         self.lp_solves += 1;
-        self.lp.solve(self.seconds_left())
+        // HiGHS measures its time limit over the life of the instance, not per solve:
+        // the clock is checked between solves instead (each takes well under a second
+        // at these sizes).
+        self.lp.solve(None)
     }
 
     /// Runs the cutting and pricing loop of one node.
