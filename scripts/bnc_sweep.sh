@@ -5,6 +5,7 @@
 # optimum, bnc status, cost, seconds to proof, root LP bound and its gap to the optimum,
 # B&B nodes, cuts (subtour + blossom), then bnb's status, seconds and nodes.
 #   scripts/bnc_sweep.sh [MAX_CITIES=200] [TIME_LIMIT_SECS=60] [BNB_MAX=150] [BNB_LIMIT_SECS=60]
+#   ONLY="a280 lin318 pcb442 pr1002" scripts/bnc_sweep.sh 1002 600 0   # named ones only
 # Needs the `highs` feature (cmake and libclang to build HiGHS).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,8 +14,9 @@ limit=${2:-60}
 bnb_max=${3:-150}
 bnb_limit=${4:-60}
 data=${COPATH_DATA_DIR:-data}
-bin=${CARGO_TARGET_DIR:-target}/release/copath
-cargo build --release --quiet --features highs
+# COPATH_BIN: a copath built with `--features highs` (default: build one).
+bin=${COPATH_BIN:-${CARGO_TARGET_DIR:-target}/release/copath}
+[ -n "${COPATH_BIN:-}" ] || cargo build --release --quiet --features highs
 echo "| instance | cities | optimum | bnc status | cost | bnc s | root bound | root gap % | nodes | cuts | bnb status | bnb s | bnb nodes |"
 echo "|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---|---:|---:|"
 for dir in "$data/tsplib" "$data/tsplib-large"; do
@@ -23,6 +25,8 @@ for dir in "$data/tsplib" "$data/tsplib-large"; do
   tail -n +2 "$dir/OPTIMA.tsv" | while IFS= read -r line; do
     name=$(cut -f1 <<<"$line"); dim=$(cut -f2 <<<"$line"); opt=$(cut -f"$col" <<<"$line")
     [ "$dim" -le "$max" ] || continue
+    # ONLY="a280 lin318": just these instances.
+    if [ -n "${ONLY:-}" ] && ! grep -qw "$name" <<<"$ONLY"; then continue; fi
     [ -f "$dir/$name.tsp" ] || continue
     # Instances of both folders are listed once (the small folder first).
     if [ "$dir" = "$data/tsplib-large" ] && [ -f "$data/tsplib/$name.tsp" ]; then continue; fi
@@ -30,26 +34,27 @@ for dir in "$data/tsplib" "$data/tsplib-large"; do
     out=$("$bin" solve "$dir/$name.tsp" --strategy bnc --time-limit "$limit" --option progress=true 2>/tmp/bnc_sweep.err || true)
     t1=$(date +%s.%N)
     trace=$(grep '^bnc: done' /tmp/bnc_sweep.err | tail -1 || true)
-    bnb='{}'
+    bnb=''
     b0=0; b1=0
     if [ "$dim" -le "$bnb_max" ]; then
       b0=$(date +%s.%N)
-      bnb=$("$bin" solve "$dir/$name.tsp" --strategy bnb --bounder local-search --time-limit "$bnb_limit" 2>/dev/null || echo '{}')
+      bnb=$("$bin" solve "$dir/$name.tsp" --strategy bnb --bounder local-search --time-limit "$bnb_limit" 2>/dev/null || true)
       b1=$(date +%s.%N)
     fi
     python3 - "$name" "$dim" "$opt" "$t0" "$t1" "$out" "$trace" "$bnb" "$b0" "$b1" <<'PY'
 import json, re, sys
 name, dim, opt, t0, t1, out, trace, bnb, b0, b1 = sys.argv[1:]
 try:
-    r = json.loads(out)
-except ValueError:
+    r = json.loads(out.strip().splitlines()[0])
+except (ValueError, IndexError):
     r = {"status": "error", "stats": {}}
 m = re.search(r"root bound (\S+) cuts (\d+)\+(\d+)", trace)
 root = float(m.group(1)) if m else float("nan")
 cuts = f"{m.group(2)}+{m.group(3)}" if m else "-"
 gap = 100.0 * (float(opt) - root) / float(opt)
 cost = f"{r['cost']:g}" if r.get("cost") is not None else "-"
-b = json.loads(bnb)
+bl = bnb.strip().splitlines()[0] if bnb.strip() else ""
+b = json.loads(bl) if bl.startswith("{") else {}
 if b:
     bs, bt, bn = b.get("status", "error"), f"{float(b1) - float(b0):.2f}", str(b.get("stats", {}).get("nodes", "-"))
 else:

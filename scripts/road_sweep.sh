@@ -10,8 +10,9 @@ cd "$(dirname "$0")/.."
 limit=${1:-60}
 nodes=${2:-2000}
 strategies=${3:-"bnc auto milp dp"}
-bin=${CARGO_TARGET_DIR:-target}/release/copath
-cargo build --release --quiet --features highs
+# COPATH_BIN: a copath built with `--features highs` (default: build one).
+bin=${COPATH_BIN:-${CARGO_TARGET_DIR:-target}/release/copath}
+[ -n "${COPATH_BIN:-}" ] || cargo build --release --quiet --features highs
 dir=$(mktemp -d)
 "$bin" gen graph --kind geometric --nodes "$nodes" --seed 3 --out "$dir/graph.json"
 for m in 20 50 100; do
@@ -23,11 +24,12 @@ for m in 20 50 100; do
   for i in 0 1 2; do
     f="$dir/road-M$m-s1-$i.json"
     for s in $strategies; do
-      out=$("$bin" solve "$f" --strategy "$s" --time-limit "$limit" 2>/dev/null || echo '{}')
+      out=$("$bin" solve "$f" --strategy "$s" --time-limit "$limit" 2>/dev/null || true)
       python3 - "road-M$m-$i" "$m" "$s" "$out" <<'PY'
 import json, sys
 name, m, s, out = sys.argv[1:]
-r = json.loads(out) if out.strip().startswith("{") else {}
+line = out.strip().splitlines()[0] if out.strip() else ""
+r = json.loads(line) if line.startswith("{") else {}
 st = r.get("stats", {})
 cost = f"{r['cost']:.1f}" if r.get("cost") is not None else "-"
 deleg = f" ({st['delegate']})" if st.get("delegate") else ""
