@@ -15,6 +15,8 @@ bnb_max=${3:-150}
 bnb_limit=${4:-60}
 data=${COPATH_DATA_DIR:-data}
 # COPATH_BIN: a copath built with `--features highs` (default: build one).
+err=$(mktemp)
+trap 'rm -f "$err"' EXIT
 bin=${COPATH_BIN:-${CARGO_TARGET_DIR:-target}/release/copath}
 [ -n "${COPATH_BIN:-}" ] || cargo build --release --quiet --features highs
 echo "| instance | cities | optimum | bnc status | cost | bnc s | root bound | root gap % | nodes | cuts | bnb status | bnb s | bnb nodes |"
@@ -31,9 +33,9 @@ for dir in "$data/tsplib" "$data/tsplib-large"; do
     # Instances of both folders are listed once (the small folder first).
     if [ "$dir" = "$data/tsplib-large" ] && [ -f "$data/tsplib/$name.tsp" ]; then continue; fi
     t0=$(date +%s.%N)
-    out=$("$bin" solve "$dir/$name.tsp" --strategy bnc --time-limit "$limit" --option progress=true 2>/tmp/bnc_sweep.err || true)
+    out=$("$bin" solve "$dir/$name.tsp" --strategy bnc --time-limit "$limit" --option progress=true 2>"$err" || true)
     t1=$(date +%s.%N)
-    trace=$(grep '^bnc: done' /tmp/bnc_sweep.err | tail -1 || true)
+    trace=$(grep "^bnc: done" "$err" | tail -1 || true)
     bnb=''
     b0=0; b1=0
     if [ "$dim" -le "$bnb_max" ]; then

@@ -18,7 +18,8 @@
 //! Options: `neighbours` (candidate edges per node, default 10), `strong` (strong
 //! branching candidates, default 6), `strong-depth` (depth down to which strong
 //! branching runs, default 4), `node-rounds` (blossom rounds per tree node, default
-//! 10), `progress` (`true`: a progress line on stderr every 2 s).
+//! 10), `plunge` (`false`: pure best-bound node selection instead of diving into one
+//! child first), `progress` (`true`: a progress line on stderr every 2 s).
 //!
 //! ## References
 //! - G. Dantzig, R. Fulkerson, S. Johnson, "Solution of a large-scale traveling-salesman
@@ -55,6 +56,7 @@ pub(crate) struct Settings {
     pub(crate) strong_candidates: usize,
     pub(crate) strong_depth: usize,
     pub(crate) node_rounds: usize,
+    pub(crate) plunge: bool,
     pub(crate) progress: bool,
 }
 
@@ -65,6 +67,7 @@ impl Default for Settings {
             strong_candidates: 6,
             strong_depth: 4,
             node_rounds: 10,
+            plunge: false,
             progress: false,
         }
     }
@@ -81,7 +84,7 @@ pub struct BranchAndCut {
 
 impl BranchAndCut {
     /// Builds from options (`neighbours`, `strong`, `strong-depth`, `node-rounds`,
-    /// `progress`).
+    /// `plunge`, `progress`).
     ///
     /// # Errors
     /// [`Error::BadOption`] for a value that does not parse or is out of range.
@@ -93,6 +96,7 @@ impl BranchAndCut {
             strong_candidates: options.parse_or(p, "strong", d.strong_candidates)?,
             strong_depth: options.parse_or(p, "strong-depth", d.strong_depth)?,
             node_rounds: options.parse_or(p, "node-rounds", d.node_rounds)?,
+            plunge: options.parse_or(p, "plunge", d.plunge)?,
             progress: options.parse_or(p, "progress", d.progress)?,
         };
         if settings.neighbours == 0 {

@@ -629,7 +629,11 @@ impl<'a> BranchAndCut<'a> {
         let mut root_bound = 0.0;
         // The smallest bound of a node left unfinished by a stop.
         let mut cut_short = f64::INFINITY;
-        while let Some(node) = open.pop() {
+        // Depth first, then best bound: the child on the side the LP leans to is
+        // processed at once (its LP is a few pivots from the parent's), the other
+        // waits in the best-bound queue.
+        let mut next: Option<Node> = None;
+        while let Some(node) = next.take().or_else(|| open.pop()) {
             if self.prunes(node.bound) {
                 continue;
             }
@@ -674,14 +678,21 @@ impl<'a> BranchAndCut<'a> {
                     break;
                 }
                 NodeEnd::Branch(e, fix) => {
-                    for val in [true, false] {
+                    let col = self.col_of[e] as usize;
+                    let up = self.lp.x.get(col).is_some_and(|&v| v >= 0.5);
+                    for val in [!up, up] {
                         let mut f = fix.clone();
                         f.push((e, val));
-                        open.push(Node {
+                        let child = Node {
                             bound,
                             depth: node.depth + 1,
                             fix: f,
-                        });
+                        };
+                        if val == up && self.set.plunge {
+                            next = Some(child);
+                        } else {
+                            open.push(child);
+                        }
                     }
                 }
             }
