@@ -16,7 +16,7 @@ fn local_search_affordable(c: &Closure) -> bool {
 }
 
 /// The start incumbent: nearest neighbour, then the iterated local search with as
-/// many kicks as a budget of a few million move evaluations allows.
+/// many kicks as a budget of move evaluations allows.
 pub(crate) fn initial_order(c: &Closure) -> (Vec<usize>, f64) {
     let mut order = nearest_order(c);
     let k = order.len();
@@ -24,14 +24,15 @@ pub(crate) fn initial_order(c: &Closure) -> (Vec<usize>, f64) {
         let cost = c.order_cost(&order);
         return (order, cost);
     }
-    // A kick costs a local-search pass or two, O(k²) (O(k³) asymmetric): a few
-    // million move evaluations in all; the LP-guided tours do the rest.
-    let per_kick = if c.is_symmetric() {
-        k * k
+    // A kick costs a local-search pass or two, O(k²) (O(k³) asymmetric): 5·10⁶
+    // move evaluations in all when symmetric, 10⁶ when not (the LP-guided tours do
+    // the rest, and directed instances are wanted in milliseconds).
+    let (per_kick, budget) = if c.is_symmetric() {
+        (k * k, 5_000_000)
     } else {
-        k * k * k / 4
+        (k * k * k / 4, 1_000_000)
     };
-    let kicks = crate::bounders::default_kicks(k).min(1_000_000 / per_kick.max(1));
+    let kicks = crate::bounders::default_kicks(k).min(budget / per_kick.max(1));
     let cost = iterated(c, &mut order, kicks, 0x5eed);
     (order, cost)
 }

@@ -413,6 +413,7 @@ impl<'a> BranchAndCut<'a> {
         // The Lagrangian bound of the last duals alone (reduced-cost fixing needs it).
         let mut lagr: f64;
         let mut rounds = 0;
+        let mut widened = false;
         loop {
             if self.clock.time_up() {
                 return Ok((NodeEnd::Stopped, bound));
@@ -422,16 +423,24 @@ impl<'a> BranchAndCut<'a> {
                 LpStatus::Infeasible => {
                     // Infeasible over the columns at hand: bring in every absent edge
                     // still allowed, then it is a proof.
-                    let absent: Vec<usize> = (0..self.n * self.n)
+                    // The cheapest 5n by the last reduced costs first, all of them
+                    // on a second failure.
+                    let mut absent: Vec<(f64, usize)> = (0..self.n * self.n)
                         .filter(|&e| {
                             let (u, v) = (e / self.n, e % self.n);
                             u < v && self.glob[e].1 && self.col_of[e] == NONE
                         })
+                        .map(|e| (self.rc[e], e))
                         .collect();
                     if absent.is_empty() {
                         return Ok((NodeEnd::Pruned, f64::INFINITY));
                     }
-                    for e in absent {
+                    if !widened && absent.len() > 5 * self.n {
+                        absent.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        absent.truncate(5 * self.n);
+                    }
+                    widened = true;
+                    for (_, e) in absent {
                         self.add_column(e)?;
                     }
                     continue;
