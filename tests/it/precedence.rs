@@ -382,7 +382,8 @@ fn milp_serves_in_precedence_order_in_both_formulations() {
 
 #[test]
 fn verify_runs_every_row_on_a_precedence_instance() {
-    // No row is skipped as unsupported: milp takes precedence in both formulations.
+    // No row is skipped as unsupported but `bnc`'s (it declares mandatory nodes only
+    // and refuses precedence): milp takes precedence in both formulations.
     let dir = tempdir();
     let f = write_json(
         dir.path(),
@@ -391,7 +392,13 @@ fn verify_runs_every_row_on_a_precedence_instance() {
     );
     let r = copath([OsStr::new("verify"), f.as_os_str()]);
     r.assert_code(exit::SOLVED).assert_no_panic();
-    assert!(!r.stdout.contains("skipped"), "{}", r.stdout);
+    assert!(
+        !r.stdout
+            .lines()
+            .any(|l| l.contains("skipped") && !l.trim_start().starts_with("bnc ")),
+        "{}",
+        r.stdout
+    );
     for label in ["milp(closure", "milp(graph"] {
         let row = r
             .stdout
