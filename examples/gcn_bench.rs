@@ -155,11 +155,11 @@ fn main() -> anyhow::Result<()> {
 fn tch_latency(model: &GcnModel, p: &Problem) -> anyhow::Result<()> {
     copath::models::train::set_threads(1);
     let reference = copath::models::train::TchGcn::new(model)?;
-    let set = p.mandatory.iter().fold(0u64, |acc, &v| acc | 1 << v);
+    let set = p.mandatory().iter().fold(0u64, |acc, &v| acc | 1 << v);
     let reps = 2000;
     let t0 = Instant::now();
     for _ in 0..reps {
-        std::hint::black_box(reference.logits(p.start, p.dest, set));
+        std::hint::black_box(reference.logits(p.start(), p.dest(), set));
     }
     println!(
         "inference (libtorch, 1 thread): {:.1} µs per forward pass",

@@ -70,7 +70,7 @@ fn main() -> anyhow::Result<()> {
         let with_ls = solve(&inst, bnb.as_ref(), Some(local.as_ref()), Limits::NONE)?;
         println!(
             "{}: optimum {:.1}; gcn bound {:.1} ({} nodes), local-search bound {:.1} ({} nodes)",
-            inst.name,
+            inst.name(),
             with_gcn.cost.context("bnb proves the optimum")?,
             with_gcn.stats.upper_bound.unwrap_or(f64::NAN),
             with_gcn.stats.nodes,

@@ -6,11 +6,18 @@ use copath_framework::{
 };
 
 use crate::bnb::BranchAndBound;
+use crate::bnc::BranchAndCut;
 use crate::bounders::{default_kicks, iterated_within, nearest_order};
 use crate::held_karp::HeldKarp;
+use crate::milp::{CLOSURE_MAX_MANDATORY_MICROLP, Milp};
 
 /// The label budget of `dp` under `auto` with resources (bnb takes over beyond it).
 pub const AUTO_LABEL_BYTES: u64 = 96 << 20;
+
+/// `auto` uses `bnc` above this |M| on a symmetric closure (with HiGHS).
+pub const BNC_MIN_SYMMETRIC: usize = 40;
+/// `auto` uses `bnc` from this |M| on an asymmetric closure (with HiGHS).
+pub const BNC_MIN_ASYMMETRIC: usize = 14;
 
 /// Largest |M| for which `auto` uses `dp` on a symmetric closure.
 pub const DP_MAX_SYMMETRIC: usize = 10;
@@ -25,11 +32,31 @@ pub const DP_MAX_ASYMMETRIC: usize = 16;
 /// closures (directed graphs) `bnb` falls back to the weaker assignment bound, so `dp`
 /// is kept up to |M| = 16. With resource constraints (time windows, loads) the
 /// labelling `dp` runs first within a label budget of [`AUTO_LABEL_BYTES`], and `bnb`
-/// takes over when it runs out. The chosen strategy is reported in `stats.delegate`.
+/// takes over when it runs out.
+///
+/// Without resources or precedence the LP-based strategies take the instances where
+/// they are orders of magnitude faster (`scripts/bnc_sweep.sh`, `scripts/road_sweep.sh`,
+/// docs/tsplib.md): with HiGHS (feature `highs`), `bnc` for |M| > 40 on symmetric
+/// closures (TSPLIB from 48 cities: bnb from 3 s to unproven at 60 s, bnc ≤ 7.5 s) and
+/// for |M| ≥ 14 on asymmetric ones (directed roads, |M| = 20: dp 0.7 s, bnb unproven at
+/// 60 s, bnc 8–29 ms); without HiGHS, `milp` (closure formulation, microlp) for
+/// 16 < |M| ≤ 100 on asymmetric closures, where `bnb`'s assignment bound is weak. The
+/// chosen strategy is reported in `stats.delegate`.
 #[derive(Debug, Clone)]
 pub struct Auto {
     dp: HeldKarp,
     bnb: BranchAndBound,
+    bnc: BranchAndCut,
+    milp: Milp,
+}
+
+/// An LP-based delegate of `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LpDelegate {
+    /// Branch and cut (HiGHS).
+    Bnc,
+    /// The closure MILP.
+    Milp,
 }
 
 impl Auto {
@@ -41,7 +68,22 @@ impl Auto {
         Ok(Auto {
             dp: HeldKarp::from_options(options)?,
             bnb: BranchAndBound::from_options(options)?,
+            bnc: BranchAndCut::default(),
+            milp: Milp::default(),
         })
+    }
+
+    /// The LP-based strategy `auto` runs on `k` mandatory nodes (no precedence, no
+    /// resources) over a closure of this symmetry, if any; `highs` says whether the
+    /// build has HiGHS.
+    pub fn lp_delegate(k: usize, symmetric: bool, highs: bool) -> Option<LpDelegate> {
+        match (highs, symmetric) {
+            (true, true) => (k > BNC_MIN_SYMMETRIC).then_some(LpDelegate::Bnc),
+            (true, false) => (k >= BNC_MIN_ASYMMETRIC).then_some(LpDelegate::Bnc),
+            (false, true) => None,
+            (false, false) => (k > DP_MAX_ASYMMETRIC && k <= CLOSURE_MAX_MANDATORY_MICROLP)
+                .then_some(LpDelegate::Milp),
+        }
     }
 
     /// Whether `auto` runs `dp` on `k` mandatory nodes over a closure of this symmetry.
@@ -90,6 +132,24 @@ impl SearchStrategy for Auto {
                 });
             }
         }
+        let plain = ctx.problem.resources().is_empty() && !ctx.problem.has_precedence();
+        if plain {
+            let lp = Auto::lp_delegate(k, c.is_symmetric(), cfg!(feature = "highs"));
+            let run = match lp {
+                Some(LpDelegate::Bnc) => Some((&self.bnc as &dyn SearchStrategy, "bnc")),
+                Some(LpDelegate::Milp) if self.milp.check_size(ctx.problem).is_ok() => {
+                    Some((&self.milp as &dyn SearchStrategy, "milp"))
+                }
+                _ => None,
+            };
+            if let Some((s, name)) = run {
+                let o = s.solve(ctx)?;
+                return Ok(SearchOutcome {
+                    delegate: Some(name.into()),
+                    ..o
+                });
+            }
+        }
         let mut out = if fits_dp
             && ctx.problem.resources().is_empty()
             && Auto::prefers_dp(k, c.is_symmetric())
@@ -128,7 +188,7 @@ impl SearchStrategy for Auto {
 copath_framework::inventory::submit! {
     StrategyRegistration::new(
         "auto",
-        "the best exact strategy for the instance: dp for small |M|, else bnb(one-tree) with a local-search bound",
+        "the best exact strategy for the instance: dp for small |M|, bnc/milp where the LP wins, else bnb(one-tree) with a local-search bound",
         |o| Ok(Box::new(Auto::from_options(o)?)),
     )
 }

@@ -9,6 +9,7 @@
 //! | `dp` | strategy | Held–Karp bitmask DP over the terminal closure (a labelling DP with resources), exact |
 //! | `bnb` | strategy | depth-first branch and bound over the mandatory search tree (1-tree, π or no bound), exact |
 //! | `astar-mst` | strategy | forward A* over planning states with the MST heuristic, exact |
+//! | `bnc` | strategy | branch and cut over the closure (HiGHS, `highs` feature), exact |
 //! | `milp` | strategy | MILP through good_lp (microlp; HiGHS with the `highs` feature), exact |
 //! | `none` | bounder | no initial upper bound |
 //! | `nearest` | bounder | nearest-neighbour order over the closure |
@@ -23,6 +24,7 @@
 pub mod astar_mst;
 pub mod auto;
 pub mod bnb;
+pub mod bnc;
 pub mod bounders;
 pub mod bounds;
 pub mod held_karp;
@@ -32,6 +34,7 @@ pub mod milp;
 pub use astar_mst::AStarMst;
 pub use auto::Auto;
 pub use bnb::BranchAndBound;
+pub use bnc::BranchAndCut;
 pub use bounders::{LocalSearch, NearestNeighbour, NoBound};
 pub use held_karp::HeldKarp;
 pub use milp::Milp;
