@@ -56,6 +56,18 @@ const KNOWN_KEYS: &[(&str, &str, &[&str])] = &[
     ),
     ("strategy", "astar-mst", &["memory"]),
     ("strategy", "milp", &["formulation", "backend", "mip-gap"]),
+    (
+        "strategy",
+        "bnc",
+        &[
+            "neighbours",
+            "strong",
+            "strong-depth",
+            "node-rounds",
+            "plunge",
+            "progress",
+        ],
+    ),
     ("bounder", "none", &[]),
     ("bounder", "nearest", &[]),
     ("bounder", "local-search", &["kicks"]),
