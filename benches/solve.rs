@@ -113,7 +113,7 @@ fn strategies_23_m12(c: &mut Criterion) {
             let inst = &closure_only[next % closure_only.len()];
             next += 1;
             let p = copath::Problem::new(inst);
-            black_box(Closure::compute(&p.graph(), &p.terminals()))
+            black_box(Closure::compute(p.graph(), &p.terminals()))
         });
     });
     for (label, strategy, lower_bound, bounder) in [
@@ -175,7 +175,7 @@ fn gcn_23_m12(c: &mut Criterion) {
         .iter()
         .map(|inst| {
             let model = GcnModel::random(
-                &inst.graph(),
+                inst.graph(),
                 Hyper::default(),
                 &GcnModel::base_channels(),
                 1,

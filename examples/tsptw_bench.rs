@@ -27,7 +27,15 @@ use copath::{Closure, Graph};
 
 const WIDTHS: [(&str, f64); 3] = [("tight", 0.05), ("medium", 0.20), ("loose", 0.50)];
 
-const SOLVERS: &[(&str, &str, &[(&str, &str)], &str)] = &[
+/// Label, strategy, options, bounder.
+type Solver = (
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+    &'static str,
+);
+
+const SOLVERS: &[Solver] = &[
     ("dp", "dp", &[], "none"),
     ("bnb(1-tree, ls)", "bnb", &[], "local-search"),
     (

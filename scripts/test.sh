@@ -5,7 +5,8 @@
 #   2. the same suite with every feature: `highs` (the HiGHS backend, built from
 #      source) and `gcn` (training through libtorch, assembled from PyPI wheels by
 #      scripts/setup-libtorch.sh into .libtorch/).
-# Both use the release profile, so they share every dependency build.
+# Both use the release profile, so they share every dependency build. Around them:
+# rustfmt's check first, then clippy (warnings denied) and rustdoc (warnings denied).
 #
 # HiGHS needs cmake and libclang to build. When either is missing and apt-get is
 # available (Debian/Ubuntu, as root or through sudo), they are installed first
@@ -32,6 +33,8 @@ if ((${#missing[@]})); then
     DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+echo "== cargo fmt --all -- --check"
+cargo fmt --all -- --check
 echo "== cargo test --workspace --release"
 cargo test --workspace --release
 echo "== cargo run --release --example custom_constraint"
@@ -42,3 +45,7 @@ libtorch_env="$(scripts/setup-libtorch.sh --env)"
 eval "$libtorch_env"
 echo "== cargo test --workspace --release --features highs,gcn"
 cargo test --workspace --release --features highs,gcn
+echo "== cargo clippy --workspace --all-targets --release -- -D warnings"
+cargo clippy --workspace --all-targets --release -- -D warnings
+echo "== cargo doc --workspace --no-deps (warnings denied)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps

@@ -14,6 +14,8 @@
 //!   Constrained Path-Planning Problems with Graph Convolutional Networks and Optimized
 //!   Tree Search", IROS 2019 (arXiv 2108.01036).
 #![deny(missing_docs)]
+// Unit tests unwrap what they built themselves.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod closure;
 pub mod constraint;

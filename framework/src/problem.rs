@@ -53,10 +53,10 @@ impl Problem {
         for &(a, b) in &rules.precedence {
             // Constraints make both ends mandatory; pairs naming anything else are
             // rejected on load.
-            if let (Some(&ta), Some(&tb)) = (terminal_of.get(&a), terminal_of.get(&b)) {
-                if !predecessors[tb].contains(&ta) {
-                    predecessors[tb].push(ta);
-                }
+            if let (Some(&ta), Some(&tb)) = (terminal_of.get(&a), terminal_of.get(&b))
+                && !predecessors[tb].contains(&ta)
+            {
+                predecessors[tb].push(ta);
             }
         }
         let mut terminals = Vec::with_capacity(mandatory.len() + 2);

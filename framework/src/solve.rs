@@ -210,38 +210,38 @@ pub fn solve_observed(
 
     // A cost budget is enforced here for every strategy: an exact optimum above it
     // proves that no path fits; a limited search's solution above it is no solution.
-    if let Some(p) = &path {
-        if walk_cost(problem.graph(), p).is_some_and(|c| over_budget(problem, c)) {
-            outcome.status = match outcome.status {
-                Status::Optimal => Status::Infeasible,
-                _ if outcome
-                    .lower_bound
-                    .is_some_and(|lb| over_budget(problem, lb)) =>
-                {
-                    Status::Infeasible
-                }
-                _ => Status::Unknown,
-            };
-            if outcome.status == Status::Infeasible {
-                outcome.lower_bound = None;
+    if let Some(p) = &path
+        && walk_cost(problem.graph(), p).is_some_and(|c| over_budget(problem, c))
+    {
+        outcome.status = match outcome.status {
+            Status::Optimal => Status::Infeasible,
+            _ if outcome
+                .lower_bound
+                .is_some_and(|lb| over_budget(problem, lb)) =>
+            {
+                Status::Infeasible
             }
-            outcome.solution = None;
-            outcome.cost = None;
-            path = None;
-            order = None;
+            _ => Status::Unknown,
+        };
+        if outcome.status == Status::Infeasible {
+            outcome.lower_bound = None;
         }
+        outcome.solution = None;
+        outcome.cost = None;
+        path = None;
+        order = None;
     }
 
     let mut cost = None;
     if let (Some(p), Some(o)) = (&path, &order) {
         let v = verify(problem, p, o).map_err(verification)?;
-        if let Some(claimed) = outcome.cost {
-            if !costs_agree(claimed, v.cost) {
-                return Err(verification(format!(
-                    "claimed cost {claimed} but the path costs {}",
-                    v.cost
-                )));
-            }
+        if let Some(claimed) = outcome.cost
+            && !costs_agree(claimed, v.cost)
+        {
+            return Err(verification(format!(
+                "claimed cost {claimed} but the path costs {}",
+                v.cost
+            )));
         }
         cost = Some(v.cost);
     }
@@ -264,12 +264,13 @@ pub fn solve_observed(
         Status::Optimal => cost,
         _ => outcome.lower_bound,
     };
-    if let (Some(c), Some(lb)) = (cost, lower_bound) {
-        if lb > c && !costs_agree(lb, c) {
-            return Err(verification(format!(
-                "lower bound {lb} exceeds the cost {c}"
-            )));
-        }
+    if let (Some(c), Some(lb)) = (cost, lower_bound)
+        && lb > c
+        && !costs_agree(lb, c)
+    {
+        return Err(verification(format!(
+            "lower bound {lb} exceeds the cost {c}"
+        )));
     }
     let gap = match (cost, lower_bound) {
         (Some(c), Some(lb)) => Some(relative_gap(c, lb)),

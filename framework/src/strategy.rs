@@ -247,7 +247,7 @@ impl PluginOptions {
 /// A search strategy: solves an instance and reports how the search ended.
 ///
 /// Required: [`SearchStrategy::name`] and [`SearchStrategy::solve`]. The pipeline
-/// ([`crate::solve`]) computes the closure, runs the bounder, expands and verifies the
+/// ([`crate::solve()`]) computes the closure, runs the bounder, expands and verifies the
 /// answer; a strategy only searches.
 pub trait SearchStrategy: Send + Sync + Debug + DynClone {
     /// The registry name (`dp`, `bnb`, …).

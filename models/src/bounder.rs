@@ -218,7 +218,7 @@ impl UpperBoundProvider for GcnBounder {
     }
 
     fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
-        let model = self.model_for(&ctx.problem.original())?;
+        let model = self.model_for(ctx.problem.original())?;
         let mut scratch = Scratch::default();
         let order = match ctx.closure {
             Some(c) => predict_feasible_order(&model, ctx.problem, c, &mut scratch),

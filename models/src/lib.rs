@@ -12,6 +12,8 @@
 //! - `train` (feature `gcn`): training with libtorch through `tch`, and a libtorch
 //!   forward pass used to cross-check the pure-Rust one.
 #![deny(missing_docs)]
+// Unit tests unwrap what they built themselves.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod bounder;
 pub mod data;

@@ -4,6 +4,8 @@
 //! `type` name; binaries that want them must reference this crate
 //! (`use copath_plugins as _;`), or the linker drops the registrations.
 #![deny(missing_docs)]
+// Unit tests unwrap what they built themselves.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod budget;
 pub mod capacity;

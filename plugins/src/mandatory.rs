@@ -24,7 +24,7 @@ impl MandatoryNodes {
     /// Builds from the JSON object.
     ///
     /// # Errors
-    /// [`Error::Invalid`] when `nodes` is missing or holds something other than ids.
+    /// `Error::Invalid` when `nodes` is missing or holds something other than ids.
     pub fn from_json(value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
         crate::deny_unknown_fields(value, &["nodes"])?;
         Ok(Box::new(MandatoryNodes::new(crate::parse_node_list(

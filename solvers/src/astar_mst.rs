@@ -116,7 +116,7 @@ impl SearchStrategy for AStarMst {
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let p = ctx.problem;
         let c = ctx.closure()?;
-        let g = &*p.graph();
+        let g = p.graph();
         let n = g.node_count();
         let k = p.mandatory().len();
         let mut bit = vec![u8::MAX; n];
@@ -257,10 +257,10 @@ impl SearchStrategy for AStarMst {
                 let nmask = serve(mask, v);
                 let ng = gu + w;
                 let slot = index.get(&(v, nmask)).copied();
-                if let Some(s) = slot {
-                    if records[s as usize].g <= ng {
-                        continue;
-                    }
+                if let Some(s) = slot
+                    && records[s as usize].g <= ng
+                {
+                    continue;
                 }
                 let hv = h(v, nmask);
                 if !hv.is_finite() {

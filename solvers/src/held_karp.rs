@@ -191,10 +191,10 @@ impl SearchStrategy for HeldKarp {
         let mut best = best;
         let mut nodes: u64 = 0;
         for s in 1..=full {
-            if s & 0xff == 0 {
-                if let Some(reason) = ctx.clock.check(nodes) {
-                    return Ok(SearchOutcome::stopped(reason, None, None, nodes));
-                }
+            if s & 0xff == 0
+                && let Some(reason) = ctx.clock.check(nodes)
+            {
+                return Ok(SearchOutcome::stopped(reason, None, None, nodes));
             }
             let row = s as usize * k;
             if s.is_power_of_two() {

@@ -89,9 +89,9 @@ pub(crate) fn solve(ctx: &SearchContext<'_>, memory_bytes: u64) -> Result<Search
                 let l = &labels[li as usize];
                 (l.mask, l.last as usize, l.cost)
             };
-            for j in 1..=k {
+            for (j, &need_j) in need.iter().enumerate().skip(1) {
                 let bit = 1u64 << (j - 1);
-                if mask & bit != 0 || need[j] & !mask != 0 {
+                if mask & bit != 0 || need_j & !mask != 0 {
                     continue;
                 }
                 let cv = c.cost(last, j);
@@ -118,10 +118,10 @@ pub(crate) fn solve(ctx: &SearchContext<'_>, memory_bytes: u64) -> Result<Search
                     continue;
                 }
                 nodes += 1;
-                if nodes & 0xff == 0 {
-                    if let Some(reason) = ctx.clock.check(nodes) {
-                        return Ok(SearchOutcome::stopped(reason, None, None, nodes));
-                    }
+                if nodes & 0xff == 0
+                    && let Some(reason) = ctx.clock.check(nodes)
+                {
+                    return Ok(SearchOutcome::stopped(reason, None, None, nodes));
                 }
                 let key = (nmask, j as u32);
                 let slot = next.entry(key).or_default();

@@ -20,6 +20,8 @@
 //! Binaries must reference this crate (`use copath_solvers as _;`) for the
 //! registrations to be linked.
 #![deny(missing_docs)]
+// Unit tests unwrap what they built themselves.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
 pub mod astar_mst;
 pub mod auto;

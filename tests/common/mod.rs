@@ -6,6 +6,13 @@
 
 pub mod oracle;
 
+/// A strategy of a test lineup: registry name, options, bounder.
+pub type StrategyEntry = (
+    &'static str,
+    &'static [(&'static str, &'static str)],
+    &'static str,
+);
+
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};

@@ -98,10 +98,10 @@ impl Rules {
             cost += leg;
             at = u;
         }
-        if let Some(b) = self.budget {
-            if cost > b + 1e-7 * b.abs().max(1.0) {
-                return None;
-            }
+        if let Some(b) = self.budget
+            && cost > b + 1e-7 * b.abs().max(1.0)
+        {
+            return None;
         }
         Some(cost)
     }
@@ -127,10 +127,10 @@ pub fn optimum(
         best: &mut Option<f64>,
     ) {
         if left.is_empty() {
-            if let Some(c) = rules.simulate(d, start, order, dest) {
-                if best.is_none_or(|b| c < b) {
-                    *best = Some(c);
-                }
+            if let Some(c) = rules.simulate(d, start, order, dest)
+                && best.is_none_or(|b| c < b)
+            {
+                *best = Some(c);
             }
             return;
         }

@@ -26,7 +26,7 @@ fn case() -> impl Strategy<Value = (usize, bool, Vec<Edge>, usize, usize, Vec<us
     })
 }
 
-const STRATEGIES: &[(&str, &[(&str, &str)], &str)] = &[
+const STRATEGIES: &[crate::common::StrategyEntry] = &[
     ("dp", &[], "none"),
     ("auto", &[], "none"),
     ("bnb", &[("lower-bound", "pi")], "none"),

@@ -175,9 +175,9 @@ fn resources_mask_the_predictions() {
     let c = copath::Closure::compute(&g, &terminals);
     let mut t = 0.0;
     let mut windows = Vec::new();
-    for i in 1..=4 {
+    for (i, &node) in terminals.iter().enumerate().take(5).skip(1) {
         t += c.cost(i - 1, i);
-        windows.push(serde_json::json!({"node": terminals[i], "open": t, "close": t}));
+        windows.push(serde_json::json!({"node": node, "open": t, "close": t}));
     }
     terminals.truncate(5);
     let text = serde_json::json!({
@@ -233,7 +233,7 @@ fn constraint_channels_reach_models_that_have_them() {
     let p_forb = Problem::new(
         &copath::Instance::from_json_str(&inst_json(true), std::path::Path::new("b")).unwrap(),
     );
-    let ch = copath::models::bounder::channels(&p_forb, &p_forb.original());
+    let ch = copath::models::bounder::channels(&p_forb, p_forb.original());
     assert_eq!(ch.len(), 1);
     assert_eq!(ch[0].0, "forbidden-nodes");
     assert_eq!(ch[0].1.iter().filter(|&&v| v == 1.0).count(), 2);

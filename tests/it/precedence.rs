@@ -131,7 +131,7 @@ impl Case {
     }
 }
 
-const STRATEGIES: &[(&str, &[(&str, &str)], &str)] = &[
+const STRATEGIES: &[crate::common::StrategyEntry] = &[
     ("dp", &[], "none"),
     ("auto", &[], "none"),
     ("bnb", &[("lower-bound", "pi")], "local-search"),

@@ -284,7 +284,7 @@ impl Case {
 }
 
 /// The strategies that honour resources, with their options and bounders.
-const RESOURCE_STRATEGIES: &[(&str, &[(&str, &str)], &str)] = &[
+const RESOURCE_STRATEGIES: &[crate::common::StrategyEntry] = &[
     ("dp", &[], "none"),
     ("bnb", &[], "local-search"),
     ("bnb", &[("lower-bound", "pi")], "none"),

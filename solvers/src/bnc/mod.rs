@@ -1,13 +1,13 @@
 //! `bnc`: branch and cut over the terminal closure.
 //!
 //! The s→t Hamiltonian path through the mandatory terminals is a tour problem on the
-//! closure ([`graph`]: the dest–start edge fixed to 1; asymmetric closures through the
+//! closure (`graph`: the dest–start edge fixed to 1; asymmetric closures through the
 //! 2n-node transformation), solved as an LP over edge variables with the degree
-//! equations, subtour cuts separated exactly and blossoms ([`separation`], [`cuts`]),
+//! equations, subtour cuts separated exactly and blossoms (`separation`, `cuts`),
 //! inside a best-bound branch and bound with strong branching near the root,
-//! reduced-cost fixing and pricing of a sparse candidate edge set ([`search`]).
+//! reduced-cost fixing and pricing of a sparse candidate edge set (`search`).
 //! Incumbents: the iterated local search of [`crate::bounders`] and LP-guided tours
-//! ([`heuristic`]).
+//! (`heuristic`).
 //!
 //! The LP engine is HiGHS (warm-started dual simplex) behind the `highs` feature;
 //! without it `bnc` refuses every instance, naming the feature. Measured (see

@@ -256,9 +256,9 @@ impl OneTree {
         let mut adj_head = vec![usize::MAX; m];
         let mut adj_next = vec![usize::MAX; m];
         // Children lists from parent links (the tree is rooted at local 0).
-        for i in 1..m {
+        for (i, next) in adj_next.iter_mut().enumerate().skip(1) {
             let p = buf.best_parent[i];
-            adj_next[i] = adj_head[p];
+            *next = adj_head[p];
             adj_head[p] = i;
         }
         buf.heaviest.clear();

@@ -207,7 +207,7 @@ pub(crate) fn solve(
     backend: Backend,
     mip_gap: f64,
 ) -> Result<SearchOutcome> {
-    let g = &*problem.graph();
+    let g = problem.graph();
     let n = g.node_count();
     let (s, t) = (problem.start(), problem.dest());
     let (arcs, fwd, bwd) = usable_arcs(g, s, t);
@@ -317,7 +317,7 @@ fn solve_layered(
         Err(ended) => return Ok(ended),
     };
     let (path, order) = model.decode(&values, problem, ord, backend)?;
-    Ok(outcome(&problem.graph(), path, order, proof, bound))
+    Ok(outcome(problem.graph(), path, order, proof, bound))
 }
 
 /// The outcome for the walk `path` serving `order`, with the backend's proof and bound.
