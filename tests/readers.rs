@@ -1,5 +1,6 @@
-//! Hostile files (issue 13): mutated and random headers and bodies fed to every reader
-//! — instance and graph JSON, TSPLIB, DIMACS `.gr` / `.co`, GCN model files — must give
+//! Hostile files: mutated and random headers and bodies fed to every reader
+//! — instance and graph JSON, TSPLIB, DIMACS `.gr` / `.co`, CSV edge lists, OpenStreetMap
+//! PBF, GCN model files — must give
 //! an answer or an error, never a panic, and never allocate much more than the input.
 //!
 //! A test binary of its own (not a module of `integration`): allocation is bounded by
@@ -389,4 +390,91 @@ fn an_untouched_model_file_reads_back() {
     let path = dir.path().join("m.safetensors");
     std::fs::write(&path, model_bytes()).unwrap();
     bounded(|| ModelFile::read(&path)).unwrap();
+}
+
+// CSV edge lists (and their node files): random rows and mutated files.
+
+fn csv_field() -> impl Strategy<Value = String> {
+    prop_oneof![
+        3 => (0u32..12).prop_map(|v| v.to_string()),
+        1 => number(),
+        1 => prop::sample::select(vec!["a", "\"q\"", "\"", "", " ", "x,y", "-1", "name"])
+            .prop_map(String::from),
+    ]
+}
+
+fn csv_text(header: &str, rows: &[Vec<String>]) -> String {
+    let mut t = String::from(header);
+    t.push('\n');
+    for r in rows {
+        t.push_str(&r.join(","));
+        t.push('\n');
+    }
+    t
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn csv_random_rows(
+        header in prop::sample::select(vec!["from,to,cost", "from,to,cost,reverse_cost", "to,from", "cost", "", "from,to,cost,cost"]),
+        rows in vec(vec(csv_field(), 0..6), 0..30),
+        nodes in proptest::option::of(vec(vec(csv_field(), 0..5), 0..10)),
+    ) {
+        let edges = csv_text(header, &rows);
+        let nodes = nodes.map(|n| csv_text("id,x,y,name", &n));
+        let _ = bounded(|| copath::framework::formats::csv::parse(
+            &edges,
+            Path::new("edges.csv"),
+            nodes.as_deref().map(|n| (n, Path::new("edges.nodes.csv"))),
+        ));
+    }
+
+    #[test]
+    fn csv_mutated_files(edits in vec(edit(), 1..6)) {
+        let base = b"from,to,cost,reverse_cost\na,b,1.5,2\nb,c,2,-1\nc,a,0.5,\n";
+        let t = text(&apply(base, &edits));
+        let _ = bounded(|| copath::framework::formats::csv::parse(&t, Path::new("e.csv"), None));
+    }
+}
+
+// OpenStreetMap PBF: the small real extract with its bytes mutated (blob headers and
+// sizes included), read through the file reader as a graph file is.
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..config() })]
+
+    #[test]
+    fn osm_mutated_extracts(edits in vec(edit(), 1..4), profile in 0u8..3) {
+        use copath::framework::formats::osm::{Metric, Profile, read};
+        let base = std::fs::read(repo("data/osm/test.osm.pbf")).unwrap();
+        let bytes = apply(&base, &edits);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.osm.pbf");
+        std::fs::write(&path, &bytes).unwrap();
+        let profile = [Profile::Car, Profile::Bike, Profile::Foot][profile as usize];
+        let _ = bounded(|| read(&path, profile, Metric::Time));
+    }
+}
+
+/// A PBF whose first blob header claims a huge length is refused without allocating it.
+#[test]
+fn osm_hostile_blob_header_lengths() {
+    use copath::framework::formats::osm::{Metric, Profile, read};
+    let base = std::fs::read(repo("data/osm/test.osm.pbf")).unwrap();
+    for head in [
+        [0xff, 0xff, 0xff, 0xff],
+        [0x7f, 0xff, 0xff, 0xff],
+        [0, 0, 0, 0],
+        [0, 1, 0, 0],
+    ] {
+        let mut bytes = base.clone();
+        bytes[..4].copy_from_slice(&head);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("h.osm.pbf");
+        std::fs::write(&path, &bytes).unwrap();
+        let r = bounded(|| read(&path, Profile::Car, Metric::Time));
+        assert!(r.is_err(), "{head:?} was read as a graph");
+    }
 }
