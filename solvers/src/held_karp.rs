@@ -7,7 +7,7 @@
 
 use copath_framework::{
     Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy, Solution,
-    StopReason, StrategyRegistration, Terminal,
+    StrategyRegistration, Terminal,
 };
 
 /// Default memory budget of the DP table: 4 GiB.
@@ -67,29 +67,26 @@ impl HeldKarp {
     }
 }
 
-/// A table of `len` entries set to +∞, written in chunks between which the clock is
-/// read: `None` when the time limit struck first.
+/// The DP table of `len` entries, zeroed lazily by the system: nothing is written up
+/// front (a 3 GiB table would take seconds to fill), pages are touched only as the DP
+/// reaches them, and every entry the DP reads it has written first (see `solve`).
 ///
 /// # Errors
 /// [`Error::TooLarge`] when the system refuses the memory.
-fn allocate_table(len: usize, clock: &copath_framework::LimitClock) -> Result<Option<Vec<f64>>> {
-    const CHUNK: usize = 1 << 22;
-    let mut t: Vec<f64> = Vec::new();
-    t.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+fn allocate_table(len: usize) -> Result<Vec<f64>> {
+    let refused = || Error::TooLarge {
         strategy: "dp".into(),
         message: format!(
             "the system refused the {:.1} GiB table; lower the option memory or use bnb",
             (len as f64) * 8.0 / f64::from(1u32 << 30)
         ),
-    })?;
-    while t.len() < len {
-        if clock.time_up() {
-            return Ok(None);
-        }
-        let n = CHUNK.min(len - t.len());
-        t.resize(t.len() + n, f64::INFINITY);
-    }
-    Ok(Some(t))
+    };
+    // A fallible probe first: `vec!` below would abort on a refusal instead.
+    let mut probe: Vec<f64> = Vec::new();
+    probe.try_reserve_exact(len).map_err(|_| refused())?;
+    drop(probe);
+    // Zero-filled by the allocator (calloc: pages arrive zeroed on first touch).
+    Ok(vec![0.0; len])
 }
 
 /// Iterates over the set bits of `mask`, lowest first.
@@ -182,13 +179,12 @@ impl SearchStrategy for HeldKarp {
             }
         }
         let full: u64 = (1u64 << k) - 1;
-        // The clock is read before the table is allocated (above) and while it is
-        // filled (a 3 GiB table takes seconds to write); a table the system cannot
-        // give is an error, not an abort.
-        let Some(best) = allocate_table((1usize << k) * k, ctx.clock)? else {
-            return Ok(SearchOutcome::stopped(StopReason::TimeLimit, None, None, 0));
-        };
-        let mut best = best;
+        // The clock is read before the table is allocated (above) and while the DP
+        // fills it; a table the system cannot give is an error, not an abort. The table
+        // is not pre-filled: entry (S, j) is written when S is reached, for every j in
+        // S (+∞ when j cannot be served last), before any larger set reads it, and
+        // entries with j outside S are never read.
+        let mut best = allocate_table((1usize << k) * k)?;
         let mut nodes: u64 = 0;
         for s in 1..=full {
             if s & 0xff == 0
@@ -199,16 +195,20 @@ impl SearchStrategy for HeldKarp {
             let row = s as usize * k;
             if s.is_power_of_two() {
                 let j = s.trailing_zeros() as usize;
-                if need[j] == 0 {
-                    best[row + j] = c.cost(0, j + 1);
-                }
+                best[row + j] = if need[j] == 0 {
+                    c.cost(0, j + 1)
+                } else {
+                    f64::INFINITY
+                };
                 nodes += 1;
                 continue;
             }
             for j in bits(s) {
                 let prev = s & !(1 << j);
                 if need[j] & !prev != 0 {
-                    continue; // j cannot be served last: a predecessor is not in prev
+                    // j cannot be served last: a predecessor is not in prev.
+                    best[row + j] = f64::INFINITY;
+                    continue;
                 }
                 let prow = prev as usize * k;
                 let col = &into[j * k..j * k + k];
