@@ -209,19 +209,8 @@ impl Constraint for Capacity {
     }
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
-        for (i, d) in self.demands.iter().enumerate() {
-            crate::check_node(|| format!("demands[{i}].node"), d.node, instance, false)?;
-            if d.node == instance.start {
-                return Err(Error::invalid(
-                    format!("demands[{i}].node"),
-                    format!(
-                        "node {} is the start, which is not served (set initial_load instead)",
-                        d.node
-                    ),
-                ));
-            }
-        }
-        Ok(())
+        let nodes = self.demands.iter().map(|d| d.node);
+        crate::check_served_entries("demands", nodes, instance, "initial_load")
     }
 
     fn mandatory_nodes(&self) -> &[NodeId] {

@@ -113,6 +113,31 @@ pub fn check_node(
     Ok(())
 }
 
+/// Checks the `node` of each entry of the list `list` (`windows`, `demands`): a node
+/// of the graph, and not the start, which is left before anything is served (`instead`
+/// names the field that describes the start).
+///
+/// # Errors
+/// [`copath_framework::Error::Invalid`] on `list[i].node`, naming the node.
+pub(crate) fn check_served_entries(
+    list: &str,
+    nodes: impl IntoIterator<Item = copath_framework::NodeId>,
+    instance: copath_framework::InstanceView<'_>,
+    instead: &str,
+) -> copath_framework::Result<()> {
+    for (i, u) in nodes.into_iter().enumerate() {
+        let field = || format!("{list}[{i}].node");
+        check_node(field, u, instance, false)?;
+        if u == instance.start {
+            return Err(copath_framework::Error::invalid(
+                field(),
+                format!("node {u} is the start, which is not served (set {instead} instead)"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Rejects fields of a constraint object other than `type` and `allowed`.
 ///
 /// # Errors

@@ -274,19 +274,8 @@ impl Constraint for TimeWindows {
     }
 
     fn validate(&self, instance: InstanceView<'_>) -> Result<()> {
-        for (i, w) in self.windows.iter().enumerate() {
-            crate::check_node(|| format!("windows[{i}].node"), w.node, instance, false)?;
-            if w.node == instance.start {
-                return Err(Error::invalid(
-                    format!("windows[{i}].node"),
-                    format!(
-                        "node {} is the start, which has no window (set start_time instead)",
-                        w.node
-                    ),
-                ));
-            }
-        }
-        Ok(())
+        let nodes = self.windows.iter().map(|w| w.node);
+        crate::check_served_entries("windows", nodes, instance, "start_time")
     }
 
     fn mandatory_nodes(&self) -> &[NodeId] {
