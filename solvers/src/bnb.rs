@@ -181,7 +181,7 @@ impl Search<'_> {
                     tail[0].copy_from_slice(&head[depth - 1]);
                 }
                 let mut lambda = std::mem::take(&mut self.lambdas[depth]);
-                let r = self.one_tree.bound(
+                let r = self.one_tree.bound_within(
                     self.c,
                     v,
                     rem,
@@ -190,6 +190,7 @@ impl Search<'_> {
                     depth == 0,
                     self.integral,
                     &mut self.buffers,
+                    self.clock,
                 );
                 self.lambdas[depth] = lambda;
                 // A completion from the relaxation may break a precedence pair; it is

@@ -88,6 +88,26 @@ impl OneTree {
         integral: bool,
         buf: &mut OneTreeBuffers,
     ) -> OneTreeResult {
+        let clock = copath_framework::LimitClock::unlimited();
+        self.bound_within(c, v, rem, lambda, ub, root, integral, buf, &clock)
+    }
+
+    /// [`OneTree::bound`], stopping its subgradient iterations when `clock`'s time is
+    /// up (every iteration's tree is a valid bound, so the best so far is returned): at
+    /// |M| = 400 the root's iterations alone take a fifth of a second.
+    #[allow(clippy::too_many_arguments)]
+    pub fn bound_within(
+        &self,
+        c: &Closure,
+        v: usize,
+        rem: &[usize],
+        lambda: &mut [f64],
+        ub: f64,
+        root: bool,
+        integral: bool,
+        buf: &mut OneTreeBuffers,
+        clock: &copath_framework::LimitClock,
+    ) -> OneTreeResult {
         let dest = c.dest_index();
         if rem.is_empty() {
             return OneTreeResult {
@@ -132,7 +152,13 @@ impl OneTree {
         }
         buf.lam.clear();
         buf.lam.extend(d.iter().map(|&x| lambda[x]));
-        for _ in 0..iterations.max(1) {
+        // Only large trees read the clock: a small one's iterations take microseconds,
+        // and the clock read would cost a visible share of them.
+        let reads_clock = m >= 64;
+        for it in 0..iterations.max(1) {
+            if reads_clock && it > 0 && clock.time_up() {
+                break;
+            }
             // Prim on the complete graph over D with costs c + λ_x + λ_y, scanning only
             // the nodes not yet in the tree.
             for i in 0..m {
