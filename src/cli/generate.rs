@@ -36,6 +36,9 @@ enum Kind {
     Grid,
     /// Random points joined to their 4 nearest neighbours, Euclidean costs; any size.
     Geometric,
+    /// Road-like: a jittered grid of junctions, a random spanning tree plus 40 % of the
+    /// other grid edges and a few diagonals, costs = length × [1, 1.5); any size.
+    Road,
 }
 
 /// `augv` draws its waypoints by dart throwing, O(n²): beyond this it takes minutes.
@@ -123,6 +126,7 @@ fn graph_cmd(args: &GraphArgs) -> u8 {
         Kind::Augv => generate::augv_like(args.nodes, args.seed),
         Kind::Grid => generate::grid(args.nodes, args.seed),
         Kind::Geometric => generate::geometric(args.nodes, 4, args.seed),
+        Kind::Road => generate::road_like(args.nodes, args.seed),
     };
     let written = match &args.out {
         Some(path) => super::write_streamed(path, |w| write_graph(&g, w))

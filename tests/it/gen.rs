@@ -109,7 +109,7 @@ fn scenario_graphs_match_their_generator() {
 #[test]
 fn every_kind_is_connected_deterministic_and_seeded() {
     let dir = tempdir();
-    for kind in ["augv", "grid", "geometric"] {
+    for kind in ["augv", "grid", "geometric", "road"] {
         let text = gen_graph(kind, 300, 5);
         assert_eq!(
             text,
