@@ -248,32 +248,24 @@ impl Case {
                 &path[w[0]..=w[1]],
             )?);
         }
-        // The walked legs as a matrix the oracle's simulation reads: d[a][b] = leg.
+        // The walked legs as the matrix the oracle's simulation reads: d[a][b] = the
+        // leg walked from a to b (each pair occurs once: M excludes start and dest).
         let total: f64 = legs.iter().sum();
         let mut seq = vec![self.start];
         seq.extend_from_slice(&order);
         seq.push(self.dest);
-        // Simulate leg by leg with a one-off matrix per leg.
-        let mut rules = self.rules.clone();
-        rules.budget = self.rules.budget;
-        let n = self.n;
-        let mut ok = true;
+        let mut d = vec![vec![f64::INFINITY; self.n]; self.n];
+        for (w, &leg) in seq.windows(2).zip(&legs) {
+            d[w[0]][w[1]] = leg;
+        }
+        if self
+            .rules
+            .simulate(&d, self.start, &order, self.dest)
+            .is_none()
         {
-            // Build a matrix where the consecutive service pairs cost the walked legs;
-            // a node served twice in seq cannot happen (M excludes start and dest
-            // unless start = dest, where the pair (last, dest) is distinct).
-            let mut d = vec![vec![f64::INFINITY; n]; n];
-            for (i, w) in seq.windows(2).enumerate() {
-                if d[w[0]][w[1]].is_finite() && !close(d[w[0]][w[1]], legs[i]) {
-                    ok = false;
-                }
-                d[w[0]][w[1]] = legs[i];
-            }
-            if ok && rules.simulate(&d, self.start, &order, self.dest).is_none() {
-                return Err(format!(
-                    "the walked legs {legs:?} break a rule for order {order:?}"
-                ));
-            }
+            return Err(format!(
+                "the walked legs {legs:?} break a rule for order {order:?}"
+            ));
         }
         let cost = r.cost.ok_or("no cost")?;
         if !close(cost, total) {
