@@ -20,12 +20,9 @@ use std::sync::{Arc, LazyLock};
 use std::time::Duration;
 
 use copath::formats::json::JsonGraph;
-use copath::generate::{Rng, augv_like, random_mandatory, road_like};
 use copath::{Closure, Graph, Instance, Limits, NodeId, PluginOptions, Registry};
+use copath_generate::{Rng, augv_like, random_mandatory, road_like};
 use criterion::{Criterion, criterion_group, criterion_main};
-// Referenced so their `inventory` registrations are linked into this binary.
-use copath_plugins as _;
-use copath_solvers as _;
 
 /// Criterion's own rule: without `--bench`, or with `--test`, it only smoke-tests.
 fn test_mode() -> bool {

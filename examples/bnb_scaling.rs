@@ -11,8 +11,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use copath::framework::generate::{Rng, geometric, random_mandatory};
 use copath::prelude::*;
+use copath_generate::{Rng, geometric, random_mandatory};
 
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();

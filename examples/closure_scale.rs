@@ -14,8 +14,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
-use copath::framework::generate;
 use copath::{Closure, ContractionHierarchy, LimitClock, NodeId};
+use copath_generate as generate;
 
 fn peak_mib() -> String {
     std::fs::read_to_string("/proc/self/status")

@@ -11,8 +11,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use copath::framework::generate::{Rng, augv_like, far_pairs, random_mandatory};
 use copath::prelude::*;
+use copath_generate::{Rng, augv_like, far_pairs, random_mandatory};
 
 struct Solver {
     label: &'static str,

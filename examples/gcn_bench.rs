@@ -15,11 +15,11 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use copath::framework::generate::{Rng, far_pairs, random_mandatory};
 use copath::models::bounder::predict_order;
 use copath::models::model::Scratch;
 use copath::models::{GcnBounder, GcnModel, ModelFile};
 use copath::prelude::*;
+use copath_generate::{Rng, far_pairs, random_mandatory};
 
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();

@@ -1,6 +1,6 @@
 //! Cross-checks copath's own search against the MILP: on generated instances, `dp`,
 //! `bnb` and `milp` in both formulations on every backend of the build solve the same
-//! instances; the cross-check of [`copath::crosscheck`] must agree on each, and the
+//! instances; the cross-check of [`copath_tools::crosscheck`] must agree on each, and the
 //! table shows the average time per solver per |M| (and how many it proved within the
 //! time limit).
 //!
@@ -17,10 +17,10 @@
 use std::sync::Arc;
 
 use anyhow::{Context, bail};
-use copath::crosscheck::{Contender, Outcome, Verdict, verify_instance};
-use copath::framework::generate::{Rng, augv_like, far_pairs, geometric, random_mandatory};
 use copath::prelude::*;
 use copath::solvers::milp::{Backend, Formulation, Milp};
+use copath_generate::{Rng, augv_like, far_pairs, geometric, random_mandatory};
+use copath_tools::crosscheck::{Contender, Outcome, Verdict, verify_instance};
 
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();

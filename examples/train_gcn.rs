@@ -12,10 +12,10 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
-use copath::framework::generate::{Rng, far_pairs, random_mandatory};
 use copath::models::train::{TrainConfig, train};
 use copath::models::{DataConfig, GcnBounder, ModelFile};
 use copath::prelude::*;
+use copath_generate::{Rng, far_pairs, random_mandatory};
 
 fn main() -> anyhow::Result<()> {
     copath::link_plugins();

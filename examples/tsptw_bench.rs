@@ -20,10 +20,10 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use copath::framework::generate::{Rng, geometric};
 use copath::plugins::{TimeWindows, Window};
 use copath::prelude::*;
 use copath::{Closure, Graph};
+use copath_generate::{Rng, geometric};
 
 const WIDTHS: [(&str, f64); 3] = [("tight", 0.05), ("medium", 0.20), ("loose", 0.50)];
 

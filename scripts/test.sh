@@ -33,6 +33,8 @@ if ((${#missing[@]})); then
     DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+echo "== scripts/check-library-deps.sh"
+bash scripts/check-library-deps.sh
 echo "== cargo fmt --all -- --check"
 cargo fmt --all -- --check
 echo "== cargo test --workspace --release"

@@ -10,7 +10,7 @@
 //!
 //! # Example
 //! ```no_run
-//! use copath::bench::{RunOptions, Summary, cross_check, lineup, load_instances, run_all};
+//! use copath_tools::bench::{RunOptions, Summary, cross_check, lineup, load_instances, run_all};
 //! use copath::prelude::*;
 //!
 //! copath::link_plugins();
@@ -26,10 +26,9 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use copath_framework::{
@@ -444,30 +443,17 @@ pub fn run_all(
     if jobs <= 1 || total <= 1 {
         return (0..total).map(task).collect();
     }
-    let next = AtomicUsize::new(0);
-    let slots: Mutex<Vec<Option<RunRecord>>> = Mutex::new(vec![None; total]);
-    std::thread::scope(|scope| {
-        for _ in 0..jobs.min(total) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    if i >= total {
-                        break;
-                    }
-                    let r = task(i);
-                    if let Ok(mut s) = slots.lock() {
-                        s[i] = Some(r);
-                    }
-                }
-            });
-        }
-    });
-    slots
-        .into_inner()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
-        .into_iter()
-        .flatten()
-        .collect()
+    // A pool of its own: exactly `jobs` runs at a time, whatever the global pool
+    // has; an indexed collect keeps the order without any shared state.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.min(total))
+        .thread_name(|i| format!("copath-bench-{i}"))
+        .build();
+    match pool {
+        Ok(pool) => pool.install(|| (0..total).into_par_iter().map(task).collect()),
+        // No threads to be had: one at a time still gives every row.
+        Err(_) => (0..total).map(task).collect(),
+    }
 }
 
 /// A contradiction between the runs on one instance.
@@ -834,7 +820,7 @@ mod tests {
     use super::*;
 
     fn registry() -> &'static Registry {
-        crate::link_plugins();
+        copath::link_plugins();
         Registry::global().unwrap()
     }
 

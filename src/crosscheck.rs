@@ -9,7 +9,7 @@
 //!
 //! # Example
 //! ```no_run
-//! use copath::crosscheck::{contenders, verify_instance};
+//! use copath_tools::crosscheck::{contenders, verify_instance};
 //! use copath::prelude::*;
 //!
 //! copath::link_plugins();
@@ -202,7 +202,7 @@ pub fn contenders(registry: &Registry, options: &PluginOptions) -> Result<Vec<Co
             for formulation in ["closure", "graph"] {
                 let o = options.clone().with("formulation", formulation);
                 let s = (reg.build)(&o)?;
-                let backend = copath_solvers::Milp::from_options(&o)?.backend();
+                let backend = copath::solvers::Milp::from_options(&o)?.backend();
                 out.push(Contender::new(format!("milp({formulation}, {backend})"), s));
             }
             continue;

@@ -18,7 +18,7 @@
 //! let instance = Instance::load("examples/instances/town.json".as_ref())?;
 //! let dp = Registry::global()?.build_strategy("dp", &PluginOptions::new())?;
 //! let report = solve(&instance, dp.as_ref(), None, Limits::NONE)?;
-//! let svg = copath::draw::solution_svg(&instance, &report);
+//! let svg = copath_tools::draw::solution_svg(&instance, &report);
 //! assert!(svg.contains("class=\"step\""));
 //! # Ok::<(), copath::Error>(())
 //! ```
@@ -31,7 +31,7 @@
 
 use std::fmt::Write as _;
 
-use copath_framework::generate::Rng;
+use copath_framework::rng::Rng;
 use copath_framework::{Dijkstra, Graph, Instance, NodeId, Problem, SolveReport};
 
 /// Graphs without coordinates up to this size get a stress layout (O(n²) memory and

@@ -7,8 +7,8 @@
 //!
 //! # Example
 //! ```
-//! use copath::framework::generate::augv_like;
-//! use copath::instances::{Plan, Protocol, plan};
+//! use copath_generate::augv_like;
+//! use copath_tools::instances::{Plan, Protocol, plan};
 //!
 //! let g = augv_like(15, 1);
 //! let set = plan(&g, &Plan { protocol: Protocol::Paper, sizes: vec![5, 6], per_pair: 1, pairs: None, seed: 1 })?;
@@ -22,8 +22,8 @@
 //! - A. Osanlou et al., IROS 2019, section V: "we keep the 20 % of (start, destination)
 //!   pairs with the longest shortest paths", |M| from 5 to 12.
 
-use copath_framework::generate::{Rng, far_pairs, random_mandatory};
 use copath_framework::{Error, Graph, NodeId, Result};
+use copath_generate::{Rng, far_pairs, random_mandatory};
 
 /// The paper's protocol ranks all n(n − 1) ordered pairs (one Dijkstra per node, every
 /// pair in memory); beyond this many nodes use [`Protocol::Random`].
@@ -292,7 +292,7 @@ pub fn parse_sizes(s: &str) -> std::result::Result<Vec<usize>, String> {
 mod tests {
     use super::*;
     use copath_framework::GraphBuilder;
-    use copath_framework::generate::augv_like;
+    use copath_generate::augv_like;
 
     fn path_graph(n: usize) -> Graph {
         let mut b = GraphBuilder::new(n, false);

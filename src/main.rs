@@ -378,7 +378,7 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
 }
 
 fn verify_cmd(args: &VerifyArgs) -> u8 {
-    use copath::crosscheck::{CheckRow, Outcome, Verdict};
+    use copath_tools::crosscheck::{CheckRow, Outcome, Verdict};
     if args.expect.is_some() && args.files.len() != 1 {
         eprintln!("copath: error: --expect takes exactly one instance file");
         return exit::USAGE;
@@ -394,7 +394,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     if let Some(model) = &args.model {
         options.set("model", model.display().to_string());
     }
-    let lineup = match copath::contenders(registry, &options) {
+    let lineup = match copath_tools::contenders(registry, &options) {
         Ok(mut l) => {
             l.retain(|c| {
                 let name = c.label.split('(').next().unwrap_or(&c.label);
@@ -440,14 +440,15 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             }
         };
         let inst = inst.renamed(file.display().to_string());
-        let mut check = copath::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
+        let mut check =
+            copath_tools::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
         if let Some(cost) = args.expect {
             check.rows.push(CheckRow {
                 label: "expected".into(),
                 outcome: Outcome::Expected(cost),
                 millis: 0.0,
             });
-            check.verdict = copath::compare(&check.rows);
+            check.verdict = copath_tools::compare(&check.rows);
         }
         if !emit(check.to_table().trim_end_matches('\n')) {
             return exit::INTERNAL;

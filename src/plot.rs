@@ -6,7 +6,7 @@
 //!
 //! # Example
 //! ```
-//! use copath::plot::{Chart, Series, render_png, render_svg};
+//! use copath_tools::plot::{Chart, Series, render_png, render_svg};
 //! let series = vec![Series { label: "dp".into(), points: vec![(5.0, Some(0.01)), (6.0, Some(0.02))] }];
 //! let chart = Chart { title: "time", x_label: "|M|", y_label: "ms", log_y: true, series: &series };
 //! let svg = render_svg(&chart)?;

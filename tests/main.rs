@@ -6,10 +6,6 @@
 
 #![allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 
-// Plugin crates that nothing names are not linked and their registrations never run.
-use copath_plugins as _;
-use copath_solvers as _;
-
 mod common;
 
 #[path = "it/bad_input.rs"]

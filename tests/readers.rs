@@ -20,10 +20,6 @@ use copath::{Instance, models::ModelFile};
 use proptest::collection::vec;
 use proptest::prelude::*;
 
-// Plugin crates that nothing names are not linked and their registrations never run.
-use copath_plugins as _;
-use copath_solvers as _;
-
 #[global_allocator]
 static ALLOCATOR: cap::Cap<std::alloc::System> = cap::Cap::new(std::alloc::System, usize::MAX);
 
@@ -349,7 +345,7 @@ proptest! {
 
 fn model_bytes() -> Vec<u8> {
     use copath::models::{GcnModel, Hyper};
-    let g = copath::framework::generate::augv_like(6, 1);
+    let g = copath_generate::augv_like(6, 1);
     let hyper = Hyper {
         hidden: 4,
         layers: 2,

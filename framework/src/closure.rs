@@ -623,7 +623,7 @@ mod tests {
 
     #[test]
     fn a_spent_time_limit_stops_the_closure() {
-        let g = crate::generate::grid(20_000, 1);
+        let g = crate::test_graphs::grid(20_000, 1);
         let terminals = [0, 19_999, 10_000];
         let spent = crate::Limits {
             time: Some(std::time::Duration::ZERO),

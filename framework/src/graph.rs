@@ -447,7 +447,7 @@ mod tests {
 
     #[test]
     fn bucketed_sort_matches_a_full_comparison_sort() {
-        let mut rng = crate::generate::Rng::new(5);
+        let mut rng = crate::rng::Rng::new(5);
         let costs = [0.0, -0.0, 1.0, 2.5, 1.0];
         let arcs: Vec<(NodeId, NodeId, f64)> = (0..5000)
             .map(|_| {

@@ -715,7 +715,7 @@ impl Reader<'_> {
 mod tests {
     use super::*;
     use crate::closure::Closure;
-    use crate::generate;
+    use crate::test_graphs as generate;
 
     #[test]
     fn hierarchy_closure_equals_dijkstra_on_a_grid() {

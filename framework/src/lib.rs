@@ -21,7 +21,6 @@ pub mod closure;
 pub mod constraint;
 pub mod error;
 pub mod formats;
-pub mod generate;
 pub mod graph;
 pub mod hierarchy;
 pub mod instance;
@@ -31,10 +30,14 @@ pub mod problem;
 pub mod registry;
 pub mod report;
 pub mod resource;
+pub mod rng;
 pub mod solve;
 pub mod strategy;
 pub mod terminal;
 pub mod verify;
+
+#[cfg(test)]
+mod test_graphs;
 
 pub use closure::{Closure, Dijkstra};
 pub use constraint::{

@@ -173,7 +173,7 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
     let deadline = config.time_limit.map(|t| began + t);
     let share = config.states.div_ceil(n as u64).max(1);
     let reversed = graph.reversed();
-    let bar = progress_bar(
+    let bar = crate::progress::Bar::new(
         config.progress,
         share * n as u64,
         "data   [{elapsed_precise}] {bar:40} {human_pos}/{human_len} states ({per_sec}, eta {eta})",
@@ -202,18 +202,6 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
         timed_out: stop.load(Ordering::Relaxed),
         exhausted,
     })
-}
-
-/// A progress bar on stderr with `template` (indicatif syntax), or a hidden one.
-pub(crate) fn progress_bar(show: bool, total: u64, template: &str) -> indicatif::ProgressBar {
-    if !show {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(total);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
-        bar.set_style(style);
-    }
-    bar
 }
 
 struct Run {
@@ -246,7 +234,7 @@ fn backwards(
     budget: u64,
     deadline: Option<Instant>,
     stop: &AtomicBool,
-    bar: &indicatif::ProgressBar,
+    bar: &crate::progress::Bar,
 ) -> Run {
     let mut entries: Vec<Entry> = Vec::new();
     let mut index: FxHashMap<u128, u32> = FxHashMap::default();
@@ -409,7 +397,7 @@ mod tests {
 
     #[test]
     fn budget_bounds_the_work_and_is_deterministic() {
-        let g = copath_framework::generate::augv_like(12, 4);
+        let g = copath_generate::augv_like(12, 4);
         let cfg = DataConfig {
             states: 3000,
             ..DataConfig::default()
@@ -423,7 +411,7 @@ mod tests {
 
     #[test]
     fn refuses_graphs_the_bit_sets_cannot_hold() {
-        let g = copath_framework::generate::geometric(65, 3, 1);
+        let g = copath_generate::geometric(65, 3, 1);
         assert!(matches!(
             generate(&g, &DataConfig::default()),
             Err(Error::TooLarge { .. })

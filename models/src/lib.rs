@@ -18,6 +18,7 @@
 pub mod bounder;
 pub mod data;
 pub mod model;
+mod progress;
 #[cfg(feature = "gcn")]
 pub mod train;
 

@@ -388,7 +388,7 @@ impl GcnModel {
     /// A model with random (untrained) weights for `graph`: Kaiming-uniform layers and
     /// identity batch norm, as libtorch initialises them. For tests and measurements.
     pub fn random(graph: &Graph, hyper: Hyper, channels: &[String], seed: u64) -> Result<GcnModel> {
-        let mut rng = copath_framework::generate::Rng::new(seed);
+        let mut rng = copath_framework::rng::Rng::new(seed);
         let n = graph.node_count();
         let h = hyper.hidden;
         let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {
@@ -909,7 +909,7 @@ mod tests {
 
     #[test]
     fn adjacency_is_symmetric_normalised() {
-        let g = copath_framework::generate::augv_like(10, 2);
+        let g = copath_generate::augv_like(10, 2);
         let a = normalized_adjacency(&g);
         for u in 0..10 {
             assert!(a[u * 10 + u] > 0.0);
@@ -921,10 +921,10 @@ mod tests {
 
     #[test]
     fn incremental_passes_equal_fresh_ones_bit_for_bit() {
-        let g = copath_framework::generate::augv_like(20, 3);
+        let g = copath_generate::augv_like(20, 3);
         let m = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 9).unwrap();
         let mut reused = Scratch::default();
-        let mut rng = copath_framework::generate::Rng::new(4);
+        let mut rng = copath_framework::rng::Rng::new(4);
         for _ in 0..200 {
             #[allow(clippy::cast_possible_truncation)]
             let (s, d) = (rng.below(20) as NodeId, rng.below(20) as NodeId);
@@ -937,7 +937,7 @@ mod tests {
 
     #[test]
     fn save_load_round_trip_is_bit_exact() {
-        let g = copath_framework::generate::augv_like(12, 3);
+        let g = copath_generate::augv_like(12, 3);
         let m = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 7).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("m.safetensors");

@@ -13,7 +13,7 @@
 
 use std::time::{Duration, Instant};
 
-use copath_framework::generate::Rng;
+use copath_framework::rng::Rng;
 use copath_framework::{Error, Graph, Result};
 use tch::nn::{self, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
@@ -371,8 +371,8 @@ fn accuracy(net: &Net, samples: &[Sample], n: usize, c: usize) -> f64 {
     correct as f64 / samples.len() as f64
 }
 
-fn progress(show: bool, total: u64, what: &str) -> indicatif::ProgressBar {
-    data::progress_bar(
+fn progress(show: bool, total: u64, what: &str) -> crate::progress::Bar {
+    crate::progress::Bar::new(
         show,
         total,
         &format!(
@@ -589,7 +589,7 @@ mod tests {
 
     #[test]
     fn libtorch_and_native_forward_passes_agree() {
-        let g = copath_framework::generate::augv_like(12, 5);
+        let g = copath_generate::augv_like(12, 5);
         let model = GcnModel::random(&g, Hyper::default(), &GcnModel::base_channels(), 3).unwrap();
         let reference = TchGcn::new(&model).unwrap();
         let mut scratch = crate::model::Scratch::default();

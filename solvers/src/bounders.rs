@@ -222,7 +222,7 @@ pub fn iterated_within(
     if k < 8 {
         return best;
     }
-    let mut rng = copath_framework::generate::Rng::new(seed);
+    let mut rng = copath_framework::rng::Rng::new(seed);
     let mut trial = Vec::with_capacity(k);
     for _ in 0..kicks {
         if clock.time_up() {

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use copath::bench::{RunOptions, Summary, cross_check, lineup, load_instances, run_all};
-use copath::plot::{Chart, render_png, render_svg};
+use copath_tools::bench::{RunOptions, Summary, cross_check, lineup, load_instances, run_all};
+use copath_tools::plot::{Chart, render_png, render_svg};
 
 type Rendered = Result<Vec<u8>, String>;
 use copath::{Limits, Registry};
@@ -192,7 +192,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         jsonl.push_str(&serde_json::to_string(r).unwrap_or_default());
         jsonl.push('\n');
     }
-    let about = copath::bench::About {
+    let about = copath_tools::bench::About {
         instances: args.instances.display().to_string(),
         timeout: args.timeout,
         node_limit: args.node_limit,
@@ -200,7 +200,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         repeat: args.repeat as usize,
         wall,
     };
-    let text = copath::bench::summary_markdown(&about, &summary, &runs, &disagreements);
+    let text = copath_tools::bench::summary_markdown(&about, &summary, &runs, &disagreements);
     let (time_svg, time_png) = charts(&summary, false);
     let (nodes_svg, nodes_png) = charts(&summary, true);
     let files: Vec<(&str, Rendered)> = vec![

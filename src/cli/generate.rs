@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Subcommand, ValueEnum};
 use copath::framework::formats::{GraphFormat, dimacs_coordinates, json::write_graph, read_graph};
-use copath::framework::generate;
-use copath::instances::{Plan, Protocol, parse_sizes, plan};
+use copath_generate as generate;
+use copath_tools::instances::{Plan, Protocol, parse_sizes, plan};
 
 use crate::exit;
 
@@ -230,7 +230,7 @@ fn sizes_text(sizes: &[usize]) -> String {
 /// folder appears complete or not at all.
 fn write_set(
     args: &InstancesArgs,
-    set: &[copath::instances::PlannedInstance],
+    set: &[copath_tools::instances::PlannedInstance],
 ) -> Result<(), String> {
     let out = &args.out;
     let parent = out

@@ -14,42 +14,26 @@ pub mod train;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Writes a file atomically by streaming into a temporary file beside it and renaming
-/// it into place, so a failure (or a crash) never leaves a half-written `path`; `fill`
-/// writes the contents. A symlink at `path` is written through; a device, FIFO or
-/// socket is refused; an interrupt (SIGINT) removes the temporary file.
+use copath::framework::formats::AtomicFile;
+
+/// Writes a file atomically through [`AtomicFile`]: streamed into a temporary file
+/// beside it, synced and renamed into place, so a failure (or a crash) never leaves a
+/// half-written `path`; `fill` writes the contents. A symlink at `path` is written
+/// through; a device, FIFO or socket is refused; an interrupt (SIGINT) removes the
+/// temporary file.
 pub fn write_streamed(
     path: &Path,
     fill: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let path = &copath::framework::formats::write_target(path)
-        .map_err(|e| std::io::Error::other(e.to_string()))?;
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp_path = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    let tmp = cleanup::Pending::new(tmp_path.clone());
-    let result = std::fs::File::create(&tmp_path).and_then(|f| {
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-        fill(&mut w)?;
-        w.flush()?;
-        w.into_inner()
-            .map_err(std::io::IntoInnerError::into_error)?
-            .sync_all()
-    });
-    let result = match result {
-        Ok(()) => tmp.finish(|t| std::fs::rename(t, path)),
-        Err(e) => Err(e),
+    let to_io = |e: copath::Error| match e {
+        copath::Error::Io { source, .. } => source,
+        other => std::io::Error::other(other.to_string()),
     };
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp_path);
-    }
-    result
+    let mut file = AtomicFile::create(path).map_err(to_io)?;
+    let guard = cleanup::Pending::new(file.temp_path().to_path_buf());
+    fill(&mut file)?;
+    file.flush()?;
+    guard.finish(|_| file.commit()).map_err(to_io)
 }
 
 /// [`copath::framework::formats::write_atomic`], with an error message that says

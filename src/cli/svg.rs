@@ -28,7 +28,7 @@ pub fn write_svg(file: &Path, report: &SolveReport, out: &Path) -> u8 {
         }
     };
     let instance = instance.renamed(file.display().to_string());
-    let svg = copath::draw::solution_svg(&instance, report);
+    let svg = copath_tools::draw::solution_svg(&instance, report);
     match super::write_file(out, svg.as_bytes(), &super::inputs_of(file)) {
         Ok(()) => exit::SOLVED,
         Err(e) => {

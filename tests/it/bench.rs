@@ -6,13 +6,13 @@ use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
-use copath::bench::{
-    About, BenchInstance, Solver, Summary, cross_check, lineup, load_instances, run_all,
-    summary_markdown,
-};
 use copath::{
     Closure, Instance, Limits, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
     Solution,
+};
+use copath_tools::bench::{
+    About, BenchInstance, Solver, Summary, cross_check, lineup, load_instances, run_all,
+    summary_markdown,
 };
 use serde_json::Value;
 
@@ -434,7 +434,7 @@ fn a_wrong_optimum_is_named_in_the_summary() {
     let runs = run_all(
         &instances,
         &solvers,
-        copath::bench::RunOptions::new(Limits::NONE),
+        copath_tools::bench::RunOptions::new(Limits::NONE),
         |_| {},
     );
     let d = cross_check(&runs);

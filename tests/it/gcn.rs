@@ -4,12 +4,12 @@
 
 use std::sync::Arc;
 
-use copath::framework::generate::{Rng, augv_like};
 use copath::models::bounder::{predict_feasible_order, predict_order};
 use copath::models::data::{DataConfig, generate};
 use copath::models::model::Scratch;
 use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
 use copath::{Graph, Limits, PluginOptions, Problem, Status};
+use copath_generate::{Rng, augv_like};
 
 use crate::common::{close, copath, exit, registry, tempdir, write};
 
@@ -96,7 +96,7 @@ fn save_load_gives_identical_predictions() {
     for _ in 0..50 {
         let s = rng.below(15) as u32;
         let d = rng.below(15) as u32;
-        let m = copath::framework::generate::random_mandatory(&g, s, d, 6, rng.next_u64());
+        let m = copath_generate::random_mandatory(&g, s, d, 6, rng.next_u64());
         let set = m.iter().fold(0u64, |acc, &v| acc | 1 << v);
         let la = model.logits(&mut a, s, d, set, &[]);
         let lb = back.logits(&mut b, s, d, set, &[]);
@@ -127,7 +127,7 @@ fn gcn_orders_are_permutations_and_never_beat_the_optimum() {
     for k in [1usize, 3, 6, 9] {
         let s = rng.below(14) as u32;
         let d = rng.below(14) as u32;
-        let m = copath::framework::generate::random_mandatory(&g, s, d, k, rng.next_u64());
+        let m = copath_generate::random_mandatory(&g, s, d, k, rng.next_u64());
         let (inst, p) = problem_on(&g, s, d, m.clone());
         let mut order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
         order.sort_unstable();
@@ -381,7 +381,7 @@ mod training {
         let mut rng = Rng::new(2);
         for _ in 0..20 {
             let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
-            let m = copath::framework::generate::random_mandatory(&g, a, b, 4, rng.next_u64());
+            let m = copath_generate::random_mandatory(&g, a, b, 4, rng.next_u64());
             let set = m.iter().fold(0u64, |acc, &v| acc | 1 << v);
             let x = model.logits(&mut s, a, b, set, &[]);
             let y = reference.logits(a, b, set);
@@ -396,7 +396,7 @@ mod training {
             .unwrap();
         for k in [2usize, 4, 7] {
             let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
-            let m = copath::framework::generate::random_mandatory(&g, a, b, k, rng.next_u64());
+            let m = copath_generate::random_mandatory(&g, a, b, k, rng.next_u64());
             let inst = copath::mandatory_instance("t", Arc::clone(&g), a, b, m.clone()).unwrap();
             let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
             assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());

@@ -101,7 +101,7 @@ fn scenario_graphs_match_their_generator() {
         let g = copath::framework::formats::read_graph(&path).unwrap();
         assert_eq!(
             g.fingerprint(),
-            copath::framework::generate::augv_like(n, seed).fingerprint()
+            copath_generate::augv_like(n, seed).fingerprint()
         );
     }
 }

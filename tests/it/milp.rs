@@ -6,11 +6,11 @@ use std::ffi::OsStr;
 use std::sync::Arc;
 use std::time::Duration;
 
-use copath::framework::generate::{geometric, random_mandatory};
 use copath::solvers::milp::{Backend, Formulation, Milp};
 use copath::{
     Error, GraphBuilder, Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status,
 };
+use copath_generate::{geometric, random_mandatory};
 use proptest::collection::vec;
 use proptest::prelude::*;
 

@@ -26,7 +26,7 @@ fn builtin_plugins_build_by_name() {
     // The gcn bounder reads its model when it is built.
     let dir = crate::common::tempdir();
     let model_path = dir.path().join("m.safetensors");
-    let g = copath::framework::generate::augv_like(6, 1);
+    let g = copath_generate::augv_like(6, 1);
     copath::models::GcnModel::random(
         &g,
         copath::models::Hyper::default(),

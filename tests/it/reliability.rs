@@ -404,7 +404,7 @@ fn interrupted_gen_graph_leaves_no_temporary_file() {
     // Big enough that the write takes a while after the temporary file appears.
     let code = interrupt_when_temp_appears(
         dir.path(),
-        ".big.json.tmp",
+        ".big.json.",
         &[
             OsStr::new("gen"),
             OsStr::new("graph"),

@@ -9,11 +9,11 @@ use std::ffi::OsString;
 use std::sync::Arc;
 use std::time::Duration;
 
+use copath::solvers::bounds::one_tree::OneTreeBuffers;
+use copath::solvers::bounds::{OneTree, assignment_bound, pi_bound, pi_bound_directed};
 use copath::{
     Closure, Graph, GraphBuilder, Instance, Limits, NodeId, PluginOptions, SolveReport, Status,
 };
-use copath_solvers::bounds::one_tree::OneTreeBuffers;
-use copath_solvers::bounds::{OneTree, assignment_bound, pi_bound, pi_bound_directed};
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::sample::{Index, subsequence};

@@ -6,12 +6,12 @@
 use std::ffi::{OsStr, OsString};
 use std::path::PathBuf;
 
-use copath::crosscheck::{CheckRow, Contender, Outcome, Verdict};
-use copath::framework::generate::{augv_like, random_mandatory};
 use copath::{
     Closure, Instance, Limits, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
     Solution, Status,
 };
+use copath_generate::{augv_like, random_mandatory};
+use copath_tools::crosscheck::{CheckRow, Contender, Outcome, Verdict};
 
 use crate::common::{
     copath, copath_in, exit, instance_json, registry, tempdir, tsplib, write_json,
@@ -235,7 +235,7 @@ fn an_injected_wrong_optimum_is_caught_by_the_cross_check() {
             .unwrap();
         lineup.push(Contender::new(name, s));
     }
-    let honest = copath::verify_instance(&inst, &lineup, None, Limits::NONE);
+    let honest = copath_tools::verify_instance(&inst, &lineup, None, Limits::NONE);
     assert_eq!(
         honest.verdict,
         Verdict::Agree {
@@ -249,7 +249,7 @@ fn an_injected_wrong_optimum_is_caught_by_the_cross_check() {
         "test-wrong",
         Box::new(ClaimsIndexOrderIsOptimal),
     ));
-    let check = copath::verify_instance(&inst, &lineup, None, Limits::NONE);
+    let check = copath_tools::verify_instance(&inst, &lineup, None, Limits::NONE);
     let table = check.to_table();
     match &check.verdict {
         Verdict::Disagree(problems) => {
@@ -280,7 +280,7 @@ fn a_tampered_report_is_caught() {
         row("dp", Outcome::Solved(Box::new(report.clone()))),
         row("tampered", Outcome::Solved(Box::new(tampered))),
     ];
-    assert!(matches!(copath::compare(&rows), Verdict::Disagree(_)));
+    assert!(matches!(copath_tools::compare(&rows), Verdict::Disagree(_)));
     // Within the relative tolerance of 1e-6 is agreement.
     let mut close = report.clone();
     close.cost = Some(3323.0 * (1.0 + 1e-8));
@@ -289,7 +289,7 @@ fn a_tampered_report_is_caught() {
         row("close", Outcome::Solved(Box::new(close))),
     ];
     assert!(matches!(
-        copath::compare(&rows),
+        copath_tools::compare(&rows),
         Verdict::Agree { proofs: 2, .. }
     ));
     // A proof of infeasibility next to a solution.
@@ -300,7 +300,7 @@ fn a_tampered_report_is_caught() {
         row("dp", Outcome::Solved(Box::new(report))),
         row("infeasible", Outcome::Solved(Box::new(infeasible))),
     ];
-    assert!(matches!(copath::compare(&rows), Verdict::Disagree(_)));
+    assert!(matches!(copath_tools::compare(&rows), Verdict::Disagree(_)));
 }
 
 #[test]
@@ -358,7 +358,7 @@ fn verify_bad_input_and_usage() {
 
 #[test]
 fn verify_library_lineup_has_every_exact_strategy_and_both_formulations() {
-    let lineup = copath::contenders(registry(), &PluginOptions::new()).unwrap();
+    let lineup = copath_tools::contenders(registry(), &PluginOptions::new()).unwrap();
     let labels: Vec<&str> = lineup.iter().map(|c| c.label.as_str()).collect();
     let b = copath::solvers::milp::Backend::default_for_build();
     for want in ["auto", "bnb", "dp", "astar-mst"] {

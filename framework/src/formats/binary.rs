@@ -282,7 +282,7 @@ mod tests {
         for cut in [0, 10, 47, 60, bytes.len() - 1] {
             assert!(from_bytes(&bytes[..cut], p).is_err(), "cut at {cut}");
         }
-        let big = crate::generate::grid(5000, 2);
+        let big = crate::test_graphs::grid(5000, 2);
         let back = from_bytes(&to_bytes(&big, SourceStamp::default()), p).unwrap();
         assert_eq!(back.fingerprint(), big.fingerprint());
     }

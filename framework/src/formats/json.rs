@@ -479,8 +479,8 @@ mod tests {
     #[test]
     fn written_graphs_read_back_identically() {
         for g in [
-            crate::generate::augv_like(23, 4),
-            crate::generate::grid(50, 2),
+            crate::test_graphs::grid(23, 4),
+            crate::test_graphs::grid(50, 2),
             {
                 let mut b = GraphBuilder::new(3, true);
                 b.add_edge(0, 1, 1.0).unwrap();

@@ -213,33 +213,118 @@ fn fifo(t: &std::fs::FileType) -> bool {
     }
 }
 
-/// Writes `contents` to `path` atomically: to a temporary file beside it, then a
-/// rename, so a failure never leaves a half-written file. A symlink at `path` is
-/// written through (its target is replaced, the link stays); a device, FIFO or socket
-/// is refused ([`write_target`]).
+/// A file written atomically: the contents go to a temporary file beside the target
+/// ([`tempfile`]'s, unique per writer), are flushed to disk (`fsync`), and replace the
+/// target in one rename ([`AtomicFile::commit`]), so a reader sees the old file or the
+/// whole new one, never half of it, and a crash or a failed write leaves the target as
+/// it was. Dropped without a commit, the temporary file is removed.
+///
+/// Every file copath writes goes through this type ([`write_atomic`] for contents in
+/// memory).
+#[derive(Debug)]
+pub struct AtomicFile {
+    target: PathBuf,
+    temp: std::io::BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicFile {
+    /// Starts writing `path`. A symlink at `path` is written through (its target is
+    /// replaced, the link stays); a device, FIFO, socket or folder is refused
+    /// ([`write_target`]).
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the file (the folder is not writable); [`Error::Invalid`]
+    /// for a special file.
+    pub fn create(path: &Path) -> Result<AtomicFile> {
+        let target = write_target(path)?;
+        let dir = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}."))
+            .suffix(".tmp")
+            .tempfile_in(dir)
+            .map_err(|source| Error::Io {
+                path: target.clone(),
+                source,
+            })?;
+        Ok(AtomicFile {
+            target,
+            temp: std::io::BufWriter::with_capacity(1 << 20, temp),
+        })
+    }
+
+    /// The temporary file being written (for a caller that must remove it when the
+    /// process is killed before [`Drop`] runs).
+    pub fn temp_path(&self) -> &Path {
+        self.temp.get_ref().path()
+    }
+
+    /// The file that [`AtomicFile::commit`] replaces.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Flushes, syncs and renames the temporary file onto the target, then syncs the
+    /// folder (on Unix) so the rename itself survives a crash.
+    ///
+    /// # Errors
+    /// [`Error::Io`] naming the target; the target is then unchanged and the temporary
+    /// file removed.
+    pub fn commit(self) -> Result<()> {
+        let AtomicFile { target, temp } = self;
+        let io = |source| Error::Io {
+            path: target.clone(),
+            source,
+        };
+        let temp = temp.into_inner().map_err(|e| io(e.into_error()))?;
+        temp.as_file().sync_all().map_err(io)?;
+        temp.persist(&target).map_err(|e| io(e.error))?;
+        #[cfg(unix)]
+        if let Some(dir) = target.parent() {
+            let dir = if dir.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                dir
+            };
+            // Best effort: some file systems refuse to sync a folder.
+            let _ = std::fs::File::open(dir).and_then(|d| d.sync_all());
+        }
+        Ok(())
+    }
+}
+
+impl std::io::Write for AtomicFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.temp.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.temp.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.temp.flush()
+    }
+}
+
+/// Writes `contents` to `path` atomically through an [`AtomicFile`].
 ///
 /// # Errors
 /// [`Error::Io`] naming the file; [`Error::Invalid`] for a special file.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
-    let path = &write_target(path)?;
-    let io = |source| Error::Io {
-        path: path.clone(),
+    use std::io::Write as _;
+    let mut file = AtomicFile::create(path)?;
+    file.write_all(contents).map_err(|source| Error::Io {
+        path: file.target().to_path_buf(),
         source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    })?;
+    file.commit()
 }
 
 #[cfg(test)]
@@ -285,7 +370,7 @@ mod tests {
     fn the_binary_cache_is_used_refreshed_and_survives_damage() {
         let dir = tempfile::tempdir().expect("tempdir");
         let path = dir.path().join("g.json");
-        let g = crate::generate::grid(300, 4);
+        let g = crate::test_graphs::grid(300, 4);
         let text = |g: &Graph| {
             let mut v = Vec::new();
             json::write_graph(g, &mut v).expect("in memory");
@@ -299,7 +384,7 @@ mod tests {
         let cached = read_graph_cached_from(&path, 0).expect("cached");
         assert_eq!(cached.fingerprint(), g.fingerprint());
         // An edited source makes the cache stale; a damaged cache is reparsed.
-        let h = crate::generate::grid(200, 5);
+        let h = crate::test_graphs::grid(200, 5);
         // Same length would be possible; a different size makes the stamp differ.
         std::fs::write(&path, text(&h)).expect("write");
         assert_eq!(

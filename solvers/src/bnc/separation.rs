@@ -25,30 +25,8 @@ pub(crate) const EPS: f64 = 1e-6;
 /// A subtour cut is violated when x(δ(S)) < 2 − this.
 pub(crate) const VIOLATION: f64 = 1e-4;
 
-/// Disjoint sets with path halving.
-pub(crate) struct UnionFind(Vec<usize>);
-
-impl UnionFind {
-    pub(crate) fn new(n: usize) -> Self {
-        UnionFind((0..n).collect())
-    }
-    pub(crate) fn find(&mut self, mut v: usize) -> usize {
-        while self.0[v] != v {
-            self.0[v] = self.0[self.0[v]];
-            v = self.0[v];
-        }
-        v
-    }
-    /// Joins the sets of u and v; false when they were one already.
-    pub(crate) fn union(&mut self, u: usize, v: usize) -> bool {
-        let (a, b) = (self.find(u), self.find(v));
-        if a == b {
-            return false;
-        }
-        self.0[a] = b;
-        true
-    }
-}
+/// Disjoint sets (petgraph's union–find with rank and path compression).
+pub(crate) type UnionFind = petgraph::unionfind::UnionFind<usize>;
 
 /// The connected components of the support graph (edges with x > EPS).
 pub(crate) fn components(n: usize, x: &[(usize, usize, f64)]) -> Vec<Vec<usize>> {
@@ -60,7 +38,7 @@ pub(crate) fn components(n: usize, x: &[(usize, usize, f64)]) -> Vec<Vec<usize>>
     }
     let mut by_root: Vec<Vec<usize>> = vec![Vec::new(); n];
     for v in 0..n {
-        let r = uf.find(v);
+        let r = uf.find_mut(v);
         by_root[r].push(v);
     }
     by_root.into_iter().filter(|c| !c.is_empty()).collect()
@@ -90,7 +68,7 @@ pub(crate) fn subtour_cuts(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
     let mut id = vec![usize::MAX; n];
     let mut members: Vec<Vec<usize>> = Vec::new();
     for v in 0..n {
-        let r = uf.find(v);
+        let r = uf.find_mut(v);
         if id[r] == usize::MAX {
             id[r] = members.len();
             members.push(Vec::new());
@@ -196,7 +174,7 @@ pub(crate) fn blossom_cuts(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
     }
     let mut groups: Vec<Vec<usize>> = vec![Vec::new(); n];
     for v in (0..n).filter(|&v| frac_node[v]) {
-        let r = uf.find(v);
+        let r = uf.find_mut(v);
         groups[r].push(v);
     }
     let mut cuts = Vec::new();

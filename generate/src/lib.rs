@@ -1,9 +1,12 @@
+//! # copath-generate
+//!
 //! Seeded, deterministic graph generators for tests, benchmarks and experiments.
 //!
 //! Every generator takes a `seed` and returns the same graph — same nodes, arcs, costs
 //! and coordinates, bit for bit — on every platform and every version of this crate's
-//! dependencies: the random stream comes from [`Rng`], a small generator written out
-//! here (not the `rand` crate, whose streams may change between versions), and the
+//! dependencies: the random stream comes from [`Rng`] (`copath_framework::rng`, a small
+//! generator written out there, not the `rand` crate, whose streams may change between
+//! versions), and the
 //! arithmetic uses only `+ − × ÷` and `sqrt`, which IEEE 754 rounds exactly, never
 //! `sin`, `exp` or other library functions whose last bit varies between platforms.
 //! Changing a generator's stream for a given seed is a breaking change; the tests pin
@@ -20,7 +23,7 @@
 //!
 //! # Example
 //! ```
-//! use copath_framework::generate::{augv_like, random_mandatory};
+//! use copath_generate::{augv_like, random_mandatory};
 //! let g = augv_like(23, 7);
 //! let m = random_mandatory(&g, 0, 22, 12, 7);
 //! assert_eq!(g.node_count(), 23);
@@ -29,188 +32,17 @@
 //! ```
 //!
 //! ## References
-//! - S. Vigna, "Further scramblings of Marsaglia's xorshift generators", 2017
-//!   (SplitMix64); D. Blackman, S. Vigna, "Scrambled linear pseudorandom number
-//!   generators", ACM TOMS 47(4), 2021 (xoshiro256**).
-//! - D. Lemire, "Fast random integer generation in an interval", ACM TOMACS 29(1), 2019
-//!   (the unbiased multiply-shift of [`Rng::below`]).
 //! - A. Osanlou et al., IROS 2019: the AUGV crisis-scenario graphs of 15–23 nodes that
 //!   [`augv_like`] imitates.
+#![deny(missing_docs)]
+// Unit tests unwrap what they built themselves.
+#![cfg_attr(test, allow(clippy::unwrap_used))]
 
-use crate::graph::{Graph, GraphBuilder, NodeId};
-
-/// One SplitMix64 step: advances `state` and returns the next output.
-///
-/// Used to expand a single `u64` seed into the four words of [`Rng`]'s state, as the
-/// xoshiro authors recommend: nearby seeds give unrelated states.
-#[inline]
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// A small, fast, deterministic pseudo-random generator: xoshiro256** seeded by
-/// SplitMix64.
-///
-/// The stream for a seed is fixed by this code alone, so it is the same on every
-/// platform and never changes with a dependency's version. Not cryptographically
-/// secure; meant for generating test data.
-///
-/// # Example
-/// ```
-/// use copath_framework::generate::Rng;
-/// let mut a = Rng::new(42);
-/// let mut b = Rng::new(42);
-/// assert_eq!(a.next_u64(), b.next_u64());
-/// let x = a.below(10);
-/// assert!(x < 10);
-/// let u = a.unit_f64();
-/// assert!((0.0..1.0).contains(&u));
-/// let mut v = [1, 2, 3, 4];
-/// a.shuffle(&mut v);
-/// ```
-///
-/// ## References
-/// - D. Blackman, S. Vigna, "Scrambled linear pseudorandom number generators", 2021.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Rng {
-    s: [u64; 4],
-}
-
-impl Rng {
-    /// A generator whose whole stream is determined by `seed`.
-    ///
-    /// The state is four consecutive SplitMix64 outputs; SplitMix64 is a bijection of
-    /// distinct inputs, so at most one of them is zero and the state is never all zero
-    /// (the one state xoshiro cannot leave).
-    pub fn new(seed: u64) -> Rng {
-        let mut sm = seed;
-        Rng {
-            s: [
-                splitmix64(&mut sm),
-                splitmix64(&mut sm),
-                splitmix64(&mut sm),
-                splitmix64(&mut sm),
-            ],
-        }
-    }
-
-    /// The next 64 uniformly distributed bits (xoshiro256**).
-    #[inline]
-    pub fn next_u64(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
-    }
-
-    /// A uniform integer in `0..n`, without modulo bias (Lemire's multiply-shift with
-    /// rejection). Returns 0 when `n` is 0 or 1.
-    #[inline]
-    pub fn below(&mut self, n: usize) -> usize {
-        let n = n as u64;
-        if n <= 1 {
-            return 0;
-        }
-        let mut m = u128::from(self.next_u64()) * u128::from(n);
-        #[allow(clippy::cast_possible_truncation)]
-        let mut low = m as u64;
-        if low < n {
-            // 2^64 mod n: the lowest `threshold` values of `low` would over-represent
-            // some results, so they are redrawn.
-            let threshold = n.wrapping_neg() % n;
-            while low < threshold {
-                m = u128::from(self.next_u64()) * u128::from(n);
-                #[allow(clippy::cast_possible_truncation)]
-                {
-                    low = m as u64;
-                }
-            }
-        }
-        #[allow(clippy::cast_possible_truncation)]
-        {
-            (m >> 64) as usize
-        }
-    }
-
-    /// A uniform float in `[0, 1)`: the top 53 bits of [`Rng::next_u64`] over 2⁵³,
-    /// so every value is exact and the same everywhere.
-    #[inline]
-    pub fn unit_f64(&mut self) -> f64 {
-        #[allow(clippy::cast_precision_loss)]
-        let top = (self.next_u64() >> 11) as f64;
-        top * (1.0 / (1u64 << 53) as f64)
-    }
-
-    /// A uniform float in `[lo, hi)`.
-    #[inline]
-    pub fn range_f64(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit_f64()
-    }
-
-    /// True with probability `p` (never when `p ≤ 0`, always when `p ≥ 1`).
-    #[inline]
-    pub fn chance(&mut self, p: f64) -> bool {
-        self.unit_f64() < p
-    }
-
-    /// Shuffles `items` uniformly in place (Fisher–Yates, from the back).
-    pub fn shuffle<T>(&mut self, items: &mut [T]) {
-        for i in (1..items.len()).rev() {
-            let j = self.below(i + 1);
-            items.swap(i, j);
-        }
-    }
-}
-
-/// Union–find with path halving and union by size, for connectivity bookkeeping.
-#[derive(Debug, Clone)]
-struct DisjointSets {
-    parent: Vec<u32>,
-    size: Vec<u32>,
-}
-
-impl DisjointSets {
-    fn new(n: usize) -> Self {
-        #[allow(clippy::cast_possible_truncation)]
-        DisjointSets {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
-        }
-    }
-
-    fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let grand = self.parent[self.parent[x as usize] as usize];
-            self.parent[x as usize] = grand;
-            x = grand;
-        }
-        x
-    }
-
-    /// Merges the sets of `a` and `b`; false when they were already one set.
-    fn union(&mut self, a: u32, b: u32) -> bool {
-        let (mut a, mut b) = (self.find(a), self.find(b));
-        if a == b {
-            return false;
-        }
-        if self.size[a as usize] < self.size[b as usize] {
-            std::mem::swap(&mut a, &mut b);
-        }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
-        true
-    }
-}
+/// Re-exported: the generator every function here draws from, for callers that draw
+/// their own seeded choices alongside.
+pub use copath_framework::rng::Rng;
+use copath_framework::{Graph, GraphBuilder, NodeId};
+use petgraph::unionfind::UnionFind;
 
 #[inline]
 fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -425,7 +257,7 @@ fn connect_components(points: &[[f64; 2]], edges: &mut Vec<(u32, u32)>) {
         return;
     }
     let grid = PointGrid::new(points);
-    let mut sets = DisjointSets::new(n);
+    let mut sets = UnionFind::<u32>::new(n);
     for &(u, v) in edges.iter() {
         sets.union(u, v);
     }
@@ -435,7 +267,7 @@ fn connect_components(points: &[[f64; 2]], edges: &mut Vec<(u32, u32)>) {
         let mut slot = vec![u32::MAX; n];
         #[allow(clippy::cast_possible_truncation)]
         for u in 0..n as u32 {
-            let r = sets.find(u) as usize;
+            let r = sets.find_mut(u) as usize;
             if slot[r] == u32::MAX {
                 slot[r] = members.len() as u32;
                 members.push(Vec::new());
@@ -452,17 +284,11 @@ fn connect_components(points: &[[f64; 2]], edges: &mut Vec<(u32, u32)>) {
             if c == largest {
                 continue;
             }
-            let root = sets.find(comp[0]);
+            let root = sets.find_mut(comp[0]);
             let mut best: Option<(f64, u32, u32)> = None;
             for &p in comp {
-                let found = grid.nearest_where(p, |q| {
-                    // A read-only find: the sets are not compressed during the search.
-                    let mut x = q;
-                    while sets.parent[x as usize] != x {
-                        x = sets.parent[x as usize];
-                    }
-                    x != root
-                });
+                // A read-only find: the sets are not compressed during the search.
+                let found = grid.nearest_where(p, |q| sets.find(q) != root);
                 if let Some((d, q)) = found
                     && best.is_none_or(|b| d.total_cmp(&b.0).is_lt())
                 {
@@ -515,7 +341,7 @@ pub const SQUARE_SIDE: f64 = 1000.0;
 ///
 /// # Example
 /// ```
-/// let g = copath_framework::generate::road_like(100, 1);
+/// let g = copath_generate::road_like(100, 1);
 /// assert_eq!(g.node_count(), 100);
 /// assert!(!g.is_directed());
 /// ```
@@ -541,7 +367,7 @@ pub fn road_like(n: usize, seed: u64) -> Graph {
         }
     }
     rng.shuffle(&mut grid);
-    let mut sets = DisjointSets::new(n);
+    let mut sets = UnionFind::<u32>::new(n);
     let mut edges: Vec<(u32, u32)> = Vec::with_capacity(n + n / 2);
     for &(u, v) in &grid {
         // Tree edges are always kept; the others with probability 0.4.
@@ -591,7 +417,7 @@ const TERRAIN_BLOCK: usize = 8;
 ///
 /// # Example
 /// ```
-/// let g = copath_framework::generate::grid(100, 1);
+/// let g = copath_generate::grid(100, 1);
 /// assert_eq!(g.node_count(), 100);
 /// assert_eq!(g.arc_count(), 2 * 2 * 10 * 9);
 /// ```
@@ -682,7 +508,7 @@ fn knn_edges(points: &[[f64; 2]], k: usize) -> Vec<(u32, u32)> {
 ///
 /// # Example
 /// ```
-/// let g = copath_framework::generate::geometric(500, 4, 3);
+/// let g = copath_generate::geometric(500, 4, 3);
 /// assert_eq!(g.node_count(), 500);
 /// assert!(g.arc_count() >= 2 * 4 * 500 / 2);
 /// ```
@@ -715,7 +541,7 @@ pub fn geometric(n: usize, k: usize, seed: u64) -> Graph {
 ///
 /// # Example
 /// ```
-/// let g = copath_framework::generate::augv_like(20, 5);
+/// let g = copath_generate::augv_like(20, 5);
 /// assert_eq!(g.node_count(), 20);
 /// ```
 pub fn augv_like(n: usize, seed: u64) -> Graph {
@@ -767,7 +593,7 @@ pub fn augv_like(n: usize, seed: u64) -> Graph {
 ///
 /// # Example
 /// ```
-/// use copath_framework::generate::{random_mandatory, road_like};
+/// use copath_generate::{random_mandatory, road_like};
 /// let g = road_like(50, 2);
 /// let m = random_mandatory(&g, 0, 49, 5, 9);
 /// assert_eq!(m.len(), 5);
@@ -847,51 +673,6 @@ mod tests {
                 assert_eq!(g.arc_cost(v, u), Some(c), "arc {u}->{v} has no twin");
             }
         }
-    }
-
-    #[test]
-    fn splitmix_and_xoshiro_match_the_reference_algorithms() {
-        // SplitMix64 from state 0: the published first outputs.
-        let mut s = 0u64;
-        assert_eq!(splitmix64(&mut s), 0xe220_a839_7b1d_cdaf);
-        assert_eq!(splitmix64(&mut s), 0x6e78_9e6a_a1b9_65f4);
-        // Pinned stream: a change here changes every generated graph.
-        let mut r = Rng::new(0);
-        let first: Vec<u64> = (0..3).map(|_| r.next_u64()).collect();
-        assert_eq!(first, PINNED_STREAM);
-    }
-
-    const PINNED_STREAM: [u64; 3] = [
-        11_091_344_671_253_066_420,
-        13_793_997_310_169_335_082,
-        1_900_383_378_846_508_768,
-    ];
-
-    #[test]
-    fn rng_helpers_stay_in_range_and_are_unbiased_enough() {
-        let mut r = Rng::new(17);
-        let mut counts = [0usize; 6];
-        for _ in 0..60_000 {
-            counts[r.below(6)] += 1;
-        }
-        assert!(
-            counts.iter().all(|&c| (9_000..11_000).contains(&c)),
-            "{counts:?}"
-        );
-        assert_eq!(r.below(0), 0);
-        assert_eq!(r.below(1), 0);
-        for _ in 0..1000 {
-            let u = r.unit_f64();
-            assert!((0.0..1.0).contains(&u));
-            let x = r.range_f64(1.0, 1.5);
-            assert!((1.0..1.5).contains(&x));
-        }
-        let mut v: Vec<u32> = (0..100).collect();
-        r.shuffle(&mut v);
-        assert_ne!(v, (0..100).collect::<Vec<_>>());
-        v.sort_unstable();
-        assert_eq!(v, (0..100).collect::<Vec<_>>());
-        assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
     }
 
     #[test]
@@ -1091,7 +872,7 @@ mod tests {
 pub fn far_pairs(g: &Graph, fraction: f64) -> Vec<(NodeId, NodeId)> {
     let n = g.node_count();
     let mut pairs = Vec::new();
-    let mut dij = crate::Dijkstra::new(n);
+    let mut dij = copath_framework::Dijkstra::new(n);
     for s in 0..n as NodeId {
         dij.run(g, s, &[]);
         for t in 0..n as NodeId {
@@ -1111,7 +892,7 @@ pub fn far_pairs(g: &Graph, fraction: f64) -> Vec<(NodeId, NodeId)> {
 #[cfg(test)]
 mod far_pair_tests {
     use super::*;
-    use crate::GraphBuilder;
+    use copath_framework::GraphBuilder;
 
     #[test]
     fn keeps_the_longest_fifth() {
