@@ -675,23 +675,24 @@ impl Summary {
         self.solvers
             .iter()
             .enumerate()
-            .map(|(j, label)| crate::plot::Series {
-                label: label.clone(),
-                points: self
-                    .sizes
-                    .iter()
-                    .enumerate()
-                    .map(|(i, &m)| {
-                        #[allow(clippy::cast_precision_loss)]
-                        let x = m as f64;
-                        (
-                            x,
-                            self.cells[i][j]
+            .map(|(j, label)| {
+                #[allow(clippy::cast_precision_loss)]
+                let x = |i: usize| self.sizes[i] as f64;
+                crate::plot::Series {
+                    label: label.clone(),
+                    points: (0..self.sizes.len())
+                        .map(|i| {
+                            let value = self.cells[i][j]
                                 .plotted()
-                                .map(|(n, ms)| if nodes { n } else { ms }),
-                        )
-                    })
-                    .collect(),
+                                .map(|(n, ms)| if nodes { n } else { ms });
+                            (x(i), value)
+                        })
+                        .collect(),
+                    timed_out: (0..self.sizes.len())
+                        .filter(|&i| self.cells[i][j].timed_out > 0)
+                        .map(x)
+                        .collect(),
+                }
             })
             .collect()
     }

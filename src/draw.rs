@@ -4,9 +4,13 @@
 //! Nodes are placed at their coordinates when the graph has them (y pointing up, as on
 //! a map), else by [`layout`]: classical multidimensional scaling of the shortest-path
 //! costs refined by stress majorization for graphs of up to [`LAYOUT_MAX_NODES`]
-//! nodes, a circle beyond. The path is drawn step by step, one `<path class="step">`
-//! per arc with an arrow 60% along it, and the mandatory nodes carry their position in
-//! the service order.
+//! nodes, a circle beyond, then spread so that no two nodes bunch together. The path
+//! is drawn step by step, one `<path class="step">` per arc; each arc the path drives
+//! carries one arrow 60% along it however often it is driven, and an edge driven both
+//! ways is drawn as two lanes side by side, one per direction. The mandatory nodes
+//! carry their position in the service order; nodes are labelled with their names when
+//! the graph has them. On a complete or nearly complete graph (TSPLIB's, distance
+//! matrices) the graph's own edges would hide everything: only the path is drawn.
 //!
 //! Every element that stands for a node or a step names it (`data-node`, `data-from`,
 //! `data-to`, `data-step`), so the picture can be checked by a program.
@@ -66,7 +70,73 @@ pub fn layout(g: &Graph) -> Vec<[f64; 2]> {
     if x.iter().any(|p| !p[0].is_finite() || !p[1].is_finite()) {
         return circle(n);
     }
+    spread(&mut x);
     x
+}
+
+/// The least distance between two nodes of a layout, as a fraction of the spacing
+/// `n` nodes would have spread evenly over the layout's bounding box.
+pub const MIN_SEPARATION: f64 = 0.3;
+
+/// Pushes apart nodes closer than [`MIN_SEPARATION`] of the even spacing, a few sweeps
+/// of pairwise moves: a metric layout puts nodes joined by cheap edges (or at equal
+/// cost from everything) on top of each other, which a picture cannot show.
+fn spread(x: &mut [[f64; 2]]) {
+    let n = x.len();
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in x.iter() {
+        for a in 0..2 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    if side.is_nan() || side <= 0.0 {
+        return;
+    }
+    #[allow(clippy::cast_precision_loss)]
+    let want = MIN_SEPARATION * side / (n as f64).sqrt();
+    for sweep in 0..100 {
+        let mut moved = false;
+        for i in 0..n {
+            for j in i + 1..n {
+                let (dx, dy) = (x[j][0] - x[i][0], x[j][1] - x[i][1]);
+                let len = dx.hypot(dy);
+                // Slightly more than asked, so the sweeps settle.
+                if len >= want {
+                    continue;
+                }
+                moved = true;
+                let (ux, uy) = if len > 1e-12 * side {
+                    (dx / len, dy / len)
+                } else {
+                    // Same place: a direction that depends only on the pair.
+                    #[allow(clippy::cast_precision_loss)]
+                    let a = (i * 7 + j * 13 + sweep) as f64;
+                    (a.cos(), a.sin())
+                };
+                let push = 0.5 * (1.05 * want - len);
+                x[i][0] -= push * ux;
+                x[i][1] -= push * uy;
+                x[j][0] += push * ux;
+                x[j][1] += push * uy;
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+}
+
+/// Whether `g` has at least half of all possible arcs (and more than a handful of
+/// nodes): drawing its edges would cover the picture.
+pub fn is_dense(g: &Graph) -> bool {
+    let n = g.node_count();
+    #[allow(clippy::cast_precision_loss)]
+    let possible = (n * n.saturating_sub(1)) as f64;
+    #[allow(clippy::cast_precision_loss)]
+    let arcs = g.arc_count() as f64;
+    n > 8 && arcs >= 0.5 * possible
 }
 
 /// `n` points on a circle.
@@ -210,6 +280,8 @@ struct View {
 }
 
 const MARGIN: f64 = 40.0;
+/// How far each lane of an edge driven both ways sits from the edge, in pixels.
+const LANE: f64 = 2.5;
 const LEGEND_WIDTH: f64 = 240.0;
 const CAPTION: f64 = 36.0;
 
@@ -312,8 +384,9 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
         escape(&caption)
     );
 
-    // Graph arcs, each undirected edge once.
-    let draw_arcs = g.arc_count() <= MAX_DRAWN_ARCS;
+    // Graph arcs, each undirected edge once; none on a (nearly) complete graph.
+    let dense = is_dense(g);
+    let draw_arcs = !dense && g.arc_count() <= MAX_DRAWN_ARCS;
     s.push_str("<g id=\"edges\" stroke=\"#b8b8b8\" stroke-width=\"1.2\">\n");
     if draw_arcs {
         #[allow(clippy::cast_possible_truncation)]
@@ -332,20 +405,39 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     }
     s.push_str("</g>\n");
 
-    // The path, step by step. The arrow sits 60% along each step, so the two arrows of
-    // an edge driven both ways do not cover each other.
+    // The path, step by step. Each arc gets one arrow 60% along it, on its first step
+    // only; an edge driven both ways gets two lanes, each shifted to its right.
     let _ = writeln!(
         s,
         "<g id=\"path\" stroke=\"{PATH_COLOUR}\" stroke-width=\"3\" fill=\"none\" stroke-linecap=\"round\" opacity=\"0.85\">"
     );
+    let driven: std::collections::HashSet<(NodeId, NodeId)> =
+        path.windows(2).map(|w| (w[0], w[1])).collect();
+    let mut arrowed = std::collections::HashSet::new();
     for (i, w) in path.windows(2).enumerate() {
-        let (x1, y1) = view.at(pos[w[0] as usize]);
-        let (x2, y2) = view.at(pos[w[1] as usize]);
+        let (u, v) = (w[0], w[1]);
+        let (mut x1, mut y1) = view.at(pos[u as usize]);
+        let (mut x2, mut y2) = view.at(pos[v as usize]);
+        let len = (x2 - x1).hypot(y2 - y1);
+        if u != v && driven.contains(&(v, u)) && len > 0.0 {
+            // The right-hand normal of the direction (screen y points down).
+            let (nx, ny) = (-(y2 - y1) / len * LANE, (x2 - x1) / len * LANE);
+            (x1, y1, x2, y2) = (
+                round(x1 + nx),
+                round(y1 + ny),
+                round(x2 + nx),
+                round(y2 + ny),
+            );
+        }
         let (mx, my) = (round(x1 + 0.6 * (x2 - x1)), round(y1 + 0.6 * (y2 - y1)));
+        let marker = if arrowed.insert((u, v)) {
+            " marker-mid=\"url(#arrow)\""
+        } else {
+            ""
+        };
         let _ = writeln!(
             s,
-            "<path class=\"step\" data-step=\"{i}\" data-from=\"{}\" data-to=\"{}\" d=\"M {x1} {y1} L {mx} {my} L {x2} {y2}\" marker-mid=\"url(#arrow)\"/>",
-            w[0], w[1]
+            "<path class=\"step\" data-step=\"{i}\" data-from=\"{u}\" data-to=\"{v}\" d=\"M {x1} {y1} L {mx} {my} L {x2} {y2}\"{marker}/>"
         );
     }
     s.push_str("</g>\n");
@@ -355,6 +447,8 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     let mandatory: std::collections::HashSet<NodeId> =
         problem.mandatory().iter().copied().collect();
     let labels = n <= 100;
+    // A node's label: its name when the graph has one, else its id.
+    let label = |u: NodeId| g.name(u).map_or_else(|| u.to_string(), escape);
     s.push_str("<g id=\"nodes\" font-size=\"10\" text-anchor=\"middle\">\n");
     #[allow(clippy::cast_possible_truncation)]
     for u in 0..n as NodeId {
@@ -370,9 +464,10 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
         if labels {
             let _ = writeln!(
                 s,
-                "<text x=\"{}\" y=\"{}\" fill=\"#666\">{u}</text>",
+                "<text class=\"label\" data-label=\"{u}\" x=\"{}\" y=\"{}\" fill=\"#666\">{}</text>",
                 round(x + 9.0),
-                round(y - 6.0)
+                round(y - 6.0),
+                label(u)
             );
         }
     }
@@ -390,12 +485,13 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
             "<text x=\"{x}\" y=\"{}\" font-size=\"12\" font-weight=\"bold\">{k}</text>",
             round(y + 4.0)
         );
-        if labels {
+        if labels || g.name(m).is_some() {
             let _ = writeln!(
                 s,
-                "<text x=\"{}\" y=\"{}\" fill=\"#666\">{m}</text>",
+                "<text class=\"label\" data-label=\"{m}\" x=\"{}\" y=\"{}\" fill=\"#666\">{}</text>",
                 round(x + 14.0),
-                round(y - 10.0)
+                round(y - 10.0),
+                label(m)
             );
         }
     }
@@ -420,12 +516,13 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
             "<text x=\"{x}\" y=\"{}\" font-size=\"12\" font-weight=\"bold\" fill=\"white\">{mark}</text>",
             round(y + 4.0)
         );
-        if labels {
+        if labels || g.name(u).is_some() {
             let _ = writeln!(
                 s,
-                "<text x=\"{}\" y=\"{}\" fill=\"#666\">{u}</text>",
+                "<text class=\"label\" data-label=\"{u}\" x=\"{}\" y=\"{}\" fill=\"#666\">{}</text>",
                 round(x + 16.0),
-                round(y - 13.0)
+                round(y - 13.0),
+                label(u)
             );
         }
     }
@@ -501,7 +598,14 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
         ),
         "graph edge",
     );
-    if !draw_arcs {
+    if dense {
+        item(
+            &mut s,
+            5.0,
+            String::new(),
+            "(complete graph: edges not drawn)",
+        );
+    } else if !draw_arcs {
         item(
             &mut s,
             5.0,

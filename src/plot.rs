@@ -1,13 +1,17 @@
 //! Line charts of benchmark results, as SVG and PNG, with plotters.
 //!
 //! One line per solver over |M|, optionally on a logarithmic y axis, with a legend.
+//! A cell where the solver hit the limit has no point: a `T/O` mark in the solver's
+//! colour stands at the top of the chart instead, and the solver stays in the legend
+//! even when it timed out everywhere. A solver's colour comes from its label alone
+//! ([`colour_of`]), so `dp` is drawn in the same colour in every chart and every run.
 //! Text in the PNG is drawn with the DejaVu Sans subset in `assets/fonts` (embedded;
 //! no system font is looked up); the SVG names the generic `sans-serif` family.
 //!
 //! # Example
 //! ```
 //! use copath_tools::plot::{Chart, Series, render_png, render_svg};
-//! let series = vec![Series { label: "dp".into(), points: vec![(5.0, Some(0.01)), (6.0, Some(0.02))] }];
+//! let series = vec![Series { label: "dp".into(), points: vec![(5.0, Some(0.01)), (6.0, Some(0.02))], timed_out: vec![7.0] }];
 //! let chart = Chart { title: "time", x_label: "|M|", y_label: "ms", log_y: true, series: &series };
 //! let svg = render_svg(&chart)?;
 //! assert!(svg.starts_with("<svg"));
@@ -29,7 +33,7 @@ const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans-subset.ttf");
 pub const SIZE: (u32, u32) = (960, 600);
 
 /// Line colours, distinguishable and print-safe (Okabe–Ito, then a few more).
-const COLOURS: [RGBColor; 10] = [
+pub const COLOURS: [RGBColor; 10] = [
     RGBColor(0, 114, 178),
     RGBColor(213, 94, 0),
     RGBColor(0, 158, 115),
@@ -42,6 +46,37 @@ const COLOURS: [RGBColor; 10] = [
     RGBColor(150, 75, 0),
 ];
 
+/// The solvers of the paper's line-up, each with its own entry of [`COLOURS`], so
+/// they never share a colour; any other label is hashed onto the palette.
+const KNOWN: [(&str, usize); 12] = [
+    ("dp", 0),
+    ("bnb:pi+none", 1),
+    ("bnb:pi+local-search", 2),
+    ("bnb:pi+gcn", 3),
+    ("bnb+none", 4),
+    ("bnb", 4),
+    ("bnb+local-search", 5),
+    ("bnb+gcn", 6),
+    ("astar-mst", 7),
+    ("milp", 8),
+    ("bnc", 9),
+    ("auto", 6),
+];
+
+/// The colour of the solver labelled `label`: fixed for the paper's line-up, else
+/// an FNV-1a hash of the label onto the palette. It depends on the label alone, never
+/// on which other solvers a chart shows, so one solver keeps its colour across runs.
+pub fn colour_of(label: &str) -> RGBColor {
+    if let Some(&(_, i)) = KNOWN.iter().find(|(l, _)| *l == label) {
+        return COLOURS[i];
+    }
+    let hash = label.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    });
+    #[allow(clippy::cast_possible_truncation)]
+    COLOURS[(hash % COLOURS.len() as u64) as usize]
+}
+
 /// One line: a label and `(x, y)` points, `None` where there is no value (the line
 /// breaks there).
 #[derive(Debug, Clone, PartialEq)]
@@ -50,6 +85,8 @@ pub struct Series {
     pub label: String,
     /// Points in x order.
     pub points: Vec<(f64, Option<f64>)>,
+    /// The x values where the solver hit the limit: a `T/O` mark, no point.
+    pub timed_out: Vec<f64>,
 }
 
 /// What to draw.
@@ -205,22 +242,48 @@ fn draw<DB: DrawingBackend>(
                 .axis_desc_style(("sans-serif", 18))
                 .bold_line_style(RGBColor(205, 205, 205))
                 .draw()?;
-            for (i, s) in chart.series.iter().enumerate() {
-                let colour = COLOURS[i % COLOURS.len()];
+            // How many T/O marks already stand at each x, to stack the next below.
+            let mut marks_at: Vec<(f64, i32)> = Vec::new();
+            let top = ctx.plotting_area().get_y_range().end;
+            for s in chart.series {
+                let colour = colour_of(&s.label);
                 let style = ShapeStyle::from(&colour).stroke_width(2);
-                let mut labelled = false;
-                for run in runs(s, chart.log_y) {
-                    let line = ctx.draw_series(LineSeries::new(run.iter().copied(), style))?;
-                    if !labelled {
-                        line.label(s.label.as_str()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 24, y)], style)
-                        });
-                        labelled = true;
+                let runs = runs(s, chart.log_y);
+                // The legend entry comes with the first line; a solver with no drawable
+                // point at all gets an empty one, so it stays in the legend.
+                let first: Vec<(f64, f64)> = runs.first().cloned().unwrap_or_default();
+                ctx.draw_series(LineSeries::new(first, style))?
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+                for (k, run) in runs.iter().enumerate() {
+                    if k > 0 {
+                        ctx.draw_series(LineSeries::new(run.iter().copied(), style))?;
                     }
                     ctx.draw_series(
                         run.iter()
                             .map(|&p| Circle::new(p, 4, ShapeStyle::from(&colour).filled())),
                     )?;
+                }
+                let font = ("sans-serif", 13).into_font().color(&colour);
+                for &x in &s.timed_out {
+                    let row = match marks_at.iter_mut().find(|(at, _)| (*at - x).abs() < 1e-9) {
+                        Some((_, n)) => {
+                            *n += 1;
+                            *n - 1
+                        }
+                        None => {
+                            marks_at.push((x, 1));
+                            0
+                        }
+                    };
+                    let mark = EmptyElement::at((x, top))
+                        + Cross::new(
+                            (0, 8 + 15 * row),
+                            3,
+                            ShapeStyle::from(&colour).stroke_width(2),
+                        )
+                        + Text::new("T/O", (6, 2 + 15 * row), font.clone());
+                    ctx.plotting_area().draw(&mark)?;
                 }
             }
             ctx.configure_series_labels()
@@ -288,10 +351,12 @@ mod tests {
             Series {
                 label: "dp".into(),
                 points: vec![(5.0, Some(0.01)), (6.0, Some(0.03)), (7.0, Some(0.1))],
+                timed_out: Vec::new(),
             },
             Series {
                 label: "bnb:pi+none".into(),
                 points: vec![(5.0, Some(0.02)), (6.0, None), (7.0, Some(3.0))],
+                timed_out: vec![6.0],
             },
         ]
     }
@@ -306,6 +371,7 @@ mod tests {
                 (3.0, Some(0.0)),
                 (4.0, Some(2.0)),
             ],
+            timed_out: Vec::new(),
         };
         assert_eq!(
             runs(&s, false),
@@ -346,6 +412,7 @@ mod tests {
             let one = [Series {
                 label: "a".into(),
                 points: vec![(5.0, Some(1.0))],
+                timed_out: Vec::new(),
             }];
             let chart = Chart {
                 series: &one,
@@ -353,6 +420,84 @@ mod tests {
             };
             assert!(render_png(&chart).is_ok());
         }
+    }
+
+    #[test]
+    fn timed_out_cells_are_marked_and_their_solver_stays_in_the_legend() {
+        let s = vec![
+            Series {
+                label: "dp".into(),
+                points: vec![(5.0, Some(0.01)), (6.0, Some(0.03))],
+                timed_out: Vec::new(),
+            },
+            Series {
+                label: "milp".into(),
+                points: vec![(5.0, None), (6.0, None)],
+                timed_out: vec![5.0, 6.0],
+            },
+        ];
+        let chart = Chart {
+            title: "t",
+            x_label: "|M|",
+            y_label: "ms",
+            log_y: true,
+            series: &s,
+        };
+        let svg = render_svg(&chart).unwrap();
+        assert_eq!(svg.matches("T/O").count(), 2, "one mark per timed-out cell");
+        assert!(
+            svg.contains("milp"),
+            "a solver that always timed out stays in the legend"
+        );
+        let without = render_svg(&Chart {
+            series: &s[..1],
+            ..chart
+        })
+        .unwrap();
+        assert!(!without.contains("T/O"));
+    }
+
+    #[test]
+    fn a_solver_keeps_its_colour_whatever_else_is_drawn() {
+        let hex = |c: RGBColor| format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2);
+        let one = |labels: &[&str]| {
+            let s: Vec<Series> = labels
+                .iter()
+                .map(|l| Series {
+                    label: (*l).into(),
+                    points: vec![(5.0, Some(1.0)), (6.0, Some(2.0))],
+                    timed_out: Vec::new(),
+                })
+                .collect();
+            render_svg(&Chart {
+                title: "t",
+                x_label: "x",
+                y_label: "y",
+                log_y: false,
+                series: &s,
+            })
+            .unwrap()
+        };
+        let milp = hex(colour_of("milp"));
+        assert!(one(&["milp"]).contains(&milp));
+        assert!(one(&["dp", "bnb+none", "milp"]).contains(&milp));
+        // The paper's line-up never shares a colour.
+        let lineup = [
+            "dp",
+            "bnb:pi+none",
+            "bnb:pi+local-search",
+            "bnb:pi+gcn",
+            "bnb+none",
+            "bnb+local-search",
+            "bnb+gcn",
+            "astar-mst",
+            "milp",
+            "bnc",
+        ];
+        let colours: std::collections::HashSet<String> =
+            lineup.iter().map(|l| hex(colour_of(l))).collect();
+        assert_eq!(colours.len(), lineup.len());
+        assert_eq!(colour_of("my-solver"), colour_of("my-solver"));
     }
 
     #[test]

@@ -29,11 +29,19 @@ pub fn write_streamed(
         copath::Error::Io { source, .. } => source,
         other => std::io::Error::other(other.to_string()),
     };
-    let mut file = AtomicFile::create(path).map_err(to_io)?;
-    let guard = cleanup::Pending::new(file.temp_path().to_path_buf());
+    // Registered before it exists: an interrupt at any moment removes it.
+    let mut guards = Vec::new();
+    let mut file = AtomicFile::create_announced(path, |tmp| {
+        guards.push(cleanup::Pending::new(tmp.to_path_buf()));
+    })
+    .map_err(to_io)?;
     fill(&mut file)?;
     file.flush()?;
-    guard.finish(|_| file.commit()).map_err(to_io)
+    // The last name announced is the file; earlier ones were taken (never created).
+    match guards.pop() {
+        Some(guard) => guard.finish(|_| file.commit()).map_err(to_io),
+        None => file.commit().map_err(to_io),
+    }
 }
 
 /// [`copath::framework::formats::write_atomic`], with an error message that says

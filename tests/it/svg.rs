@@ -112,7 +112,6 @@ fn steps(els: &[(String, HashMap<String, String>)]) -> Vec<Step> {
                 .map(|t| t.parse().unwrap())
                 .collect();
             assert_eq!(d.len(), 6, "M x y L x y L x y: {}", a["d"]);
-            assert_eq!(a["marker-mid"], "url(#arrow)");
             (
                 a["data-step"].parse().unwrap(),
                 a["data-from"].parse().unwrap(),
@@ -163,13 +162,14 @@ fn the_svg_draws_the_path_in_order_at_the_coordinates() {
     let at = node_positions(&els);
     assert_eq!(at.len(), 23, "every node drawn once");
 
-    // Every step, in order, from node centre to node centre.
+    // Every step, in order, from node centre to node centre (or its lane beside it).
     let st = steps(&els);
     assert_eq!(st.len(), path.len() - 1);
+    let near = |p: (f64, f64), q: (f64, f64)| (p.0 - q.0).hypot(p.1 - q.1) <= 2.6;
     for (i, (step, from, to, a, b)) in st.iter().enumerate() {
         assert_eq!((*step, *from, *to), (i, path[i], path[i + 1]));
-        assert_eq!(*a, at[from], "step {i} starts at node {from}");
-        assert_eq!(*b, at[to], "step {i} ends at node {to}");
+        assert!(near(*a, at[from]), "step {i} starts at node {from}");
+        assert!(near(*b, at[to]), "step {i} ends at node {to}");
     }
 
     // Positions are the graph's coordinates, scaled uniformly, y pointing up.
@@ -316,4 +316,139 @@ fn the_svg_is_written_only_for_one_solved_instance() {
         .filter(|n| n.starts_with('.'))
         .collect();
     assert!(stray.is_empty(), "{stray:?}");
+}
+
+/// The `<path class="step">` elements' attributes, in order.
+fn step_attrs(els: &[(String, HashMap<String, String>)]) -> Vec<&HashMap<String, String>> {
+    els.iter()
+        .filter(|(n, a)| n == "path" && a.get("class").map(String::as_str) == Some("step"))
+        .map(|(_, a)| a)
+        .collect()
+}
+
+#[test]
+fn complete_graphs_show_the_path_without_their_edges() {
+    let dir = tempdir();
+    let svg = dir.path().join("tour.svg");
+    let run = solve_svg(
+        &crate::common::tsplib("burma14"),
+        &svg,
+        &["--strategy", "dp", "--time-limit", "60"],
+    );
+    run.assert_code(exit::SOLVED).assert_no_panic();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    let els = elements(&text);
+    let edges = els
+        .iter()
+        .filter(|(n, a)| n == "line" && a.contains_key("data-from"))
+        .count();
+    assert_eq!(edges, 0, "the complete graph's 91 edges are not drawn");
+    assert!(text.contains("complete graph: edges not drawn"));
+    assert_eq!(steps(&els).len(), 14, "the closed tour's 14 steps are");
+    // A sparse graph still shows its edges.
+    let ring: Vec<(usize, usize, f64)> = (0..12).map(|i| (i, (i + 1) % 12, 1.0)).collect();
+    let file = write_json(
+        dir.path(),
+        "ring.json",
+        &instance_json(12, false, &ring, 0, 6, Some(&[3])),
+    );
+    solve_svg(&file, &svg, &[]).assert_code(exit::SOLVED);
+    let els = elements(&std::fs::read_to_string(&svg).unwrap());
+    let edges = els
+        .iter()
+        .filter(|(n, a)| n == "line" && a.contains_key("data-from"))
+        .count();
+    assert_eq!(edges, 12);
+}
+
+#[test]
+fn an_edge_driven_both_ways_gets_two_lanes_and_each_arc_one_arrow() {
+    let dir = tempdir();
+    // A star: from the centre 0 out to each leaf and back, twice over the same spoke
+    // when the start sits on a leaf.
+    let edges: Vec<(usize, usize, f64)> = (1..5).map(|i| (0, i, 1.0 + i as f64)).collect();
+    let file = write_json(
+        dir.path(),
+        "star.json",
+        &instance_json(5, false, &edges, 1, 1, Some(&[2, 3, 4])),
+    );
+    let svg = dir.path().join("star.svg");
+    let run = solve_svg(&file, &svg, &["--time-limit", "30"]);
+    run.assert_code(exit::SOLVED);
+    let path = nodes(&run.report()["path"]);
+    let els = elements(&std::fs::read_to_string(&svg).unwrap());
+    let st = steps(&els);
+    assert_eq!(st.len(), path.len() - 1);
+    // Every spoke is driven out and back: the two directions are drawn apart.
+    for &(_, u, v, a, b) in &st {
+        let back = st
+            .iter()
+            .find(|s| (s.1, s.2) == (v, u))
+            .expect("driven both ways");
+        assert_ne!((a, b), (back.4, back.3), "lanes of {u}-{v} coincide");
+    }
+    // One arrow per driven arc.
+    let mut arrows: HashMap<(String, String), usize> = HashMap::new();
+    for a in step_attrs(&els) {
+        if a.get("marker-mid").map(String::as_str) == Some("url(#arrow)") {
+            *arrows
+                .entry((a["data-from"].clone(), a["data-to"].clone()))
+                .or_default() += 1;
+        }
+    }
+    let arcs: std::collections::HashSet<(usize, usize)> =
+        path.windows(2).map(|w| (w[0], w[1])).collect();
+    assert_eq!(arrows.len(), arcs.len());
+    assert!(arrows.values().all(|&k| k == 1), "{arrows:?}");
+}
+
+#[test]
+fn node_names_label_the_picture() {
+    let dir = tempdir();
+    let mut graph = crate::common::graph_json(4, false, &[(0, 1, 1.0), (1, 2, 1.0), (2, 3, 1.0)]);
+    for (i, name) in ["Depot", "Mill & Co", "Quay", "Harbour"].iter().enumerate() {
+        graph["nodes"][i]["name"] = serde_json::json!(name);
+    }
+    let instance = serde_json::json!({
+        "graph": graph, "start": 0, "dest": 3, "mandatory": [1]
+    });
+    let file = write_json(dir.path(), "named.json", &instance);
+    let svg = dir.path().join("named.svg");
+    solve_svg(&file, &svg, &[]).assert_code(exit::SOLVED);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    elements(&text);
+    for name in ["Depot", "Mill &amp; Co", "Quay", "Harbour"] {
+        assert!(text.contains(&format!(">{name}</text>")), "{name} missing");
+    }
+}
+
+#[test]
+fn layouts_do_not_bunch_nodes() {
+    let dir = tempdir();
+    // No coordinates; 24 leaves hang off node 0 by cheap edges and one far node hangs
+    // off by an expensive one: a metric layout piles the leaves on top of each other.
+    let mut edges: Vec<(usize, usize, f64)> = (1..25).map(|i| (0, i, 1.0)).collect();
+    edges.push((0, 25, 1000.0));
+    edges.push((3, 4, 0.0));
+    let file = write_json(
+        dir.path(),
+        "star.json",
+        &instance_json(26, false, &edges, 25, 25, Some(&[5, 9])),
+    );
+    let svg = dir.path().join("star.svg");
+    solve_svg(&file, &svg, &[]).assert_code(exit::SOLVED);
+    let els = elements(&std::fs::read_to_string(&svg).unwrap());
+    let at = node_positions(&els);
+    assert_eq!(at.len(), 26);
+    let pts: Vec<(f64, f64)> = at.values().copied().collect();
+    let closest = pts
+        .iter()
+        .enumerate()
+        .flat_map(|(i, p)| {
+            pts[i + 1..]
+                .iter()
+                .map(move |q| (p.0 - q.0).hypot(p.1 - q.1))
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(closest >= 20.0, "two nodes {closest:.1} px apart");
 }

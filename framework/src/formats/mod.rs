@@ -236,6 +236,16 @@ impl AtomicFile {
     /// [`Error::Io`] naming the file (the folder is not writable); [`Error::Invalid`]
     /// for a special file.
     pub fn create(path: &Path) -> Result<AtomicFile> {
+        AtomicFile::create_announced(path, |_| {})
+    }
+
+    /// As [`AtomicFile::create`], calling `announce` with each temporary path just
+    /// before that file is created, so a caller can register it for removal by a signal
+    /// handler with no window in which the file exists unregistered.
+    ///
+    /// # Errors
+    /// As [`AtomicFile::create`].
+    pub fn create_announced(path: &Path, mut announce: impl FnMut(&Path)) -> Result<AtomicFile> {
         let target = write_target(path)?;
         let dir = target
             .parent()
@@ -248,7 +258,10 @@ impl AtomicFile {
         let temp = tempfile::Builder::new()
             .prefix(&format!(".{name}."))
             .suffix(".tmp")
-            .tempfile_in(dir)
+            .make_in(dir, |p| {
+                announce(p);
+                std::fs::File::create_new(p)
+            })
             .map_err(|source| Error::Io {
                 path: target.clone(),
                 source,
