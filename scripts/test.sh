@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite, as the README's quick start and CI run it:
+# The whole test suite, as the README's two commands and CI run it:
 #   1. the default, pure-Rust build (microlp is the MILP backend, the GCN runs in pure
 #      Rust, training is off);
 #   2. the same suite with every feature: `highs` (the HiGHS backend, built from

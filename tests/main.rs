@@ -36,6 +36,8 @@ mod milp;
 mod precedence;
 #[path = "it/progress.rs"]
 mod progress;
+#[path = "it/readme.rs"]
+mod readme;
 #[path = "it/registry.rs"]
 mod registry;
 #[path = "it/reliability.rs"]

@@ -1,0 +1,61 @@
+//! The README's getting-started commands do what the README shows.
+
+use crate::common::{copath, exit, tempdir};
+
+/// The README.
+fn readme() -> String {
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap()
+}
+
+/// The first fenced block of `lang` after `marker` in the README.
+fn block_after(text: &str, marker: &str, lang: &str) -> String {
+    let at = text.find(marker).unwrap_or_else(|| panic!("README lost {marker:?}"));
+    let fence = format!("```{lang}\n");
+    let open = text[at..].find(&fence).unwrap() + at + fence.len();
+    let close = text[open..].find("```").unwrap() + open;
+    text[open..close].to_string()
+}
+
+/// The `field value` lines of a text report, without the timing line.
+fn fields(text: &str) -> Vec<String> {
+    text.lines()
+        .filter(|l| !l.starts_with("stats") && !l.starts_with("instance") && !l.trim().is_empty())
+        .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+        .collect()
+}
+
+#[test]
+fn the_hand_written_instance_solves_as_shown() {
+    let text = readme();
+    let dir = tempdir();
+    let json = block_after(&text, "Save this as `mine.json`", "json");
+    std::fs::write(dir.path().join("mine.json"), json).unwrap();
+    let run = crate::common::copath_in(
+        dir.path(),
+        ["solve", "mine.json", "--format", "text", "--time-limit", "30"],
+    );
+    run.assert_code(exit::SOLVED).assert_no_panic();
+    let shown = block_after(&text, "copath solve mine.json --format text\n", "text");
+    assert_eq!(fields(&run.stdout), fields(&shown), "the README shows another answer");
+}
+
+#[test]
+fn the_shipped_example_solves_as_shown() {
+    let text = readme();
+    let dir = tempdir();
+    let svg = dir.path().join("town.svg");
+    let run = copath([
+        "solve",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/examples/instances/town.json"),
+        "--format",
+        "text",
+        "--time-limit",
+        "30",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    run.assert_code(exit::SOLVED).assert_no_panic();
+    let shown = block_after(&text, "town.json --format text --svg town.svg\n", "text");
+    assert_eq!(fields(&run.stdout), fields(&shown), "the README shows another answer");
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("class=\"step\""));
+}
