@@ -75,6 +75,9 @@ enum Command {
     /// Benchmark: every strategy x bounder on every instance of a folder; writes
     /// results.jsonl, the paper's table (summary.md) and plots.
     Bench(cli::bench::BenchArgs),
+    /// Re-plan a mission after each batch of events (advance, block, cost, add, …):
+    /// one report line per batch, the initial plan first.
+    Replan(cli::replan::ReplanArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -530,6 +533,7 @@ fn main() -> ExitCode {
         Command::Gen(args) => cli::generate::gen_cmd(args),
         Command::Import(args) => cli::import::run(args),
         Command::Bench(args) => cli::bench::bench_cmd(args),
+        Command::Replan(args) => cli::replan::run(args),
     };
     ExitCode::from(code)
 }

@@ -162,6 +162,12 @@ impl Dijkstra {
         completed
     }
 
+    /// The distances of the last search, by node (+∞ where it did not reach; only
+    /// settled entries are final).
+    pub(crate) fn distances(&self) -> &[f64] {
+        &self.dist
+    }
+
     /// The predecessor tree of the last search: `pred[v]` is the node before `v` on
     /// the path from the source ([`NO_NODE`] for the source and unreached nodes).
     /// Only the entries of settled nodes are final.
@@ -233,7 +239,7 @@ enum Legs {
     /// One predecessor tree per distinct source terminal; `tree_of[i]` is terminal
     /// `i`'s tree.
     Trees {
-        trees: Vec<Vec<NodeId>>,
+        trees: Vec<Arc<Vec<NodeId>>>,
         tree_of: Vec<u32>,
     },
     /// The trees would exceed [`TREE_MEMORY_BUDGET`]: a leg is one point-to-point
@@ -345,7 +351,7 @@ impl Closure {
         }
         let legs = if keep_trees {
             Legs::Trees {
-                trees: rows.into_iter().filter_map(|r| r.1).collect(),
+                trees: rows.into_iter().filter_map(|r| r.1.map(Arc::new)).collect(),
                 tree_of,
             }
         } else {
@@ -383,6 +389,49 @@ impl Closure {
             },
             symmetric,
         })
+    }
+
+    /// The closure of `terminals` from full shortest-path trees, one per distinct
+    /// terminal: `rows[k]` holds the distance to every node and the predecessor tree
+    /// of `sources[k]`. Missions keep such rows across re-plans ([`crate::mission`]).
+    ///
+    /// # Panics
+    /// When a terminal has no row (a caller's bug).
+    pub(crate) fn from_rows(
+        terminals: &[NodeId],
+        rows: &[(NodeId, &[f64], Arc<Vec<NodeId>>)],
+    ) -> Closure {
+        let t = terminals.len();
+        let tree_of: Vec<u32> = terminals
+            .iter()
+            .map(|s| {
+                let k = rows
+                    .iter()
+                    .position(|r| r.0 == *s)
+                    .expect("a row per terminal");
+                u32::try_from(k).expect("fewer than 2^32 rows")
+            })
+            .collect();
+        let mut cost = Vec::with_capacity(t * t);
+        for (i, &k) in tree_of.iter().enumerate() {
+            let dist = rows[k as usize].1;
+            cost.extend(
+                terminals
+                    .iter()
+                    .enumerate()
+                    .map(|(j, &v)| if i == j { 0.0 } else { dist[v as usize] }),
+            );
+        }
+        let symmetric = symmetric_matrix(&cost, t);
+        Closure {
+            terminals: terminals.to_vec(),
+            cost,
+            legs: Legs::Trees {
+                trees: rows.iter().map(|r| Arc::clone(&r.2)).collect(),
+                tree_of,
+            },
+            symmetric,
+        }
     }
 
     /// Builds a closure directly from a cost matrix, each path being the direct arc.

@@ -205,6 +205,100 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
     fn check(&self, _solution: &SolutionView<'_>) -> std::result::Result<(), String> {
         Ok(())
     }
+
+    /// This constraint after a change of a mission ([`crate::mission`]): the vehicle
+    /// drove part of the way, tasks were removed or added, the budget changed. The
+    /// result applies from the vehicle's new position on, so that a fresh solve of
+    /// the mission's instance is the re-plan.
+    ///
+    /// The default keeps the constraint through additions and budget changes, and
+    /// through removals of nodes it does not name, and refuses the rest: a type that
+    /// carries state along the way (a clock, a load, a budget) must say how it
+    /// advances.
+    ///
+    /// # Errors
+    /// [`Error::Invalid`](crate::Error::Invalid) when the change cannot be carried (the
+    /// type cannot advance, or the driven part violates it).
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        match change {
+            Change::Added { .. } | Change::Budget { .. } => Ok(Update::Unchanged),
+            Change::Removed(nodes)
+                if !self.mandatory_nodes().iter().any(|m| nodes.contains(m)) =>
+            {
+                Ok(Update::Unchanged)
+            }
+            _ => Err(crate::Error::invalid(
+                format!("constraint {}", self.kind()),
+                format!("cannot be carried through a mission's {}", change.name()),
+            )),
+        }
+    }
+}
+
+/// A change of a mission, as [`Constraint::update`] sees it.
+#[derive(Debug, Clone, Copy)]
+pub enum Change<'a> {
+    /// The vehicle drove `walk` (from its old position to its new one, both included)
+    /// on `graph`, serving `served` at positions `served_at` of the walk, at a cost of
+    /// `cost`.
+    Driven {
+        /// The graph the walk was driven on (the mission's graph at that time).
+        graph: &'a Graph,
+        /// The walk.
+        walk: &'a [NodeId],
+        /// The nodes served on the way, in order.
+        served: &'a [NodeId],
+        /// For each served node, its position in `walk`.
+        served_at: &'a [usize],
+        /// The walk's cost.
+        cost: f64,
+    },
+    /// Tasks cancelled: the nodes no longer need service.
+    Removed(&'a [NodeId]),
+    /// Tasks added at `nodes`, with the `add` event's other fields (`windows`,
+    /// `demands`, …) for the constraint types that take them.
+    Added {
+        /// The new mandatory nodes.
+        nodes: &'a [NodeId],
+        /// The event object.
+        fields: &'a serde_json::Map<String, serde_json::Value>,
+    },
+    /// The mission's budget changed: `remaining` is what the rest of the way may cost.
+    Budget {
+        /// The budget from the vehicle's position on.
+        remaining: f64,
+    },
+}
+
+impl Change<'_> {
+    /// The event's name, for messages.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Change::Driven { .. } => "advance",
+            Change::Removed(_) => "remove",
+            Change::Added { .. } => "add",
+            Change::Budget { .. } => "budget",
+        }
+    }
+}
+
+/// What [`Constraint::update`] made of a constraint.
+#[derive(Debug)]
+pub enum Update {
+    /// It applies as it is.
+    Unchanged,
+    /// It becomes this one.
+    Replaced(Box<dyn Constraint>),
+    /// Nothing is left of it (every node it constrained was served or removed).
+    Dropped,
+    /// For [`Change::Added`] and [`Change::Budget`]: it took the change (the named
+    /// fields of the event, or the budget) and becomes this one.
+    Took {
+        /// The constraint with the change.
+        constraint: Box<dyn Constraint>,
+        /// The event fields it took (empty for a budget).
+        fields: Vec<String>,
+    },
 }
 
 impl SolutionView<'_> {

@@ -302,7 +302,7 @@ impl GraphBuilder {
         Ok(())
     }
 
-    fn push_unchecked(&mut self, u: NodeId, v: NodeId, c: f64) {
+    pub(crate) fn push_unchecked(&mut self, u: NodeId, v: NodeId, c: f64) {
         if u == v {
             return;
         }
@@ -337,6 +337,17 @@ impl GraphBuilder {
         if let Some(slot) = names.get_mut(u) {
             *slot = Some(name);
         }
+    }
+
+    /// Builds the graph with `like`'s direction, coordinates, names and OSM ids (for a
+    /// copy of `like` with other arcs, pushed arc by arc).
+    pub(crate) fn build_like(self, like: &Graph) -> Graph {
+        let mut g = self.build();
+        g.directed = like.directed;
+        g.coords.clone_from(&like.coords);
+        g.names.clone_from(&like.names);
+        g.osm_ids.clone_from(&like.osm_ids);
+        g
     }
 
     /// Builds the graph: sorts arcs, keeps the cheapest of parallel arcs.

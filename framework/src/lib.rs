@@ -25,6 +25,7 @@ pub mod graph;
 pub mod hierarchy;
 pub mod instance;
 pub mod limits;
+pub mod mission;
 pub mod noderef;
 pub mod problem;
 pub mod registry;
@@ -41,7 +42,7 @@ mod test_graphs;
 
 pub use closure::{Closure, Dijkstra};
 pub use constraint::{
-    Capabilities, Constraint, InstanceView, OrderRules, Restriction, SolutionView,
+    Capabilities, Change, Constraint, InstanceView, OrderRules, Restriction, SolutionView, Update,
 };
 pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
@@ -55,7 +56,7 @@ pub use resource::{
     ClosureRows, Column, Leg, Resource, ResourceModel, ResourceState, ResourceStates, Resources,
     RowSense,
 };
-pub use solve::{check_support, solve, solve_observed, solve_problem};
+pub use solve::{Warm, check_support, solve, solve_observed, solve_problem, solve_warm};
 pub use strategy::{
     Incumbent, Observer, PluginOptions, Progress, SearchContext, SearchOutcome, SearchStrategy,
     Solution, UpperBoundProvider,

@@ -124,6 +124,35 @@ pub fn solve_observed(
     limits: Limits,
     observer: Option<&dyn Observer>,
 ) -> Result<SolveReport> {
+    solve_warm(problem, strategy, bounder, limits, observer, Warm::default())
+}
+
+/// What a re-plan brings to a solve ([`solve_warm`]): a closure already computed for
+/// the problem's terminals, and an order to start from.
+#[derive(Debug, Default)]
+pub struct Warm {
+    /// The closure of [`Problem::terminals`], with the milliseconds it took; computed
+    /// by the solve when `None`.
+    pub closure: Option<(Closure, f64)>,
+    /// A service order (closure indices) to seed the incumbent with, such as the rest of
+    /// the previous plan: used when the problem accepts it and no bounder's order is
+    /// cheaper.
+    pub seed: Option<Vec<Terminal>>,
+}
+
+/// [`solve_observed`] from a warm start. The answer is the one a cold solve gives
+/// (the closure is the same, an incumbent only prunes); only the work differs.
+///
+/// # Errors
+/// As [`solve`].
+pub fn solve_warm(
+    problem: &Problem,
+    strategy: &dyn SearchStrategy,
+    bounder: Option<&dyn UpperBoundProvider>,
+    limits: Limits,
+    observer: Option<&dyn Observer>,
+    warm: Warm,
+) -> Result<SolveReport> {
     check_support(problem, strategy)?;
     strategy.check_size(problem)?;
     let bounder = bounder.filter(|_| strategy.uses_bounder());
@@ -131,17 +160,18 @@ pub fn solve_observed(
     let k = problem.mandatory().len();
 
     let t0 = Instant::now();
-    let closure = if strategy.needs_closure() || bounder.is_some() {
-        // The closure reads the clock: a time limit it exhausts ends the solve as
-        // `unknown` (no search ran, so there is neither a solution nor a bound).
-        match Closure::compute_limited(problem.graph(), &problem.terminals(), &clock) {
-            Some(c) => Some(c),
-            None => return Ok(closure_timed_out(problem, strategy, bounder, t0)),
+    let (closure, closure_ms) = match warm.closure {
+        Some((c, ms)) => (Some(c), ms),
+        None if strategy.needs_closure() || bounder.is_some() => {
+            // The closure reads the clock: a time limit it exhausts ends the solve as
+            // `unknown` (no search ran, so there is neither a solution nor a bound).
+            match Closure::compute_limited(problem.graph(), &problem.terminals(), &clock) {
+                Some(c) => (Some(c), t0.elapsed().as_secs_f64() * 1e3),
+                None => return Ok(closure_timed_out(problem, strategy, bounder, t0)),
+            }
         }
-    } else {
-        None
+        None => (None, 0.0),
     };
-    let closure_ms = t0.elapsed().as_secs_f64() * 1e3;
 
     let t1 = Instant::now();
     let verification = |message: String| Error::Verification {
@@ -169,6 +199,15 @@ pub fn solve_observed(
             if problem.accepts_order(c, &idx) {
                 let cost = c.order_cost(&idx);
                 upper_bound = Some(cost);
+                incumbent = Some(Incumbent { order, cost });
+            }
+        }
+    }
+    if let (Some(order), Some(c)) = (warm.seed, &closure) {
+        let idx = Terminal::indices(&order);
+        if check_permutation(&idx, k).is_ok() && problem.accepts_order(c, &idx) {
+            let cost = c.order_cost(&idx);
+            if cost.is_finite() && incumbent.as_ref().is_none_or(|i| cost < i.cost) {
                 incumbent = Some(Incumbent { order, cost });
             }
         }
@@ -298,7 +337,7 @@ pub fn solve_observed(
 }
 
 /// The report of a solve whose closure ran out of time: status `unknown`.
-fn closure_timed_out(
+pub(crate) fn closure_timed_out(
     problem: &Problem,
     strategy: &dyn SearchStrategy,
     bounder: Option<&dyn UpperBoundProvider>,

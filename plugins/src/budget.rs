@@ -1,7 +1,7 @@
 //! The `budget` constraint: the path costs at most B.
 
 use copath_framework::{
-    Constraint, ConstraintRegistration, Error, OrderRules, Result, SolutionView, costs_agree,
+    Change, Update, Constraint, ConstraintRegistration, Error, OrderRules, Result, SolutionView, costs_agree,
 };
 
 /// The total cost of the path must not exceed `max`; an instance whose optimum does is
@@ -49,6 +49,20 @@ impl Budget {
 impl Constraint for Budget {
     fn kind(&self) -> &str {
         "budget"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        // A walk over the budget leaves a negative budget: the rest is infeasible.
+        match *change {
+            Change::Driven { cost, .. } => Ok(Update::Replaced(Box::new(Budget {
+                max: self.max - cost,
+            }))),
+            Change::Budget { remaining } => Ok(Update::Took {
+                constraint: Box::new(Budget { max: remaining }),
+                fields: Vec::new(),
+            }),
+            Change::Removed(_) | Change::Added { .. } => Ok(Update::Unchanged),
+        }
     }
 
     fn to_json(&self) -> serde_json::Value {

@@ -1,7 +1,7 @@
 //! The `capacity` constraint: a vehicle load that stays within its capacity.
 
 use copath_framework::{
-    Capabilities, Closure, ClosureRows, Constraint, ConstraintRegistration, Error, InstanceView,
+    Capabilities, Change, Update, Closure, ClosureRows, Constraint, ConstraintRegistration, Error, InstanceView,
     Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
 };
 
@@ -192,6 +192,73 @@ impl ResourceModel for Load {
 impl Constraint for Capacity {
     fn kind(&self) -> &str {
         "capacity"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        let keep = |gone: &[NodeId], initial: f64, extra: Vec<Demand>| {
+            let mut demands: Vec<Demand> = self
+                .demands
+                .iter()
+                .copied()
+                .filter(|d| !gone.contains(&d.node))
+                .collect();
+            demands.extend(extra);
+            Capacity::new(self.capacity, initial, demands)
+        };
+        match change {
+            Change::Driven { served, .. } => {
+                let mut load = self.initial_load;
+                for &u in *served {
+                    load += self.demand_of(u);
+                    let eps = slack(self.capacity);
+                    if load < -eps || load > self.capacity + eps {
+                        return Err(Error::invalid(
+                            "advance",
+                            format!(
+                                "serving node {u} leaves a load of {load}, outside [0, {}]",
+                                self.capacity
+                            ),
+                        ));
+                    }
+                }
+                let load = load.clamp(0.0, self.capacity);
+                Ok(Update::Replaced(Box::new(keep(served, load, Vec::new())?)))
+            }
+            Change::Removed(nodes) => Ok(Update::Replaced(Box::new(keep(
+                nodes,
+                self.initial_load,
+                Vec::new(),
+            )?))),
+            Change::Added { nodes, fields } => {
+                let Some(list) = fields.get("demands") else {
+                    return Ok(Update::Unchanged);
+                };
+                let list = list
+                    .as_array()
+                    .ok_or_else(|| Error::invalid("demands", "must be a list"))?;
+                let mut demands = Vec::with_capacity(list.len());
+                for (i, d) in list.iter().enumerate() {
+                    let f = Fields::new(d, &format!("demands[{i}]"))?;
+                    f.deny_unknown(&["node", "load"])?;
+                    let node = f.node("node")?;
+                    if !nodes.contains(&node) {
+                        return Err(Error::invalid(
+                            format!("demands[{i}].node"),
+                            format!("node {node} is not among the added nodes {nodes:?}"),
+                        ));
+                    }
+                    demands.push(Demand {
+                        node,
+                        load: f.required_number("load")?,
+                    });
+                }
+                Ok(Update::Took {
+                    constraint: Box::new(keep(&[], self.initial_load, demands)?),
+                    fields: vec!["demands".to_string()],
+                })
+            }
+            Change::Budget { .. } => Ok(Update::Unchanged),
+        }
     }
 
     fn to_json(&self) -> serde_json::Value {

@@ -3,6 +3,7 @@
 //! graph without them, so every strategy honours them.
 
 use copath_framework::{
+    Change, Update,
     Constraint, ConstraintRegistration, Error, Graph, InstanceView, NodeId, Restriction, Result,
     SolutionView,
 };
@@ -38,6 +39,11 @@ impl ForbiddenNodes {
 impl Constraint for ForbiddenNodes {
     fn kind(&self) -> &str {
         "forbidden-nodes"
+    }
+
+    fn update(&self, _change: &Change<'_>) -> Result<Update> {
+        // The mission drives on the restricted graph, so nothing is owed.
+        Ok(Update::Unchanged)
     }
 
     fn to_json(&self) -> serde_json::Value {
@@ -120,6 +126,11 @@ impl ForbiddenEdges {
 impl Constraint for ForbiddenEdges {
     fn kind(&self) -> &str {
         "forbidden-edges"
+    }
+
+    fn update(&self, _change: &Change<'_>) -> Result<Update> {
+        // The mission drives on the restricted graph, so nothing is owed.
+        Ok(Update::Unchanged)
     }
 
     fn to_json(&self) -> serde_json::Value {

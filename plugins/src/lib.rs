@@ -119,6 +119,15 @@ pub fn check_node(
 ///
 /// # Errors
 /// [`copath_framework::Error::Invalid`] on `list[i].node`, naming the node.
+/// `nodes` without those in `gone`, or `None` when nothing is left.
+pub(crate) fn without(
+    nodes: &[copath_framework::NodeId],
+    gone: &[copath_framework::NodeId],
+) -> Option<Vec<copath_framework::NodeId>> {
+    let left: Vec<copath_framework::NodeId> = nodes.iter().copied().filter(|u| !gone.contains(u)).collect();
+    (!left.is_empty()).then_some(left)
+}
+
 pub(crate) fn check_served_entries(
     list: &str,
     nodes: impl IntoIterator<Item = copath_framework::NodeId>,

@@ -1,7 +1,7 @@
 //! The `mandatory` constraint: the path serves every node of a set M, in any order.
 
 use copath_framework::{
-    Constraint, ConstraintRegistration, InstanceView, NodeId, Result, SolutionView,
+    Change, Update, Constraint, ConstraintRegistration, InstanceView, NodeId, Result, SolutionView,
 };
 
 /// The path must pass through every node of `nodes`, in any order.
@@ -36,6 +36,17 @@ impl MandatoryNodes {
 impl Constraint for MandatoryNodes {
     fn kind(&self) -> &str {
         "mandatory"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        let gone: &[NodeId] = match change {
+            Change::Driven { served, .. } => served,
+            Change::Removed(nodes) => nodes,
+            Change::Added { .. } | Change::Budget { .. } => return Ok(Update::Unchanged),
+        };
+        Ok(crate::without(&self.nodes, gone).map_or(Update::Dropped, |nodes| {
+            Update::Replaced(Box::new(MandatoryNodes::new(nodes)))
+        }))
     }
 
     fn to_json(&self) -> serde_json::Value {

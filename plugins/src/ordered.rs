@@ -1,7 +1,7 @@
 //! The `ordered` constraint: a sequence of nodes served in the given order.
 
 use copath_framework::{
-    Capabilities, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
+    Capabilities, Change, Update, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
     Result, SolutionView,
 };
 
@@ -37,6 +37,32 @@ impl Ordered {
 impl Constraint for Ordered {
     fn kind(&self) -> &str {
         "ordered"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        let gone: &[NodeId] = match change {
+            Change::Driven { served, .. } => {
+                let mine: Vec<NodeId> = served
+                    .iter()
+                    .copied()
+                    .filter(|u| self.nodes.contains(u))
+                    .collect();
+                if self.nodes[..mine.len()] != mine[..] {
+                    return Err(Error::invalid(
+                        "advance",
+                        format!(
+                            "the walk serves {mine:?} out of the order {:?} (ordered)",
+                            self.nodes
+                        ),
+                    ));
+                }
+                served
+            }
+            Change::Removed(nodes) => nodes,
+            Change::Added { .. } | Change::Budget { .. } => return Ok(Update::Unchanged),
+        };
+        Ok(crate::without(&self.nodes, gone)
+            .map_or(Update::Dropped, |nodes| Update::Replaced(Box::new(Ordered::new(nodes)))))
     }
 
     fn to_json(&self) -> serde_json::Value {

@@ -1,7 +1,7 @@
 //! The `precedence` constraint: some mandatory nodes are served before others.
 
 use copath_framework::{
-    Capabilities, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
+    Capabilities, Change, Update, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
     Result, SolutionView,
 };
 
@@ -46,6 +46,39 @@ impl Precedence {
 impl Constraint for Precedence {
     fn kind(&self) -> &str {
         "precedence"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        let gone: &[NodeId] = match change {
+            Change::Driven { served, .. } => {
+                for (i, &b) in served.iter().enumerate() {
+                    if let Some(&(a, _)) = self
+                        .pairs
+                        .iter()
+                        .find(|&&(a, bb)| bb == b && !served[..i].contains(&a))
+                    {
+                        return Err(Error::invalid(
+                            "advance",
+                            format!("the walk serves node {b} before node {a} (precedence)"),
+                        ));
+                    }
+                }
+                served
+            }
+            Change::Removed(nodes) => nodes,
+            Change::Added { .. } | Change::Budget { .. } => return Ok(Update::Unchanged),
+        };
+        let pairs: Vec<(NodeId, NodeId)> = self
+            .pairs
+            .iter()
+            .copied()
+            .filter(|(a, b)| !gone.contains(a) && !gone.contains(b))
+            .collect();
+        Ok(if pairs.is_empty() {
+            Update::Dropped
+        } else {
+            Update::Replaced(Box::new(Precedence::new(pairs)))
+        })
     }
 
     fn to_json(&self) -> serde_json::Value {

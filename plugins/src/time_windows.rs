@@ -2,7 +2,7 @@
 //! window.
 
 use copath_framework::{
-    Capabilities, Closure, ClosureRows, Column, Constraint, ConstraintRegistration, Error,
+    Capabilities, Change, Update, Closure, ClosureRows, Column, Constraint, ConstraintRegistration, Error,
     InstanceView, Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
 };
 
@@ -123,6 +123,25 @@ impl TimeWindows {
 
     fn window_of(&self, u: NodeId) -> Option<&Window> {
         self.windows.iter().find(|w| w.node == u)
+    }
+
+    /// Serves `u` on arriving at time `t`: waits for its window to open, checks the
+    /// deadline, and returns the time service ends.
+    fn serve(&self, u: NodeId, t: f64) -> Result<f64> {
+        let Some(w) = self.window_of(u) else {
+            return Ok(t);
+        };
+        let begin = t.max(w.open);
+        if begin > w.close + slack(w.close) {
+            return Err(Error::invalid(
+                "advance",
+                format!(
+                    "the walk begins service at node {u} at {begin}, after its window closes at {}",
+                    w.close
+                ),
+            ));
+        }
+        Ok(begin + w.service)
     }
 }
 
@@ -255,6 +274,81 @@ impl ResourceModel for Clock {
 impl Constraint for TimeWindows {
     fn kind(&self) -> &str {
         "time-windows"
+    }
+
+    fn update(&self, change: &Change<'_>) -> Result<Update> {
+        let keep = |gone: &[NodeId], start_time: f64, extra: Vec<Window>| {
+            let mut windows: Vec<Window> = self
+                .windows
+                .iter()
+                .copied()
+                .filter(|w| !gone.contains(&w.node))
+                .collect();
+            windows.extend(extra);
+            TimeWindows::new(windows, start_time)
+        };
+        match change {
+            Change::Driven {
+                graph,
+                walk,
+                served,
+                served_at,
+                ..
+            } => {
+                // The clock along the walk: driving takes its cost, a served node with a
+                // window waits for it to open and then takes its service time.
+                let mut t = self.start_time;
+                let mut next = 0;
+                for (p, step) in walk.windows(2).enumerate() {
+                    while next < served.len() && served_at[next] == p {
+                        t = self.serve(served[next], t)?;
+                        next += 1;
+                    }
+                    t += graph.arc_cost(step[0], step[1]).unwrap_or(f64::INFINITY);
+                }
+                while next < served.len() {
+                    t = self.serve(served[next], t)?;
+                    next += 1;
+                }
+                Ok(Update::Replaced(Box::new(keep(served, t, Vec::new())?)))
+            }
+            Change::Removed(nodes) => Ok(Update::Replaced(Box::new(keep(
+                nodes,
+                self.start_time,
+                Vec::new(),
+            )?))),
+            Change::Added { nodes, fields } => {
+                let Some(list) = fields.get("windows") else {
+                    return Ok(Update::Unchanged);
+                };
+                let list = list
+                    .as_array()
+                    .ok_or_else(|| Error::invalid("windows", "must be a list"))?;
+                let mut windows = Vec::with_capacity(list.len());
+                for (i, w) in list.iter().enumerate() {
+                    let f = Fields::new(w, &format!("windows[{i}]"))?;
+                    f.deny_unknown(&["node", "open", "close", "service"])?;
+                    let node = f.node("node")?;
+                    if !nodes.contains(&node) {
+                        return Err(Error::invalid(
+                            format!("windows[{i}].node"),
+                            format!("node {node} is not among the added nodes {nodes:?}"),
+                        ));
+                    }
+                    windows.push(Window {
+                        node,
+                        open: f.number("open")?.unwrap_or(0.0),
+                        close: f.number("close")?.unwrap_or(f64::INFINITY),
+                        service: f.number("service")?.unwrap_or(0.0),
+                    });
+                }
+                Ok(Update::Took {
+                    constraint: Box::new(keep(&[], self.start_time, windows)?),
+                    fields: vec!["windows".to_string()],
+                })
+            }
+            Change::Budget { .. } => Ok(Update::Unchanged),
+        }
     }
 
     fn to_json(&self) -> serde_json::Value {

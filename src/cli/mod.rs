@@ -8,6 +8,7 @@ pub mod import;
 pub mod maps;
 pub mod options;
 pub mod progress;
+pub mod replan;
 pub mod svg;
 pub mod train;
 
