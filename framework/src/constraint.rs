@@ -222,9 +222,7 @@ pub trait Constraint: Send + Sync + Debug + DynClone {
     fn update(&self, change: &Change<'_>) -> Result<Update> {
         match change {
             Change::Added { .. } | Change::Budget { .. } => Ok(Update::Unchanged),
-            Change::Removed(nodes)
-                if !self.mandatory_nodes().iter().any(|m| nodes.contains(m)) =>
-            {
+            Change::Removed(nodes) if !self.mandatory_nodes().iter().any(|m| nodes.contains(m)) => {
                 Ok(Update::Unchanged)
             }
             _ => Err(crate::Error::invalid(

@@ -98,14 +98,20 @@ pub enum Advance {
     /// To this node, along the current plan (its first occurrence after the
     /// vehicle's position); the plan's services on the way are done.
     To(NodeId),
-    /// Along this walk, which starts at the vehicle's position; it serves each
-    /// remaining task at its first visit.
-    Walk(Vec<NodeId>),
+    /// Along this walk, which starts at the vehicle's position. It serves the tasks at
+    /// the walk positions `served_at` when given (ascending), else each remaining task
+    /// at its first visit.
+    Walk {
+        /// The walk.
+        walk: Vec<NodeId>,
+        /// Positions in `walk` where a task is served.
+        served_at: Option<Vec<usize>>,
+    },
 }
 
 /// The fields each event type takes.
 const FIELDS: &[(&str, &[&str])] = &[
-    ("advance", &["to", "walk"]),
+    ("advance", &["to", "walk", "served_at"]),
     ("block", &["edges", "nodes"]),
     ("unblock", &["edges", "nodes"]),
     ("cost", &["edges"]),
@@ -124,15 +130,23 @@ impl Event {
         let obj = value
             .as_object()
             .ok_or_else(|| Error::invalid("event", "must be a JSON object with a `type`"))?;
-        let kind = obj
-            .get("type")
-            .and_then(Value::as_str)
-            .ok_or_else(|| Error::invalid("type", "missing (advance, block, unblock, cost, add, remove or budget)"))?;
+        let kind = obj.get("type").and_then(Value::as_str).ok_or_else(|| {
+            Error::invalid(
+                "type",
+                "missing (advance, block, unblock, cost, add, remove or budget)",
+            )
+        })?;
         if let Some((_, allowed)) = FIELDS.iter().find(|(k, _)| *k == kind) {
-            if let Some(extra) = obj.keys().find(|k| *k != "type" && !allowed.contains(&k.as_str())) {
+            if let Some(extra) = obj
+                .keys()
+                .find(|k| *k != "type" && !allowed.contains(&k.as_str()))
+            {
                 return Err(Error::invalid(
                     extra.clone(),
-                    format!("unknown field of a `{kind}` event (it takes {})", allowed.join(", ")),
+                    format!(
+                        "unknown field of a `{kind}` event (it takes {})",
+                        allowed.join(", ")
+                    ),
                 ));
             }
         }
@@ -166,9 +180,47 @@ impl Event {
         };
         Ok(match kind {
             "advance" => match (obj.get("to"), obj.get("walk")) {
-                (Some(to), None) => Event::Advance(Advance::To(node(to, "to")?)),
-                (None, Some(_)) => Event::Advance(Advance::Walk(nodes("walk", true)?)),
-                _ => return Err(Error::invalid("advance", "give exactly one of `to` and `walk`")),
+                (Some(to), None) if !obj.contains_key("served_at") => {
+                    Event::Advance(Advance::To(node(to, "to")?))
+                }
+                (None, Some(_)) => {
+                    let walk = nodes("walk", true)?;
+                    let served_at = match obj.get("served_at") {
+                        None => None,
+                        Some(v) => Some(
+                            list(v, "served_at")?
+                                .iter()
+                                .enumerate()
+                                .map(|(i, x)| {
+                                    x.as_u64()
+                                        .and_then(|p| usize::try_from(p).ok())
+                                        .filter(|&p| p < walk.len())
+                                        .ok_or_else(|| {
+                                            Error::invalid(
+                                                format!("served_at[{i}]"),
+                                                format!(
+                                                    "must be a position in the walk (0..{})",
+                                                    walk.len()
+                                                ),
+                                            )
+                                        })
+                                })
+                                .collect::<Result<Vec<usize>>>()?,
+                        ),
+                    };
+                    if let Some(at) = &served_at
+                        && at.windows(2).any(|w| w[0] >= w[1])
+                    {
+                        return Err(Error::invalid("served_at", "positions must be ascending"));
+                    }
+                    Event::Advance(Advance::Walk { walk, served_at })
+                }
+                _ => {
+                    return Err(Error::invalid(
+                        "advance",
+                        "give `to`, or `walk` (with `served_at` if you like)",
+                    ));
+                }
             },
             "block" | "unblock" => {
                 let (edges, nodes) = (edges("edges")?, nodes("nodes", false)?);
@@ -182,7 +234,9 @@ impl Event {
                 }
             }
             "cost" => {
-                let list_v = obj.get("edges").ok_or_else(|| Error::invalid("edges", "missing"))?;
+                let list_v = obj
+                    .get("edges")
+                    .ok_or_else(|| Error::invalid("edges", "missing"))?;
                 let mut out = Vec::new();
                 for (i, e) in list(list_v, "edges")?.iter().enumerate() {
                     let at = format!("edges[{i}]");
@@ -190,11 +244,14 @@ impl Event {
                         e.get(k)
                             .ok_or_else(|| Error::invalid(format!("{at}.{k}"), "missing"))
                     };
-                    if let Some(extra) = e
-                        .as_object()
-                        .and_then(|o| o.keys().find(|k| !["from", "to", "cost"].contains(&k.as_str())))
-                    {
-                        return Err(Error::invalid(format!("{at}.{extra}"), "unknown field (from, to, cost)"));
+                    if let Some(extra) = e.as_object().and_then(|o| {
+                        o.keys()
+                            .find(|k| !["from", "to", "cost"].contains(&k.as_str()))
+                    }) {
+                        return Err(Error::invalid(
+                            format!("{at}.{extra}"),
+                            "unknown field (from, to, cost)",
+                        ));
                     }
                     let cost = get("cost")?
                         .as_f64()
@@ -223,17 +280,55 @@ impl Event {
                     .and_then(Value::as_f64)
                     .ok_or_else(|| Error::invalid("max", "missing, or not a number"))?;
                 if !max.is_finite() || max < 0.0 {
-                    return Err(Error::invalid("max", format!("budget {max} must be finite and >= 0")));
+                    return Err(Error::invalid(
+                        "max",
+                        format!("budget {max} must be finite and >= 0"),
+                    ));
                 }
                 Event::Budget(max)
             }
             other => {
                 return Err(Error::invalid(
                     "type",
-                    format!("unknown event type `{other}` (advance, block, unblock, cost, add, remove, budget)"),
+                    format!(
+                        "unknown event type `{other}` (advance, block, unblock, cost, add, remove, budget)"
+                    ),
                 ));
             }
         })
+    }
+}
+
+impl Event {
+    /// The event as JSON with node ids (the form [`Event::from_json`] reads back).
+    pub fn to_json(&self) -> Value {
+        use serde_json::json;
+        let pairs =
+            |e: &[(NodeId, NodeId)]| e.iter().map(|&(a, b)| json!([a, b])).collect::<Vec<_>>();
+        match self {
+            Event::Advance(Advance::To(x)) => json!({"type": "advance", "to": x}),
+            Event::Advance(Advance::Walk { walk, served_at }) => match served_at {
+                Some(at) => json!({"type": "advance", "walk": walk, "served_at": at}),
+                None => json!({"type": "advance", "walk": walk}),
+            },
+            Event::Block { edges, nodes } => {
+                json!({"type": "block", "edges": pairs(edges), "nodes": nodes})
+            }
+            Event::Unblock { edges, nodes } => {
+                json!({"type": "unblock", "edges": pairs(edges), "nodes": nodes})
+            }
+            Event::Cost(edges) => {
+                json!({"type": "cost", "edges": edges.iter().map(|&(a, b, c)| json!({"from": a, "to": b, "cost": c})).collect::<Vec<_>>()})
+            }
+            Event::Add { nodes, fields } => {
+                let mut o = fields.clone();
+                o.insert("type".into(), json!("add"));
+                o.insert("nodes".into(), json!(nodes));
+                Value::Object(o)
+            }
+            Event::Remove(nodes) => json!({"type": "remove", "nodes": nodes}),
+            Event::Budget(max) => json!({"type": "budget", "max": max}),
+        }
     }
 }
 
@@ -332,9 +427,12 @@ pub struct Mission {
     plan: Option<Plan>,
     /// The graph the trees were computed on, and the trees by terminal.
     trees_on: Option<Arc<Graph>>,
-    rows: HashMap<NodeId, Row>,
+    rows: Arc<HashMap<NodeId, Row>>,
     /// Arcs touched by events since the trees were computed.
     touched: BTreeSet<(NodeId, NodeId)>,
+    /// Every applied batch, in the resolved form that replays without plans (an
+    /// advance along the plan is logged as the walk it drove, with its services).
+    log: Vec<Vec<Event>>,
 }
 
 impl Mission {
@@ -357,8 +455,9 @@ impl Mission {
             constraints,
             plan: None,
             trees_on: None,
-            rows: HashMap::new(),
+            rows: Arc::new(HashMap::new()),
             touched: BTreeSet::new(),
+            log: Vec::new(),
             base: instance,
         })
     }
@@ -421,6 +520,37 @@ impl Mission {
         .build()
     }
 
+    /// Every batch applied so far, resolved so that [`Mission::restore`] replays it
+    /// without planning: an advance along the plan appears as the walk it drove and
+    /// where it served. With the base instance, the mission's source of truth.
+    pub fn log(&self) -> &[Vec<Event>] {
+        &self.log
+    }
+
+    /// The mission `instance` after `log` (as [`Mission::log`] returned it), with no
+    /// plan yet.
+    ///
+    /// # Errors
+    /// As [`Mission::apply`], naming the batch.
+    pub fn restore(instance: Instance, log: &[Vec<Event>]) -> Result<Mission> {
+        let mut m = Mission::new(instance)?;
+        for (b, batch) in log.iter().enumerate() {
+            m.apply(batch).map_err(|e| match e {
+                Error::Invalid {
+                    context,
+                    field,
+                    message,
+                } => Error::Invalid {
+                    context,
+                    field: format!("log[{b}].{field}"),
+                    message,
+                },
+                other => other,
+            })?;
+        }
+        Ok(m)
+    }
+
     /// Applies a batch of events in order. The batch is atomic: when one event is
     /// refused, the mission is as it was before the batch.
     ///
@@ -428,7 +558,9 @@ impl Mission {
     /// [`Error::Invalid`] naming the event (`events[i]`) and what is wrong with it.
     pub fn apply(&mut self, events: &[Event]) -> Result<()> {
         let mut next = self.clone();
+        let mut resolved = Vec::with_capacity(events.len());
         for (i, e) in events.iter().enumerate() {
+            resolved.push(next.resolve(e));
             next.apply_one(e).map_err(|err| match err {
                 Error::Invalid {
                     context,
@@ -442,8 +574,27 @@ impl Mission {
                 other => other,
             })?;
         }
+        next.log.push(resolved);
         *self = next;
         Ok(())
+    }
+
+    /// `event` in the form that replays without a plan.
+    fn resolve(&self, event: &Event) -> Event {
+        if let Event::Advance(Advance::To(x)) = event
+            && let Some(plan) = self
+                .plan
+                .as_ref()
+                .filter(|p| p.report.status != Status::Unknown)
+            && let Some(path) = plan.report.path.as_deref()
+            && let Some(p) = path.iter().position(|u| u == x)
+        {
+            return Event::Advance(Advance::Walk {
+                walk: path[..=p].to_vec(),
+                served_at: Some(plan.served_at.iter().copied().filter(|&a| a <= p).collect()),
+            });
+        }
+        event.clone()
     }
 
     fn apply_one(&mut self, event: &Event) -> Result<()> {
@@ -465,7 +616,10 @@ impl Mission {
                 for &n in nodes {
                     if block {
                         if n == self.at {
-                            return Err(Error::invalid("nodes", format!("node {n} is where the vehicle is")));
+                            return Err(Error::invalid(
+                                "nodes",
+                                format!("node {n} is where the vehicle is"),
+                            ));
                         }
                         self.blocked_nodes.insert(n);
                     } else {
@@ -488,10 +642,16 @@ impl Mission {
             Event::Add { nodes, fields } => {
                 for &n in nodes {
                     if self.tasks.contains(&n) {
-                        return Err(Error::invalid("nodes", format!("node {n} is already a task")));
+                        return Err(Error::invalid(
+                            "nodes",
+                            format!("node {n} is already a task"),
+                        ));
                     }
                     if n == self.at {
-                        return Err(Error::invalid("nodes", format!("node {n} is where the vehicle is")));
+                        return Err(Error::invalid(
+                            "nodes",
+                            format!("node {n} is where the vehicle is"),
+                        ));
                     }
                 }
                 let change = Change::Added { nodes, fields };
@@ -499,14 +659,19 @@ impl Mission {
                 if let Some(extra) = fields.keys().find(|k| !taken.contains(*k)) {
                     return Err(Error::invalid(
                         extra.clone(),
-                        format!("no constraint of the mission takes `{extra}` (an `add` gives windows to a time-windows constraint, demands to a capacity constraint)"),
+                        format!(
+                            "no constraint of the mission takes `{extra}` (an `add` gives windows to a time-windows constraint, demands to a capacity constraint)"
+                        ),
                     ));
                 }
                 self.tasks.extend(nodes.iter().copied());
             }
             Event::Remove(nodes) => {
                 if let Some(n) = nodes.iter().find(|n| !self.tasks.contains(n)) {
-                    return Err(Error::invalid("nodes", format!("node {n} is not a remaining task")));
+                    return Err(Error::invalid(
+                        "nodes",
+                        format!("node {n} is not a remaining task"),
+                    ));
                 }
                 self.update_constraints(&Change::Removed(nodes))?;
                 self.tasks.retain(|t| !nodes.contains(t));
@@ -519,11 +684,16 @@ impl Mission {
                     if remaining < 0.0 {
                         return Err(Error::invalid(
                             "max",
-                            format!("the vehicle already drove {}, over the budget {max}", self.driven_cost),
+                            format!(
+                                "the vehicle already drove {}, over the budget {max}",
+                                self.driven_cost
+                            ),
                         ));
                     }
                     let registry = crate::Registry::global()?;
-                    let budget = registry.build_constraint(&serde_json::json!({"type": "budget", "max": remaining}))?;
+                    let budget = registry.build_constraint(
+                        &serde_json::json!({"type": "budget", "max": remaining}),
+                    )?;
                     self.constraints.push(budget);
                 }
             }
@@ -629,10 +799,9 @@ impl Mission {
                     .filter(|p| p.report.status != Status::Unknown)
                     .ok_or_else(|| Error::invalid("to", "there is no current plan to advance along (re-plan first, or give a `walk`)"))?;
                 let path = plan.report.path.as_deref().unwrap_or(&[]);
-                let p = path
-                    .iter()
-                    .position(|u| u == x)
-                    .ok_or_else(|| Error::invalid("to", format!("node {x} is not on the current plan")))?;
+                let p = path.iter().position(|u| u == x).ok_or_else(|| {
+                    Error::invalid("to", format!("node {x} is not on the current plan"))
+                })?;
                 let order = plan.report.order.as_deref().unwrap_or(&[]);
                 let served: Vec<NodeId> = order
                     .iter()
@@ -643,7 +812,7 @@ impl Mission {
                 let served_at = plan.served_at[..served.len()].to_vec();
                 (path[..=p].to_vec(), served, served_at)
             }
-            Advance::Walk(walk) => {
+            Advance::Walk { walk, served_at } => {
                 if walk.first() != Some(&self.at) {
                     return Err(Error::invalid(
                         "walk",
@@ -651,14 +820,33 @@ impl Mission {
                     ));
                 }
                 let mut served = Vec::new();
-                let mut served_at = Vec::new();
-                for (i, &u) in walk.iter().enumerate().skip(1) {
-                    if self.tasks.contains(&u) && !served.contains(&u) {
-                        served.push(u);
-                        served_at.push(i);
+                let mut at = Vec::new();
+                match served_at {
+                    Some(positions) => {
+                        for (i, &p) in positions.iter().enumerate() {
+                            let u = walk[p];
+                            if p == 0 || !self.tasks.contains(&u) || served.contains(&u) {
+                                return Err(Error::invalid(
+                                    format!("served_at[{i}]"),
+                                    format!(
+                                        "node {u} at walk position {p} is no remaining task served there"
+                                    ),
+                                ));
+                            }
+                            served.push(u);
+                            at.push(p);
+                        }
+                    }
+                    None => {
+                        for (i, &u) in walk.iter().enumerate().skip(1) {
+                            if self.tasks.contains(&u) && !served.contains(&u) {
+                                served.push(u);
+                                at.push(i);
+                            }
+                        }
                     }
                 }
-                (walk.clone(), served, served_at)
+                (walk.clone(), served, at)
             }
         };
         // The walk is driven on the graph as it is (blocks and the instance's own
@@ -711,7 +899,7 @@ impl Mission {
                     plan.report.lower_bound = plan.report.lower_bound.map(|lb| lb - cost);
                 }
                 // Off the plan: its remaining order only seeds the next search.
-                Advance::Walk(_) => {
+                Advance::Walk { .. } => {
                     plan.report.status = Status::Unknown;
                     if let Some(order) = &mut plan.report.order {
                         order.retain(|u| !served.contains(u));
@@ -739,16 +927,22 @@ impl Mission {
         let terminals = problem.terminals();
         let t0 = Instant::now();
         let mut stats = ReplanStats::default();
-        let closure = if strategy.needs_closure() || bounder.is_some_and(|_| strategy.uses_bounder()) {
-            Some(self.closure(&problem, &terminals, &mut stats, &limits))
-        } else {
-            None
-        };
+        let closure =
+            if strategy.needs_closure() || bounder.is_some_and(|_| strategy.uses_bounder()) {
+                Some(self.closure(&problem, &terminals, &mut stats, &limits))
+            } else {
+                None
+            };
         let closure_ms = t0.elapsed().as_secs_f64() * 1e3;
         let seed = match (&self.plan, &closure) {
             (Some(p), Some(_)) => p.report.order.as_ref().and_then(|o| {
                 o.iter()
-                    .map(|u| terminals[1..terminals.len() - 1].iter().position(|t| t == u).map(|k| Terminal::new(k + 1)))
+                    .map(|u| {
+                        terminals[1..terminals.len() - 1]
+                            .iter()
+                            .position(|t| t == u)
+                            .map(|k| Terminal::new(k + 1))
+                    })
                     .collect::<Option<Vec<Terminal>>>()
                     .filter(|s| s.len() == terminals.len() - 2)
             }),
@@ -764,7 +958,10 @@ impl Mission {
                 bounder,
                 limits,
                 None,
-                Warm { closure: Some((c, closure_ms)), seed },
+                Warm {
+                    closure: Some((c, closure_ms)),
+                    seed,
+                },
             )?,
             None => solve_warm(&problem, strategy, bounder, limits, None, Warm::default())?,
         };
@@ -793,32 +990,37 @@ impl Mission {
         limits: &Limits,
     ) -> Option<Closure> {
         let g = problem.graph();
-        let same_graph = self.trees_on.as_ref().is_some_and(|old| Arc::ptr_eq(old, g));
+        // Shared only with a clone made for an atomic batch, which is gone by now.
+        let own_rows = Arc::make_mut(&mut self.rows);
+        let same_graph = self
+            .trees_on
+            .as_ref()
+            .is_some_and(|old| Arc::ptr_eq(old, g));
         if !same_graph {
             match &self.trees_on {
                 Some(old) if old.node_count() == g.node_count() => {
                     let changes = arc_changes(old, g, &self.touched);
                     // A graph rebuilt for the instance's own restrictions differs in
                     // nothing else: the same arcs are compared.
-                    self.rows.retain(|_, r| r.survives(&changes));
+                    own_rows.retain(|_, r| r.survives(&changes));
                 }
-                _ => self.rows.clear(),
+                _ => own_rows.clear(),
             }
         }
         self.touched.clear();
         self.trees_on = Some(Arc::clone(g));
-        self.rows.retain(|s, _| terminals.contains(s));
-        stats.trees_kept = self.rows.len();
+        own_rows.retain(|s, _| terminals.contains(s));
+        stats.trees_kept = own_rows.len();
         let clock = limits.start();
         let mut dij = Dijkstra::new(g.node_count());
         for &s in terminals {
-            if self.rows.contains_key(&s) {
+            if own_rows.contains_key(&s) {
                 continue;
             }
             if !dij.run_limited(g, s, &[], &clock) {
                 return None;
             }
-            self.rows.insert(
+            own_rows.insert(
                 s,
                 Row {
                     dist: dij.distances().to_vec(),
@@ -889,9 +1091,7 @@ fn served_positions(g: &Graph, report: &SolveReport, rows: &HashMap<NodeId, Row>
     let mut along = 0.0;
     let mut p = 0;
     for &m in order {
-        let leg = rows
-            .get(&prev)
-            .map_or(f64::NAN, |r| r.dist[m as usize]);
+        let leg = rows.get(&prev).map_or(f64::NAN, |r| r.dist[m as usize]);
         target += leg;
         // The first visit of m at (or past) the leg's cost.
         loop {

@@ -124,7 +124,14 @@ pub fn solve_observed(
     limits: Limits,
     observer: Option<&dyn Observer>,
 ) -> Result<SolveReport> {
-    solve_warm(problem, strategy, bounder, limits, observer, Warm::default())
+    solve_warm(
+        problem,
+        strategy,
+        bounder,
+        limits,
+        observer,
+        Warm::default(),
+    )
 }
 
 /// What a re-plan brings to a solve ([`solve_warm`]): a closure already computed for

@@ -1,7 +1,8 @@
 //! The `budget` constraint: the path costs at most B.
 
 use copath_framework::{
-    Change, Update, Constraint, ConstraintRegistration, Error, OrderRules, Result, SolutionView, costs_agree,
+    Change, Constraint, ConstraintRegistration, Error, OrderRules, Result, SolutionView, Update,
+    costs_agree,
 };
 
 /// The total cost of the path must not exceed `max`; an instance whose optimum does is

@@ -1,8 +1,9 @@
 //! The `capacity` constraint: a vehicle load that stays within its capacity.
 
 use copath_framework::{
-    Capabilities, Change, Update, Closure, ClosureRows, Constraint, ConstraintRegistration, Error, InstanceView,
-    Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
+    Capabilities, Change, Closure, ClosureRows, Constraint, ConstraintRegistration, Error,
+    InstanceView, Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
+    Update,
 };
 
 use crate::fields::{Fields, check_time};

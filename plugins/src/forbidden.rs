@@ -3,9 +3,8 @@
 //! graph without them, so every strategy honours them.
 
 use copath_framework::{
-    Change, Update,
-    Constraint, ConstraintRegistration, Error, Graph, InstanceView, NodeId, Restriction, Result,
-    SolutionView,
+    Change, Constraint, ConstraintRegistration, Error, Graph, InstanceView, NodeId, Restriction,
+    Result, SolutionView, Update,
 };
 
 /// The path may not pass through any node of `nodes`.

@@ -124,7 +124,11 @@ pub(crate) fn without(
     nodes: &[copath_framework::NodeId],
     gone: &[copath_framework::NodeId],
 ) -> Option<Vec<copath_framework::NodeId>> {
-    let left: Vec<copath_framework::NodeId> = nodes.iter().copied().filter(|u| !gone.contains(u)).collect();
+    let left: Vec<copath_framework::NodeId> = nodes
+        .iter()
+        .copied()
+        .filter(|u| !gone.contains(u))
+        .collect();
     (!left.is_empty()).then_some(left)
 }
 

@@ -1,7 +1,7 @@
 //! The `mandatory` constraint: the path serves every node of a set M, in any order.
 
 use copath_framework::{
-    Change, Update, Constraint, ConstraintRegistration, InstanceView, NodeId, Result, SolutionView,
+    Change, Constraint, ConstraintRegistration, InstanceView, NodeId, Result, SolutionView, Update,
 };
 
 /// The path must pass through every node of `nodes`, in any order.
@@ -44,9 +44,11 @@ impl Constraint for MandatoryNodes {
             Change::Removed(nodes) => nodes,
             Change::Added { .. } | Change::Budget { .. } => return Ok(Update::Unchanged),
         };
-        Ok(crate::without(&self.nodes, gone).map_or(Update::Dropped, |nodes| {
-            Update::Replaced(Box::new(MandatoryNodes::new(nodes)))
-        }))
+        Ok(
+            crate::without(&self.nodes, gone).map_or(Update::Dropped, |nodes| {
+                Update::Replaced(Box::new(MandatoryNodes::new(nodes)))
+            }),
+        )
     }
 
     fn to_json(&self) -> serde_json::Value {

@@ -1,8 +1,8 @@
 //! The `ordered` constraint: a sequence of nodes served in the given order.
 
 use copath_framework::{
-    Capabilities, Change, Update, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
-    Result, SolutionView,
+    Capabilities, Change, Constraint, ConstraintRegistration, Error, InstanceView, NodeId,
+    OrderRules, Result, SolutionView, Update,
 };
 
 /// The listed nodes are mandatory and are served in this order (other mandatory nodes
@@ -61,8 +61,11 @@ impl Constraint for Ordered {
             Change::Removed(nodes) => nodes,
             Change::Added { .. } | Change::Budget { .. } => return Ok(Update::Unchanged),
         };
-        Ok(crate::without(&self.nodes, gone)
-            .map_or(Update::Dropped, |nodes| Update::Replaced(Box::new(Ordered::new(nodes)))))
+        Ok(
+            crate::without(&self.nodes, gone).map_or(Update::Dropped, |nodes| {
+                Update::Replaced(Box::new(Ordered::new(nodes)))
+            }),
+        )
     }
 
     fn to_json(&self) -> serde_json::Value {

@@ -1,8 +1,8 @@
 //! The `precedence` constraint: some mandatory nodes are served before others.
 
 use copath_framework::{
-    Capabilities, Change, Update, Constraint, ConstraintRegistration, Error, InstanceView, NodeId, OrderRules,
-    Result, SolutionView,
+    Capabilities, Change, Constraint, ConstraintRegistration, Error, InstanceView, NodeId,
+    OrderRules, Result, SolutionView, Update,
 };
 
 /// Pairs `(a, b)`: node `a` is served before node `b` in the service order. Both become

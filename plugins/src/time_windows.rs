@@ -2,8 +2,9 @@
 //! window.
 
 use copath_framework::{
-    Capabilities, Change, Update, Closure, ClosureRows, Column, Constraint, ConstraintRegistration, Error,
+    Capabilities, Change, Closure, ClosureRows, Column, Constraint, ConstraintRegistration, Error,
     InstanceView, Leg, NodeId, Resource, ResourceModel, Result, RowSense, SolutionView, Terminal,
+    Update,
 };
 
 use crate::fields::{Fields, check_time};

@@ -75,7 +75,15 @@ fn line(batch: usize, mission: &Mission, error: Option<&Error>) -> serde_json::V
 fn text(v: &serde_json::Value) -> String {
     let mut out = String::new();
     for key in [
-        "batch", "status", "error", "cost", "lower_bound", "order", "path", "mission", "conflicts",
+        "batch",
+        "status",
+        "error",
+        "cost",
+        "lower_bound",
+        "order",
+        "path",
+        "mission",
+        "conflicts",
         "replan",
     ] {
         if let Some(x) = v.get(key) {
@@ -166,7 +174,11 @@ pub fn run(args: &ReplanArgs) -> u8 {
         let text_line = match text_line {
             Ok(l) => l,
             Err(e) => {
-                eprintln!("copath: error: {}: line {}: {e}", args.events.display(), n + 1);
+                eprintln!(
+                    "copath: error: {}: line {}: {e}",
+                    args.events.display(),
+                    n + 1
+                );
                 return exit::worst(code, exit::BAD_INPUT);
             }
         };
@@ -212,7 +224,11 @@ pub fn run(args: &ReplanArgs) -> u8 {
             return exit::INTERNAL;
         }
     }
-    if code == exit::SOLVED && mission.plan().is_some_and(|p| p.report.status == Status::Unknown) {
+    if code == exit::SOLVED
+        && mission
+            .plan()
+            .is_some_and(|p| p.report.status == Status::Unknown)
+    {
         code = exit::UNKNOWN;
     }
     code

@@ -9,7 +9,9 @@ fn readme() -> String {
 
 /// The first fenced block of `lang` after `marker` in the README.
 fn block_after(text: &str, marker: &str, lang: &str) -> String {
-    let at = text.find(marker).unwrap_or_else(|| panic!("README lost {marker:?}"));
+    let at = text
+        .find(marker)
+        .unwrap_or_else(|| panic!("README lost {marker:?}"));
     let fence = format!("```{lang}\n");
     let open = text[at..].find(&fence).unwrap() + at + fence.len();
     let close = text[open..].find("```").unwrap() + open;
@@ -32,11 +34,22 @@ fn the_hand_written_instance_solves_as_shown() {
     std::fs::write(dir.path().join("mine.json"), json).unwrap();
     let run = crate::common::copath_in(
         dir.path(),
-        ["solve", "mine.json", "--format", "text", "--time-limit", "30"],
+        [
+            "solve",
+            "mine.json",
+            "--format",
+            "text",
+            "--time-limit",
+            "30",
+        ],
     );
     run.assert_code(exit::SOLVED).assert_no_panic();
     let shown = block_after(&text, "copath solve mine.json --format text\n", "text");
-    assert_eq!(fields(&run.stdout), fields(&shown), "the README shows another answer");
+    assert_eq!(
+        fields(&run.stdout),
+        fields(&shown),
+        "the README shows another answer"
+    );
 }
 
 #[test]
@@ -56,6 +69,14 @@ fn the_shipped_example_solves_as_shown() {
     ]);
     run.assert_code(exit::SOLVED).assert_no_panic();
     let shown = block_after(&text, "town.json --format text --svg town.svg\n", "text");
-    assert_eq!(fields(&run.stdout), fields(&shown), "the README shows another answer");
-    assert!(std::fs::read_to_string(&svg).unwrap().contains("class=\"step\""));
+    assert_eq!(
+        fields(&run.stdout),
+        fields(&shown),
+        "the README shows another answer"
+    );
+    assert!(
+        std::fs::read_to_string(&svg)
+            .unwrap()
+            .contains("class=\"step\"")
+    );
 }
