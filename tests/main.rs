@@ -32,6 +32,8 @@ mod maps;
 mod memory;
 #[path = "it/milp.rs"]
 mod milp;
+#[path = "it/mission.rs"]
+mod mission;
 #[path = "it/precedence.rs"]
 mod precedence;
 #[path = "it/progress.rs"]
