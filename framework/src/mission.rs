@@ -38,13 +38,14 @@
 //!   problems", Theoretical Computer Science 158, 1996 (which shortest-path trees a
 //!   change can affect).
 
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::cmp::Reverse;
+use std::collections::{BTreeMap, BTreeSet, BinaryHeap, HashMap};
 use std::sync::Arc;
 use std::time::Instant;
 
 use serde_json::Value;
 
-use crate::closure::{Closure, Dijkstra};
+use crate::closure::{Closure, Dijkstra, NO_NODE};
 use crate::constraint::{Change, Constraint, Update};
 use crate::error::{Error, Result};
 use crate::graph::{Graph, GraphBuilder, NodeId};
@@ -376,13 +377,135 @@ impl Row {
             }
         })
     }
+
+    /// Brings the tree up to date with `changes` on `g` (the graph after them) in
+    /// place, searching only what they can affect: the subtrees below tree arcs that
+    /// got costlier or vanished are cut off and re-attached by a Dijkstra seeded from
+    /// their unaffected neighbours, and arcs that got cheaper start a Dijkstra from
+    /// the nodes they shorten. Returns false, leaving the row unusable, when the
+    /// affected part is more than half the graph (a fresh search is cheaper).
+    ///
+    /// Exact: afterwards every distance is the shortest in `g`, because the labels
+    /// are upper bounds throughout and every arc whose head it could lower is relaxed.
+    fn repair(&mut self, g: &Graph, changes: &[ArcChange]) -> bool {
+        let n = self.dist.len();
+        let pred = Arc::make_mut(&mut self.pred);
+        let roots: Vec<NodeId> = changes
+            .iter()
+            .filter(|c| {
+                c.new > c.old
+                    && pred[c.to as usize] == c.from
+                    && self.dist[c.to as usize].is_finite()
+            })
+            .map(|c| c.to)
+            .collect();
+        let mut heap: BinaryHeap<Reverse<(u64, NodeId)>> = BinaryHeap::new();
+        if !roots.is_empty() {
+            // Children lists of the tree (compressed rows), then the subtrees.
+            let mut start = vec![0u32; n + 1];
+            for &p in pred.iter() {
+                if p != NO_NODE {
+                    start[p as usize + 1] += 1;
+                }
+            }
+            for i in 0..n {
+                start[i + 1] += start[i];
+            }
+            let mut fill = start.clone();
+            let mut child = vec![0 as NodeId; start[n] as usize];
+            for (v, &p) in pred.iter().enumerate() {
+                if p != NO_NODE {
+                    child[fill[p as usize] as usize] = v as NodeId;
+                    fill[p as usize] += 1;
+                }
+            }
+            let mut cut = vec![false; n];
+            let mut stack = roots;
+            let mut affected = Vec::new();
+            while let Some(v) = stack.pop() {
+                if std::mem::replace(&mut cut[v as usize], true) {
+                    continue;
+                }
+                affected.push(v);
+                stack.extend_from_slice(
+                    &child[start[v as usize] as usize..start[v as usize + 1] as usize],
+                );
+            }
+            if 2 * affected.len() > n {
+                return false;
+            }
+            for &v in &affected {
+                self.dist[v as usize] = f64::INFINITY;
+                pred[v as usize] = NO_NODE;
+            }
+            // Seeds: each cut node's best arc from a node that kept its distance.
+            let offer = |y: NodeId, x: NodeId, c: f64, dist: &mut [f64], pred: &mut [NodeId]| {
+                let d = dist[y as usize] + c;
+                if d < dist[x as usize] {
+                    dist[x as usize] = d;
+                    pred[x as usize] = y;
+                }
+            };
+            if g.is_directed() {
+                for y in 0..n as NodeId {
+                    if cut[y as usize] || !self.dist[y as usize].is_finite() {
+                        continue;
+                    }
+                    for (x, c) in g.arcs(y) {
+                        if cut[x as usize] {
+                            offer(y, x, c, &mut self.dist, pred);
+                        }
+                    }
+                }
+            } else {
+                for &x in &affected {
+                    for (y, c) in g.arcs(x) {
+                        if !cut[y as usize] {
+                            offer(y, x, c, &mut self.dist, pred);
+                        }
+                    }
+                }
+            }
+            for &x in &affected {
+                let d = self.dist[x as usize];
+                if d.is_finite() {
+                    heap.push(Reverse((d.to_bits(), x)));
+                }
+            }
+        }
+        for c in changes.iter().filter(|c| c.new < c.old) {
+            let d = self.dist[c.from as usize] + c.new;
+            if d < self.dist[c.to as usize] {
+                self.dist[c.to as usize] = d;
+                pred[c.to as usize] = c.from;
+                heap.push(Reverse((d.to_bits(), c.to)));
+            }
+        }
+        while let Some(Reverse((bits, x))) = heap.pop() {
+            let d = f64::from_bits(bits);
+            if d > self.dist[x as usize] {
+                continue;
+            }
+            for (y, c) in g.arcs(x) {
+                let nd = d + c;
+                if nd < self.dist[y as usize] {
+                    self.dist[y as usize] = nd;
+                    pred[y as usize] = x;
+                    heap.push(Reverse((nd.to_bits(), y)));
+                }
+            }
+        }
+        true
+    }
 }
 
 /// What a re-plan did, besides the report.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ReplanStats {
-    /// Shortest-path trees kept from the previous plan.
+    /// Shortest-path trees kept from the previous plan as they were.
     pub trees_kept: usize,
+    /// Trees kept and repaired where the changes affected them.
+    pub trees_repaired: usize,
     /// Trees searched (new terminals, and trees the changes invalidated).
     pub trees_searched: usize,
     /// Whether the previous plan's remaining order seeded the search.
@@ -870,8 +993,17 @@ impl Mission {
             cost,
         };
         self.update_constraints(&change)?;
-        // The trees of served tasks and of the old position are no longer needed.
         let new_at = *walk.last().unwrap_or(&self.at);
+        if new_at != self.base.dest() && self.tasks.contains(&new_at) && !served.contains(&new_at) {
+            // An instance cannot start at a task it serves later (a window or demand
+            // there would apply at the start).
+            return Err(Error::invalid(
+                "advance",
+                format!(
+                    "the vehicle would stand at task {new_at} without serving it (the plan serves it later); advance to a node before or after it, or give a walk that serves it there"
+                ),
+            ));
+        }
         self.tasks.retain(|t| !served.contains(t));
         self.served.extend(&served);
         self.walk.extend_from_slice(&walk[1..]);
@@ -1001,7 +1133,17 @@ impl Mission {
                     let changes = arc_changes(old, g, &self.touched);
                     // A graph rebuilt for the instance's own restrictions differs in
                     // nothing else: the same arcs are compared.
-                    own_rows.retain(|_, r| r.survives(&changes));
+                    let mut repaired = 0;
+                    own_rows.retain(|_, r| {
+                        if r.survives(&changes) {
+                            return true;
+                        }
+                        // A repair that gives up leaves the tree to a fresh search.
+                        let ok = r.repair(g, &changes);
+                        repaired += usize::from(ok);
+                        ok
+                    });
+                    stats.trees_repaired = repaired;
                 }
                 _ => own_rows.clear(),
             }
@@ -1009,7 +1151,7 @@ impl Mission {
         self.touched.clear();
         self.trees_on = Some(Arc::clone(g));
         own_rows.retain(|s, _| terminals.contains(s));
-        stats.trees_kept = own_rows.len();
+        stats.trees_kept = own_rows.len().saturating_sub(stats.trees_repaired);
         let clock = limits.start();
         let mut dij = Dijkstra::new(g.node_count());
         for &s in terminals {

@@ -64,6 +64,7 @@ fn line(batch: usize, mission: &Mission, error: Option<&Error>) -> serde_json::V
             "replan".into(),
             serde_json::json!({
                 "trees_kept": plan.stats.trees_kept,
+                "trees_repaired": plan.stats.trees_repaired,
                 "trees_searched": plan.stats.trees_searched,
                 "seeded": plan.stats.seeded,
             }),

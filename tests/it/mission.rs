@@ -346,13 +346,20 @@ fn trees_a_change_cannot_affect_are_kept() {
         .unwrap();
     let mut m = Mission::new(inst).unwrap();
     let first = m.replan(dp.as_ref(), None, LIMITS).unwrap().clone();
-    assert_eq!((first.stats.trees_kept, first.stats.trees_searched), (0, 7));
+    assert_eq!(
+        (
+            first.stats.trees_kept,
+            first.stats.trees_repaired,
+            first.stats.trees_searched
+        ),
+        (0, 0, 7)
+    );
     // Nothing changed: every tree is kept, and the plan seeds the search.
     let again = m.replan(dp.as_ref(), None, LIMITS).unwrap().clone();
     assert_eq!((again.stats.trees_kept, again.stats.trees_searched), (7, 0));
     assert!(again.stats.seeded);
-    // Each edge, blocked or made costlier, invalidates exactly the trees of the
-    // terminals with a shortest path through it (costs are tie-free, so a tree uses
+    // Each edge, blocked or made costlier, affects exactly the trees of the terminals
+    // with a shortest path through it (they are repaired, the rest kept as they are) (costs are tie-free, so a tree uses
     // an edge exactly when it is tight: dist[a] + c = dist[b]), by an independent
     // Dijkstra. Cheaper edges, exactly the trees they shorten.
     let dist: Vec<Vec<f64>> = terminals
@@ -389,9 +396,12 @@ fn trees_a_change_cannot_affect_are_kept() {
                 }
             })
             .count();
+        // A repair gives up (for a fresh search) when more than half the graph hangs
+        // below the change.
+        assert_eq!(p.stats.trees_kept, 7 - affected, "{kind} edge {a}-{b}");
         assert_eq!(
-            (p.stats.trees_kept, p.stats.trees_searched),
-            (7 - affected, affected),
+            p.stats.trees_repaired + p.stats.trees_searched,
+            affected,
             "{kind} edge {a}-{b}"
         );
         let fresh = copath::solve(&m.instance().unwrap(), dp.as_ref(), None, LIMITS).unwrap();
