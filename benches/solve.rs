@@ -123,8 +123,13 @@ fn strategies_23_m12(c: &mut Criterion) {
         ("astar_mst_23_m12", "astar-mst", "one-tree", "none"),
     ] {
         let o = PluginOptions::new().with("lower-bound", lower_bound);
-        let s = registry.build_strategy(strategy, &o).expect("registered");
-        let bnd = registry.build_bounder(bounder, &o).expect("registered");
+        // One set for both: each takes the options it declares.
+        let s = registry
+            .build_strategy_shared(strategy, &o)
+            .expect("registered");
+        let bnd = registry
+            .build_bounder_shared(bounder, &o)
+            .expect("registered");
         let mut next = 0;
         c.bench_function(label, |b| {
             b.iter(|| {

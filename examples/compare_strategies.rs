@@ -102,7 +102,7 @@ fn main() -> anyhow::Result<()> {
                     o.set("lower-bound", lb);
                 }
                 let strategy = registry.build_strategy(sv.strategy, &o)?;
-                let bounder = registry.build_bounder(sv.bounder, &o)?;
+                let bounder = registry.build_bounder(sv.bounder, &PluginOptions::new())?;
                 // Median of 5 timed runs; the work count is deterministic.
                 let mut times = Vec::new();
                 let mut report = None;

@@ -90,8 +90,8 @@ fn main() -> anyhow::Result<()> {
     let bnb_pi = registry.build_strategy("bnb", &pi)?;
     let bnb_tree = registry.build_strategy("bnb", &PluginOptions::new())?;
     let auto = registry.build_strategy("auto", &PluginOptions::new())?;
-    let none = registry.build_bounder("none", &pi)?;
-    let ls = registry.build_bounder("local-search", &pi)?;
+    let none = registry.build_bounder("none", &PluginOptions::new())?;
+    let ls = registry.build_bounder("local-search", &PluginOptions::new())?;
     for m in m_min..=m_max.min(graph.node_count() as u64 - 2) {
         let (mut opt_sum, mut gcn_gap, mut ls_gap, mut gcn_vs_ls, mut gcn_ms) =
             (0.0, 0.0, 0.0, 0.0, 0.0);

@@ -58,7 +58,7 @@ fn main() -> anyhow::Result<()> {
     let registry = Registry::global()?;
     let options = PluginOptions::new().with("lower-bound", "pi");
     let bnb = registry.build_strategy("bnb", &options)?;
-    let local = registry.build_bounder("local-search", &options)?;
+    let local = registry.build_bounder("local-search", &PluginOptions::new())?;
     let pairs = far_pairs(&graph, 0.2);
     let mut rng = Rng::new(7);
     let k = 8.min(graph.node_count() - 2);

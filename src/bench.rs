@@ -39,9 +39,6 @@ use copath_framework::{
 
 use crate::crosscheck::{CheckRow, Outcome, Verdict, compare};
 
-/// Strategies whose `lower-bound` option `NAME:BOUND` sets.
-pub const TAKES_LOWER_BOUND: &[&str] = &["bnb", "auto"];
-
 /// One solver of a benchmark: a strategy, its lower bound option, and a bounder.
 #[derive(Debug, Clone)]
 pub struct Solver {
@@ -63,7 +60,8 @@ pub struct Solver {
 /// The solvers of `strategies` × `bounders`: every strategy that uses a bounder once
 /// per bounder, every other strategy once (with `none`). Each entry of `strategies` is
 /// a registry name with an optional lower bound, `bnb:pi`. Repeated entries run once;
-/// blank entries are ignored.
+/// blank entries are ignored. `NAME:BOUND` is for strategies that declare a
+/// `lower-bound` option. Each plugin is built from the share of `options` it declares.
 ///
 /// Every name is checked, even a bounder that no listed strategy uses, so a typo is an
 /// error before any run.
@@ -100,7 +98,7 @@ pub fn lineup(
     }
     let mut built_bounders = Vec::with_capacity(bounders.len());
     for b in &bounders {
-        built_bounders.push((b.as_str(), registry.build_bounder(b, options)?));
+        built_bounders.push((b.as_str(), registry.build_bounder_shared(b, options)?));
     }
     let mut out: Vec<Solver> = Vec::new();
     for spec in &strategies {
@@ -111,20 +109,25 @@ pub fn lineup(
         let mut o = options.clone();
         if let Some(b) = lb {
             // An unknown strategy is reported as such, before the bound.
-            registry.build_strategy(name, options)?;
-            if !TAKES_LOWER_BOUND.contains(&name) {
+            let reg = registry.strategy(name)?;
+            if !reg.options.iter().any(|o| o.name == "lower-bound") {
+                let takers: Vec<&str> = registry
+                    .strategies()
+                    .filter(|r| r.options.iter().any(|o| o.name == "lower-bound"))
+                    .map(|r| r.name)
+                    .collect();
                 return Err(Error::BadOption {
                     plugin: format!("strategy {name}"),
                     option: "lower-bound".into(),
                     message: format!(
                         "`{spec}`: {name} takes no lower bound; `NAME:BOUND` is for {}",
-                        TAKES_LOWER_BOUND.join(" and ")
+                        takers.join(" and ")
                     ),
                 });
             }
             o.set("lower-bound", b);
         }
-        let strategy = registry.build_strategy(name, &o)?;
+        let strategy = registry.build_strategy_shared(name, &o)?;
         let pairs: Vec<(String, Option<Box<dyn UpperBoundProvider>>)> = if strategy.uses_bounder() {
             built_bounders
                 .iter()
@@ -288,6 +291,7 @@ impl RunRecord {
         };
         let outcome = match status {
             Some(status) => Outcome::Solved(Box::new(SolveReport {
+                schema: SolveReport::SCHEMA,
                 instance: self.instance.clone(),
                 status,
                 cost: self.cost,
@@ -297,6 +301,11 @@ impl RunRecord {
                 path: None,
                 strategy: self.strategy.clone(),
                 bounder: self.bounder.clone(),
+                delegate: None,
+                lower_bound_kind: None,
+                wall_ms: 0.0,
+                names: None,
+                osm_ids: None,
                 stats: Stats::default(),
             })),
             None if self.status == "skipped" => {

@@ -103,6 +103,57 @@ pub struct InstanceCheck {
 }
 
 impl InstanceCheck {
+    /// The check as one JSON object: `instance`, `mandatory`, `verdict` (`agree`,
+    /// `inconclusive`, `disagree`) with `optimum` (`null` when infeasible or not
+    /// proven), `proofs` and `problems`, and one object per row (`label`, `status`:
+    /// a report status, `skipped`, `failed` or `expected`; `cost`, `lower_bound`,
+    /// `millis`, `note`, and the row's `report` when it ran).
+    pub fn to_json(&self) -> serde_json::Value {
+        use serde_json::json;
+        let rows: Vec<serde_json::Value> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let (status, cost, lb, note, report) = match &r.outcome {
+                    Outcome::Solved(rep) => (
+                        rep.status.as_str(),
+                        rep.cost,
+                        rep.lower_bound,
+                        None,
+                        serde_json::to_value(rep).ok(),
+                    ),
+                    Outcome::Skipped(why) => ("skipped", None, None, Some(why.as_str()), None),
+                    Outcome::Failed(why) => ("failed", None, None, Some(why.as_str()), None),
+                    Outcome::Expected(c) => ("expected", Some(*c), Some(*c), None, None),
+                };
+                json!({
+                    "label": r.label,
+                    "status": status,
+                    "cost": cost,
+                    "lower_bound": lb,
+                    "millis": r.millis,
+                    "note": note,
+                    "report": report,
+                })
+            })
+            .collect();
+        let (verdict, optimum, proofs, problems) = match &self.verdict {
+            Verdict::Agree { optimum, proofs } => ("agree", *optimum, *proofs, Vec::new()),
+            Verdict::Inconclusive => ("inconclusive", None, 0, Vec::new()),
+            Verdict::Disagree(p) => ("disagree", None, 0, p.clone()),
+        };
+        json!({
+            "schema": SolveReport::SCHEMA,
+            "instance": self.instance,
+            "mandatory": self.mandatory,
+            "verdict": verdict,
+            "optimum": optimum,
+            "proofs": proofs,
+            "problems": problems,
+            "rows": rows,
+        })
+    }
+
     /// True unless the verdict is [`Verdict::Disagree`].
     pub fn agrees(&self) -> bool {
         !matches!(self.verdict, Verdict::Disagree(_))
@@ -188,7 +239,8 @@ impl InstanceCheck {
     }
 }
 
-/// The default lineup: every registered exact strategy built from `options`, `auto`
+/// The default lineup: every registered exact strategy built from the `options` it
+/// declares (one set shared by the lineup), `auto`
 /// included (it runs the strategy it picks, so it checks that choice), and `milp`
 /// twice, as `milp(closure, BACKEND)` and `milp(graph, BACKEND)` (its `formulation`
 /// option is set per row; the others, such as `backend`, come from `options`).
@@ -200,14 +252,14 @@ pub fn contenders(registry: &Registry, options: &PluginOptions) -> Result<Vec<Co
     for reg in registry.strategies() {
         if reg.name == "milp" {
             for formulation in ["closure", "graph"] {
-                let o = options.clone().with("formulation", formulation);
-                let s = (reg.build)(&o)?;
+                let o = options.only(reg.options).with("formulation", formulation);
+                let s = reg.build_checked(&o)?;
                 let backend = copath_solvers::Milp::from_options(&o)?.backend();
                 out.push(Contender::new(format!("milp({formulation}, {backend})"), s));
             }
             continue;
         }
-        let s = (reg.build)(options)?;
+        let s = reg.build_checked(&options.only(reg.options))?;
         if s.is_exact() {
             out.push(Contender::new(reg.name, s));
         }
@@ -374,6 +426,7 @@ mod tests {
 
     fn report(status: Status, cost: Option<f64>, lower_bound: Option<f64>) -> Outcome {
         Outcome::Solved(Box::new(SolveReport {
+            schema: SolveReport::SCHEMA,
             instance: "t".into(),
             status,
             cost,
@@ -383,6 +436,11 @@ mod tests {
             path: cost.map(|_| vec![0]),
             strategy: "x".into(),
             bounder: "none".into(),
+            delegate: None,
+            lower_bound_kind: None,
+            wall_ms: 0.0,
+            names: None,
+            osm_ids: None,
             stats: Stats::default(),
         }))
     }

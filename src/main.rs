@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use copath::{Error, Instance, Limits, PluginOptions, Registry, SolveReport, Status};
+use copath::{Error, Limits, PluginOptions, Registry, SolveReport, Status};
 
 mod cli;
 
@@ -30,6 +30,22 @@ mod exit {
     /// `verify`: the strategies disagree, or an answer failed verification.
     pub const DISAGREE: u8 = 6;
 
+    /// The exit codes as `--help` lists them. A closed standard output (`copath solve
+    /// ... | head -1`) ends the run quietly with 0, as ripgrep does.
+    pub const HELP: &str = "\
+Exit status:
+  0  every instance solved (optimal, or feasible within limits); also when standard
+     output is closed early (`| head`): copath stops quietly
+  1  internal failure: an answer failed verification, output could not be written
+  2  usage error (bad flags)
+  3  bad input: unreadable or invalid file, unknown plugin or option, an instance the
+     strategy cannot take
+  4  at least one instance is infeasible
+  5  a limit stopped a search before any solution; for verify, no strategy reached a
+     proof on some instance
+  6  verify: the strategies disagree, or an answer failed verification
+The most severe code of all instances wins (6, 1, 3, 5, 4, 0).";
+
     /// The most severe of two exit codes.
     pub fn worst(a: u8, b: u8) -> u8 {
         let rank = |c: u8| match c {
@@ -48,7 +64,8 @@ mod exit {
 #[command(
     name = "copath",
     version,
-    about = "Provably optimal constrained path planning"
+    about = "Provably optimal constrained path planning",
+    after_help = exit::HELP
 )]
 struct Cli {
     #[command(subcommand)]
@@ -58,11 +75,14 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Solve instance files (JSON, or TSPLIB .tsp as closed tours); one report each.
+    #[command(after_help = exit::HELP)]
     Solve(SolveArgs),
-    /// List every registered constraint type, bounder and strategy.
-    List,
+    /// List every registered constraint type, bounder and strategy (`--verbose`: with
+    /// the options each takes).
+    List(cli::list::ListArgs),
     /// Cross-check: solve each instance with every exact strategy (and both MILP
     /// formulations), print a table, fail on any disagreement.
+    #[command(after_help = exit::HELP)]
     Verify(VerifyArgs),
     /// Generate the paper's self-supervised data on a graph and train the GCN bounder
     /// for it (needs the `gcn` feature).
@@ -87,7 +107,7 @@ enum Format {
 
 #[derive(clap::Args, Debug)]
 struct SolveArgs {
-    /// Instance files, solved in order.
+    /// Instance files, solved in order; `-` reads one instance JSON from standard input.
     #[arg(required_unless_present = "graph")]
     files: Vec<PathBuf>,
     /// Build the instance from the command line instead: the graph file (any format,
@@ -127,7 +147,8 @@ struct SolveArgs {
     /// Limit on developed tree nodes (or expanded states) per instance.
     #[arg(long)]
     node_limit: Option<u64>,
-    /// Output format.
+    /// Output format: `json` (one report per line; an instance that fails is a line with
+    /// `"status": "error"`) or `text`.
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
     /// Plugin option KEY=VALUE, passed to the strategy and bounder (repeatable),
@@ -151,9 +172,14 @@ struct SolveArgs {
 
 #[derive(clap::Args, Debug)]
 struct VerifyArgs {
-    /// Instance files, checked in order.
+    /// Instance files, checked in order; `-` reads one instance JSON from standard input.
     #[arg(required = true)]
     files: Vec<PathBuf>,
+    /// Output format: `text` (a table per instance) or `json` (one object per
+    /// instance, rows and verdict; an instance that fails is a line with
+    /// `"status": "error"`).
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
     /// Wall-time limit per strategy and instance, in seconds; a strategy it stops is
     /// inconclusive, not wrong.
     #[arg(long, value_parser = parse_seconds, default_value = "60")]
@@ -215,10 +241,6 @@ fn parse_option(s: &str) -> Result<(String, String), String> {
     }
 }
 
-/// The flags that set a plugin option for the user, by option key: messages about the
-/// option name the flag.
-const SHORTHANDS: &[(&str, &str)] = &[("lower-bound", "--lower-bound"), ("model", "--model")];
-
 /// The `--option KEY=VALUE` pairs as plugin options.
 fn plugin_options(pairs: &[(String, String)]) -> PluginOptions {
     let mut options = PluginOptions::new();
@@ -226,11 +248,6 @@ fn plugin_options(pairs: &[(String, String)]) -> PluginOptions {
         options.set(k, v.clone());
     }
     options
-}
-
-/// The value, or `None` after printing the error.
-fn or_report<T>(r: Result<T, Error>) -> Option<T> {
-    r.map_err(|e| eprintln!("copath: error: {e}")).ok()
 }
 
 fn error_code(e: &Error) -> u8 {
@@ -264,6 +281,10 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         eprintln!("copath: error: --svg draws an instance file; with --graph use --geojson");
         return exit::USAGE;
     }
+    if let Some(e) = cli::input::check_stdin_use(&args.files, args.svg.is_some()) {
+        eprintln!("copath: error: {e}");
+        return exit::USAGE;
+    }
     if args.svg.is_some() && args.files.len() != 1 {
         eprintln!("copath: error: --svg draws one instance; give exactly one instance file");
         return exit::USAGE;
@@ -289,23 +310,14 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     if let Some(model) = &args.model {
         options.set("model", model.display().to_string());
     }
-    let Some(strategy) = or_report(registry.build_strategy(&args.strategy, &options)) else {
-        return exit::BAD_INPUT;
-    };
-    let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
-        return exit::BAD_INPUT;
-    };
-    if let Err(e) = cli::options::check_keys(
-        &options,
-        &[
-            cli::options::Plugin::strategy(&args.strategy),
-            cli::options::Plugin::bounder(&args.bounder),
-        ],
-        SHORTHANDS,
-    ) {
-        eprintln!("copath: error: {e}");
-        return exit::BAD_INPUT;
-    }
+    let (strategy, bounder) =
+        match cli::options::build_pair(registry, &args.strategy, &args.bounder, &options) {
+            Ok(pair) => pair,
+            Err(e) => {
+                eprintln!("copath: error: {e}");
+                return exit::BAD_INPUT;
+            }
+        };
     let limits = Limits {
         time: args.time_limit,
         nodes: args.node_limit,
@@ -327,7 +339,7 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                     .unwrap_or_default();
                 cli::maps::instance_from_flags(g, s, d, &m)
             }
-            _ => Instance::load(file).map(|inst| inst.renamed(file.display().to_string())),
+            _ => cli::input::load(file),
         };
         let mut solved = None;
         let result: Result<SolveReport, Error> = load().and_then(|inst| {
@@ -363,12 +375,8 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                 }
             }
             Err(e) => {
-                let msg = e.to_string();
-                let shown = file.display().to_string();
-                if msg.contains(&shown) {
-                    eprintln!("copath: error: {msg}");
-                } else {
-                    eprintln!("copath: error: {shown}: {msg}");
+                if !cli::input::report_error(file, &e, args.format == Format::Json) {
+                    return exit::INTERNAL;
                 }
                 code = exit::worst(code, error_code(&e));
             }
@@ -394,52 +402,34 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     if let Some(model) = &args.model {
         options.set("model", model.display().to_string());
     }
-    let lineup = match copath::contenders(registry, &options) {
-        Ok(mut l) => {
-            l.retain(|c| {
-                let name = c.label.split('(').next().unwrap_or(&c.label);
-                !args.skip.iter().any(|s| s == name || *s == c.label)
-            });
-            l
-        }
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return exit::BAD_INPUT;
-        }
-    };
-    let Some(bounder) = or_report(registry.build_bounder(&args.bounder, &options)) else {
-        return exit::BAD_INPUT;
-    };
-    let mut plugins: Vec<cli::options::Plugin<'_>> = lineup
-        .iter()
-        .map(|c| cli::options::Plugin::strategy(c.label.split('(').next().unwrap_or(&c.label)))
-        .collect();
-    plugins.push(cli::options::Plugin::bounder(&args.bounder));
-    if let Err(e) = cli::options::check_keys(&options, &plugins, SHORTHANDS) {
-        eprintln!("copath: error: {e}");
-        return exit::BAD_INPUT;
-    }
+    let (lineup, bounder) =
+        match cli::options::verify_lineup(registry, &args.bounder, &args.skip, &options) {
+            Ok(pair) => pair,
+            Err(e) => {
+                eprintln!("copath: error: {e}");
+                return exit::BAD_INPUT;
+            }
+        };
     let limits = Limits {
         time: Some(args.time_limit),
         nodes: None,
     };
+    if let Some(e) = cli::input::check_stdin_use(&args.files, false) {
+        eprintln!("copath: error: {e}");
+        return exit::USAGE;
+    }
     let mut code = exit::SOLVED;
     for file in &args.files {
-        let inst = match Instance::load(file) {
+        let inst = match cli::input::load(file) {
             Ok(i) => i,
             Err(e) => {
-                let msg = e.to_string();
-                let shown = file.display().to_string();
-                if msg.contains(&shown) {
-                    eprintln!("copath: error: {msg}");
-                } else {
-                    eprintln!("copath: error: {shown}: {msg}");
+                if !cli::input::report_error(file, &e, args.format == Format::Json) {
+                    return exit::INTERNAL;
                 }
                 code = exit::worst(code, exit::BAD_INPUT);
                 continue;
             }
         };
-        let inst = inst.renamed(file.display().to_string());
         let mut check = copath::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
         if let Some(cost) = args.expect {
             check.rows.push(CheckRow {
@@ -449,7 +439,11 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             });
             check.verdict = copath::compare(&check.rows);
         }
-        if !emit(check.to_table().trim_end_matches('\n')) {
+        let text = match args.format {
+            Format::Text => check.to_table().trim_end_matches('\n').to_string(),
+            Format::Json => check.to_json().to_string(),
+        };
+        if !emit(&text) {
             return exit::INTERNAL;
         }
         let verdict_code = match check.verdict {
@@ -462,55 +456,19 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     code
 }
 
-fn list_cmd() -> u8 {
-    let registry = match Registry::global() {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return exit::INTERNAL;
-        }
-    };
-    let sections: [(&str, Vec<(&str, &str)>); 3] = [
-        (
-            "constraints",
-            registry.constraints().map(|r| (r.name, r.about)).collect(),
-        ),
-        (
-            "bounders",
-            registry.bounders().map(|r| (r.name, r.about)).collect(),
-        ),
-        (
-            "strategies",
-            registry.strategies().map(|r| (r.name, r.about)).collect(),
-        ),
-    ];
-    // One column width for every section, so the descriptions line up.
-    let width = sections
-        .iter()
-        .flat_map(|(_, rows)| rows.iter().map(|(n, _)| n.len()))
-        .max()
-        .unwrap_or(0);
-    let mut text = String::new();
-    for (title, rows) in &sections {
-        text.push_str(&format!("{title}:\n"));
-        for (name, about) in rows {
-            text.push_str(&format!("  {name:<width$}  {about}\n"));
-        }
-    }
-    if emit(text.trim_end_matches('\n')) {
-        exit::SOLVED
-    } else {
-        exit::INTERNAL
-    }
-}
-
 /// Writes `text` and a newline to stdout. `println!` would panic when stdout cannot
-/// be written (a full disk, a closed pipe); this reports it and returns false, so the
-/// caller exits with [`exit::INTERNAL`].
+/// be written; on a full disk this reports it and returns false, so the caller exits
+/// with [`exit::INTERNAL`]. A closed pipe (`copath solve ... | head -1`) ends the
+/// process quietly with status 0, as ripgrep does: the reader has what it wanted.
+/// (Rust ignores SIGPIPE, so the write fails with `BrokenPipe` instead of killing
+/// the process as it would a C program, whose shell then shows 141.)
 fn emit(text: &str) -> bool {
     let mut out = std::io::stdout().lock();
     match writeln!(out, "{text}").and_then(|()| out.flush()) {
         Ok(()) => true,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            std::process::exit(i32::from(exit::SOLVED))
+        }
         Err(e) => {
             eprintln!("copath: error: cannot write to stdout: {e}");
             false
@@ -523,7 +481,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let code = match &cli.command {
         Command::Solve(args) => solve_cmd(args),
-        Command::List => list_cmd(),
+        Command::List(args) => cli::list::run(args),
         Command::Verify(args) => verify_cmd(args),
         Command::Train(args) => cli::train::run(args),
         Command::Gen(args) => cli::generate::gen_cmd(args),

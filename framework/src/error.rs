@@ -97,7 +97,17 @@ pub enum Error {
         /// What limit is exceeded and what to do instead.
         message: String,
     },
-    /// A plugin option is missing, unknown or malformed.
+    /// A plugin was given an option it does not declare.
+    #[error("unknown option `{option}` of {plugin} (it takes {known})")]
+    UnknownOption {
+        /// The plugin (e.g. `strategy dp`).
+        plugin: String,
+        /// The option name.
+        option: String,
+        /// The options it declares, comma separated, or `no options`.
+        known: String,
+    },
+    /// A plugin option is missing or malformed.
     #[error("option `{option}` of {plugin}: {message}")]
     BadOption {
         /// The plugin (e.g. `strategy bnb`).

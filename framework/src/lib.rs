@@ -27,6 +27,7 @@ pub mod hierarchy;
 pub mod instance;
 pub mod limits;
 pub mod noderef;
+pub mod options;
 pub mod problem;
 pub mod registry;
 pub mod report;
@@ -45,6 +46,7 @@ pub use graph::{Graph, GraphBuilder, NodeId};
 pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance, InstanceBuilder};
 pub use limits::{LimitClock, Limits, StopReason};
+pub use options::{OptionSpec, OptionType, PluginOptions};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};
 pub use report::{SolveReport, Stats, Status};
@@ -54,8 +56,8 @@ pub use resource::{
 };
 pub use solve::{check_support, solve, solve_observed, solve_problem};
 pub use strategy::{
-    Incumbent, Observer, PluginOptions, Progress, SearchContext, SearchOutcome, SearchStrategy,
-    Solution, UpperBoundProvider,
+    Incumbent, Observer, Progress, SearchContext, SearchOutcome, SearchStrategy, Solution,
+    UpperBoundProvider,
 };
 pub use terminal::Terminal;
 pub use verify::{Verified, costs_agree, verify};

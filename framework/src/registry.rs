@@ -4,6 +4,9 @@
 //! is built once; a duplicate name makes every lookup fail with
 //! [`Error::DuplicatePlugin`], and an unknown name lists the known ones.
 //!
+//! Strategies and bounders declare the options they take ([`OptionSpec`]); the registry
+//! checks options against that declaration before it builds the plugin.
+//!
 //! A plugin crate that nothing references is not linked and its registrations never
 //! run: binaries and tests must reference each plugin crate (`use copath_plugins as _;`).
 
@@ -12,7 +15,8 @@ use std::sync::OnceLock;
 
 use crate::constraint::Constraint;
 use crate::error::{Error, Result};
-use crate::strategy::{PluginOptions, SearchStrategy, UpperBoundProvider};
+use crate::options::{OptionSpec, PluginOptions};
+use crate::strategy::{SearchStrategy, UpperBoundProvider};
 
 /// Registration of a constraint type.
 #[derive(Debug)]
@@ -32,7 +36,9 @@ pub struct BounderRegistration {
     pub name: &'static str,
     /// One-line description.
     pub about: &'static str,
-    /// Builds the bounder from options.
+    /// The options it takes (checked before `build` runs).
+    pub options: &'static [OptionSpec],
+    /// Builds the bounder from options that passed the check against `options`.
     pub build: fn(&PluginOptions) -> Result<Box<dyn UpperBoundProvider>>,
 }
 
@@ -43,32 +49,76 @@ pub struct StrategyRegistration {
     pub name: &'static str,
     /// One-line description.
     pub about: &'static str,
-    /// Builds the strategy from options.
+    /// The options it takes (checked before `build` runs).
+    pub options: &'static [OptionSpec],
+    /// Builds the strategy from options that passed the check against `options`.
     pub build: fn(&PluginOptions) -> Result<Box<dyn SearchStrategy>>,
 }
 
-macro_rules! registration_ctor {
+impl ConstraintRegistration {
+    /// A registration, for `inventory::submit!`.
+    pub const fn new(
+        name: &'static str,
+        about: &'static str,
+        build: fn(&serde_json::Value) -> Result<Box<dyn Constraint>>,
+    ) -> Self {
+        Self { name, about, build }
+    }
+}
+
+macro_rules! plugin_registration_ctor {
     ($t:ty, $f:ty) => {
         impl $t {
-            /// A registration, for `inventory::submit!`.
-            pub const fn new(name: &'static str, about: &'static str, build: $f) -> Self {
-                Self { name, about, build }
+            /// A registration that takes no options, for `inventory::submit!`.
+            pub const fn new(
+                name: &'static str,
+                about: &'static str,
+                build: fn(&PluginOptions) -> Result<Box<$f>>,
+            ) -> Self {
+                Self {
+                    name,
+                    about,
+                    options: &[],
+                    build,
+                }
+            }
+
+            /// The same registration, taking `options`.
+            #[must_use]
+            pub const fn with_options(mut self, options: &'static [OptionSpec]) -> Self {
+                self.options = options;
+                self
+            }
+
+            /// The plugin's kind and name, as messages name it (`strategy bnb`).
+            pub fn label(&self) -> String {
+                format!("{} {}", Self::KIND, self.name)
+            }
+
+            /// Checks `options` against the declaration, then builds.
+            ///
+            /// # Errors
+            /// [`Error::UnknownOption`], [`Error::BadOption`], or the plugin's own error.
+            pub fn build_checked(&self, options: &PluginOptions) -> Result<Box<$f>> {
+                options.check(&self.label(), self.options)?;
+                (self.build)(options)
             }
         }
     };
 }
-registration_ctor!(
-    ConstraintRegistration,
-    fn(&serde_json::Value) -> Result<Box<dyn Constraint>>
-);
-registration_ctor!(
-    BounderRegistration,
-    fn(&PluginOptions) -> Result<Box<dyn UpperBoundProvider>>
-);
-registration_ctor!(
-    StrategyRegistration,
-    fn(&PluginOptions) -> Result<Box<dyn SearchStrategy>>
-);
+
+impl BounderRegistration {
+    /// The plugin kind, as messages name it.
+    pub const KIND: &'static str = "bounder";
+}
+
+impl StrategyRegistration {
+    /// The plugin kind, as messages name it.
+    pub const KIND: &'static str = "strategy";
+}
+
+plugin_registration_ctor!(BounderRegistration, dyn UpperBoundProvider);
+plugin_registration_ctor!(StrategyRegistration, dyn SearchStrategy);
 
 inventory::collect!(ConstraintRegistration);
 inventory::collect!(BounderRegistration);
@@ -186,42 +236,87 @@ impl Registry {
         (reg.build)(value)
     }
 
-    /// Builds a strategy by name.
+    /// The registration of a strategy.
     ///
     /// # Errors
-    /// [`Error::UnknownStrategy`] listing the known names, or the plugin's option errors.
+    /// [`Error::UnknownStrategy`] listing the known names.
+    pub fn strategy(&self, name: &str) -> Result<&'static StrategyRegistration> {
+        self.strategies
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownStrategy {
+                name: name.to_string(),
+                known: known(&self.strategies),
+            })
+    }
+
+    /// The registration of a bounder.
+    ///
+    /// # Errors
+    /// [`Error::UnknownBounder`] listing the known names.
+    pub fn bounder(&self, name: &str) -> Result<&'static BounderRegistration> {
+        self.bounders
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownBounder {
+                name: name.to_string(),
+                known: known(&self.bounders),
+            })
+    }
+
+    /// Builds a strategy by name, from options it must all take.
+    ///
+    /// # Errors
+    /// [`Error::UnknownStrategy`] listing the known names; [`Error::UnknownOption`] for
+    /// an option it does not declare, [`Error::BadOption`] for a value of the wrong
+    /// type or the plugin's own option errors.
     pub fn build_strategy(
         &self,
         name: &str,
         options: &PluginOptions,
     ) -> Result<Box<dyn SearchStrategy>> {
-        let reg = self
-            .strategies
-            .get(name)
-            .ok_or_else(|| Error::UnknownStrategy {
-                name: name.to_string(),
-                known: known(&self.strategies),
-            })?;
-        (reg.build)(options)
+        self.strategy(name)?.build_checked(options)
     }
 
-    /// Builds a bounder by name.
+    /// Builds a bounder by name, from options it must all take.
     ///
     /// # Errors
-    /// [`Error::UnknownBounder`] listing the known names, or the plugin's option errors.
+    /// As [`Registry::build_strategy`], with [`Error::UnknownBounder`].
     pub fn build_bounder(
         &self,
         name: &str,
         options: &PluginOptions,
     ) -> Result<Box<dyn UpperBoundProvider>> {
-        let reg = self
-            .bounders
-            .get(name)
-            .ok_or_else(|| Error::UnknownBounder {
-                name: name.to_string(),
-                known: known(&self.bounders),
-            })?;
-        (reg.build)(options)
+        self.bounder(name)?.build_checked(options)
+    }
+
+    /// Builds a strategy from the options of a set shared by several plugins (a
+    /// strategy and its bounder, a cross-check lineup): it gets the ones it declares.
+    /// Whether each option of the set is taken by some plugin is the caller's check.
+    ///
+    /// # Errors
+    /// As [`Registry::build_strategy`].
+    pub fn build_strategy_shared(
+        &self,
+        name: &str,
+        shared: &PluginOptions,
+    ) -> Result<Box<dyn SearchStrategy>> {
+        let reg = self.strategy(name)?;
+        reg.build_checked(&shared.only(reg.options))
+    }
+
+    /// Builds a bounder from the options of a shared set, as
+    /// [`Registry::build_strategy_shared`].
+    ///
+    /// # Errors
+    /// As [`Registry::build_bounder`].
+    pub fn build_bounder_shared(
+        &self,
+        name: &str,
+        shared: &PluginOptions,
+    ) -> Result<Box<dyn UpperBoundProvider>> {
+        let reg = self.bounder(name)?;
+        reg.build_checked(&shared.only(reg.options))
     }
 }
 
@@ -254,5 +349,28 @@ mod tests {
             .build_constraint(&serde_json::json!({"type": "nope"}))
             .unwrap_err();
         assert!(e.to_string().contains("unknown constraint type `nope`"));
+    }
+
+    #[test]
+    fn options_are_checked_against_the_declaration() {
+        use crate::options::OptionType;
+        static DECLARED: StrategyRegistration =
+            StrategyRegistration::new("x", "a", |_| unreachable!("not built")).with_options(&[
+                OptionSpec::new("memory", OptionType::Integer, "MiB").with_default("1"),
+            ]);
+        let e = DECLARED
+            .build_checked(&PluginOptions::new().with("memroy", "2"))
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "unknown option `memroy` of strategy x (it takes memory)"
+        );
+        let e = DECLARED
+            .build_checked(&PluginOptions::new().with("memory", "two"))
+            .unwrap_err();
+        assert!(
+            e.to_string().starts_with("option `memory` of strategy x: "),
+            "{e}"
+        );
     }
 }

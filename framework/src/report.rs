@@ -1,5 +1,7 @@
 //! The solve report: one JSON object per instance, identical across strategies.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::graph::NodeId;
@@ -60,9 +62,13 @@ pub struct Stats {
 ///
 /// `cost`, `lower_bound` and `gap` are `null` when unknown; `order` and `path` are
 /// `null` when there is no solution. `gap` is `(cost − lower_bound) / cost` (0 when
-/// both are 0).
+/// both are 0). `names` and `osm_ids` appear only when the graph has them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolveReport {
+    /// The version of this layout ([`SolveReport::SCHEMA`]): it changes when a field
+    /// changes meaning or goes away, not when one is added.
+    #[serde(default = "schema_one")]
+    pub schema: u32,
     /// The instance, as named on the command line or by the caller.
     pub instance: String,
     /// How the search ended.
@@ -81,8 +87,28 @@ pub struct SolveReport {
     pub strategy: String,
     /// Registry name of the bounder (`none` when none ran).
     pub bounder: String,
+    /// For strategies that delegate (`auto`): the registry name of the one that ran.
+    #[serde(default)]
+    pub delegate: Option<String>,
+    /// The lower bound the strategy proved with (`one-tree`, `assignment`, `pi`,
+    /// `pi-directed`, `none` for bnb; `dp`, `mst`, `lp` for the others), when known.
+    #[serde(default)]
+    pub lower_bound_kind: Option<String>,
+    /// Milliseconds of the whole solve: closure, bounder, search and verification.
+    #[serde(default)]
+    pub wall_ms: f64,
+    /// Names of the nodes of `path` that have one, by node id.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub names: Option<BTreeMap<NodeId, String>>,
+    /// The OpenStreetMap id of each node of `path`, in order, for imported maps.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub osm_ids: Option<Vec<Option<i64>>>,
     /// Work statistics.
     pub stats: Stats,
+}
+
+fn schema_one() -> u32 {
+    1
 }
 
 /// Relative gap between an upper bound `cost` and a lower bound `lb`.
@@ -98,43 +124,86 @@ pub fn relative_gap(cost: f64, lb: f64) -> f64 {
 }
 
 impl SolveReport {
+    /// The version of the report layout this build writes.
+    pub const SCHEMA: u32 = 1;
+
     /// One-line JSON.
     pub fn to_json_line(&self) -> String {
         serde_json::to_string(self).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
     }
 
-    /// A short human-readable summary.
+    /// Where each node of `order` is served along `path`: its position in the walk
+    /// (the first visit after the previous service), in service order. `None`
+    /// without a solution.
+    pub fn served_at(&self) -> Option<Vec<usize>> {
+        let (path, order) = (self.path.as_ref()?, self.order.as_ref()?);
+        let mut at = Vec::with_capacity(order.len());
+        let mut from = 0;
+        for m in order {
+            let i = from + path[from..].iter().position(|u| u == m)?;
+            at.push(i);
+            from = i;
+        }
+        Some(at)
+    }
+
+    /// A short human-readable summary: costs rounded to six significant digits, the
+    /// gap in percent, the strategy that ran, the time, node names, and where each
+    /// mandatory node is served along the path.
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
-        let num = |x: Option<f64>| x.map_or_else(|| "-".to_string(), |v| format!("{v}"));
+        let num = |x: Option<f64>| x.map_or_else(|| "-".to_string(), round_cost);
+        let node = |u: NodeId| match self.names.as_ref().and_then(|n| n.get(&u)) {
+            Some(name) => format!("{u} ({name})"),
+            None => u.to_string(),
+        };
         let list = |v: &Option<Vec<NodeId>>| {
             v.as_ref().map_or_else(
                 || "-".to_string(),
-                |v| {
-                    v.iter()
-                        .map(ToString::to_string)
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                },
+                |v| v.iter().map(|&u| node(u)).collect::<Vec<_>>().join(" "),
             )
         };
         let mut s = String::new();
         let _ = writeln!(s, "instance     {}", self.instance);
         let _ = writeln!(s, "status       {}", self.status);
         let _ = writeln!(s, "cost         {}", num(self.cost));
-        let _ = writeln!(s, "lower bound  {}", num(self.lower_bound));
-        let _ = writeln!(s, "gap          {}", num(self.gap));
-        let _ = writeln!(s, "order        {}", list(&self.order));
-        let _ = writeln!(s, "path         {}", list(&self.path));
+        let kind = self
+            .lower_bound_kind
+            .as_ref()
+            .filter(|_| self.lower_bound.is_some())
+            .map_or_else(String::new, |k| format!(" ({k})"));
+        let _ = writeln!(s, "lower bound  {}{kind}", num(self.lower_bound));
         let _ = writeln!(
             s,
-            "strategy     {} (bounder {})",
-            self.strategy, self.bounder
+            "gap          {}",
+            self.gap.map_or_else(|| "-".to_string(), percent)
         );
+        let ran = match &self.delegate {
+            Some(d) => format!("{} -> {d}", self.strategy),
+            None => self.strategy.clone(),
+        };
+        let _ = writeln!(s, "strategy     {ran} (bounder {})", self.bounder);
+        let _ = writeln!(s, "order        {}", list(&self.order));
+        if let (Some(order), Some(at), Some(path)) = (&self.order, self.served_at(), &self.path)
+            && !order.is_empty()
+        {
+            let last = path.len().saturating_sub(1);
+            let served: Vec<String> = order
+                .iter()
+                .zip(&at)
+                .map(|(&u, i)| format!("{} at step {i}/{last}", node(u)))
+                .collect();
+            let _ = writeln!(s, "served       {}", served.join(", "));
+        }
+        let _ = writeln!(s, "path         {}", list(&self.path));
         let _ = write!(
             s,
-            "stats        {} nodes, closure {:.3} ms, search {:.3} ms",
-            self.stats.nodes, self.stats.closure_ms, self.stats.search_ms
+            "time         {} (closure {}, search {}), {} node{}",
+            millis(self.wall_ms),
+            millis(self.stats.closure_ms),
+            millis(self.stats.search_ms),
+            self.stats.nodes,
+            if self.stats.nodes == 1 { "" } else { "s" }
         );
         if let Some(r) = self.stats.stop_reason {
             let _ = write!(
@@ -146,6 +215,51 @@ impl SolveReport {
             );
         }
         s
+    }
+}
+
+/// A cost for people: six significant digits, no trailing zeros (`169.5`, not
+/// `169.50000000000003`); whole numbers above a million in full.
+pub fn round_cost(v: f64) -> String {
+    if !v.is_finite() {
+        return v.to_string();
+    }
+    let digits = if v == 0.0 {
+        1
+    } else {
+        // Digits before the point; at most 308 for a finite f64.
+        (v.abs().log10().floor() as i64 + 1).max(1)
+    };
+    let decimals = (6 - digits).clamp(0, 6) as usize;
+    let s = format!("{v:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" { "0".into() } else { s }
+}
+
+/// A relative gap as a percentage: `0 %`, `1.25 %`, `< 0.01 %`.
+fn percent(gap: f64) -> String {
+    let p = gap * 100.0;
+    if p == 0.0 {
+        "0 %".into()
+    } else if p < 0.01 {
+        "< 0.01 %".into()
+    } else {
+        format!("{} %", round_cost((p * 100.0).round() / 100.0))
+    }
+}
+
+/// Milliseconds as `0.42 ms`, `120 ms` or `3.5 s`.
+fn millis(ms: f64) -> String {
+    if ms >= 1000.0 {
+        format!("{} s", round_cost((ms / 10.0).round() / 100.0))
+    } else if ms >= 10.0 {
+        format!("{} ms", ms.round())
+    } else {
+        format!("{} ms", round_cost((ms * 100.0).round() / 100.0))
     }
 }
 
@@ -165,6 +279,11 @@ mod tests {
             path: Some(vec![0, 2, 3, 9, 4, 5, 7]),
             strategy: "bnb".into(),
             bounder: "local-search".into(),
+            delegate: None,
+            lower_bound_kind: Some("one-tree".into()),
+            wall_ms: 0.4,
+            names: None,
+            osm_ids: None,
             stats: Stats {
                 nodes: 1423,
                 closure_ms: 0.02,
@@ -177,6 +296,10 @@ mod tests {
         let v: serde_json::Value = serde_json::from_str(&r.to_json_line()).unwrap();
         let keys: Vec<_> = v.as_object().unwrap().keys().cloned().collect();
         for k in [
+            "schema",
+            "wall_ms",
+            "lower_bound_kind",
+            "delegate",
             "instance",
             "status",
             "cost",
@@ -191,10 +314,52 @@ mod tests {
             assert!(keys.contains(&k.to_string()), "missing {k}");
         }
         assert_eq!(v["status"], "optimal");
+        assert_eq!(v["schema"], SolveReport::SCHEMA);
+        // Absent unless the graph has them.
+        assert!(!keys.contains(&"names".to_string()));
+        assert!(!keys.contains(&"osm_ids".to_string()));
         let stats: Vec<_> = v["stats"].as_object().unwrap().keys().cloned().collect();
         assert_eq!(stats, ["closure_ms", "nodes", "search_ms", "upper_bound"]);
         let back: SolveReport = serde_json::from_value(v).unwrap();
         assert_eq!(back, r);
+    }
+
+    #[test]
+    fn costs_round_for_people() {
+        assert_eq!(round_cost(169.50000000000003), "169.5");
+        assert_eq!(round_cost(118.0), "118");
+        assert_eq!(round_cost(0.0), "0");
+        assert_eq!(round_cost(0.000_123_456_7), "0.000123");
+        assert_eq!(round_cost(1_234_567.89), "1234568");
+        assert_eq!(round_cost(2.0 / 3.0), "0.666667");
+        assert_eq!(percent(0.0), "0 %");
+        assert_eq!(percent(0.012_345), "1.23 %");
+        assert_eq!(percent(0.000_01), "< 0.01 %");
+        assert_eq!(millis(0.0123), "0.01 ms");
+        assert_eq!(millis(123.4), "123 ms");
+        assert_eq!(millis(3456.0), "3.46 s");
+    }
+
+    #[test]
+    fn served_positions_follow_the_walk() {
+        let mut r: SolveReport = serde_json::from_str(
+            r#"{"instance":"a","status":"optimal","cost":1.0,"lower_bound":1.0,"gap":0.0,
+                "order":[3,1],"path":[0,1,3,2,1,4],"strategy":"dp","bounder":"none",
+                "stats":{"nodes":1,"closure_ms":0.0,"search_ms":0.0,"upper_bound":null}}"#,
+        )
+        .unwrap();
+        // 1 is passed before 3 but served after it, at its second visit.
+        assert_eq!(r.served_at(), Some(vec![2, 4]));
+        assert_eq!(r.schema, 1, "older reports read as schema 1");
+        r.names = Some([(3, "school".to_string())].into_iter().collect());
+        let t = r.to_text();
+        assert!(
+            t.contains("served       3 (school) at step 2/5, 1 at step 4/5"),
+            "{t}"
+        );
+        assert!(t.contains("path         0 1 3 (school) 2 1 4"), "{t}");
+        r.path = None;
+        assert_eq!(r.served_at(), None);
     }
 
     #[test]

@@ -1,11 +1,13 @@
 //! The solve pipeline shared by every strategy: compile, closure, bounder, search,
 //! expand, verify, report.
 
+use std::collections::BTreeMap;
 use std::time::Instant;
 
 use crate::closure::Closure;
 use crate::constraint::Capabilities;
 use crate::error::{Error, Result};
+use crate::graph::NodeId;
 use crate::instance::Instance;
 use crate::limits::Limits;
 use crate::problem::Problem;
@@ -124,6 +126,7 @@ pub fn solve_observed(
     limits: Limits,
     observer: Option<&dyn Observer>,
 ) -> Result<SolveReport> {
+    let started = Instant::now();
     check_support(problem, strategy)?;
     strategy.check_size(problem)?;
     let bounder = bounder.filter(|_| strategy.uses_bounder());
@@ -181,6 +184,10 @@ pub fn solve_observed(
         observer,
     };
     let mut outcome = strategy.solve(&ctx)?;
+    let lower_bound_kind = outcome
+        .lower_bound_kind
+        .take()
+        .or_else(|| strategy.lower_bound_kind(&ctx));
     let search_ms = t1.elapsed().as_secs_f64() * 1e3;
 
     let (mut path, mut order) = match &outcome.solution {
@@ -276,7 +283,21 @@ pub fn solve_observed(
         (Some(c), Some(lb)) => Some(relative_gap(c, lb)),
         _ => None,
     };
+    let graph = problem.graph();
+    let names: Option<BTreeMap<NodeId, String>> = path
+        .as_ref()
+        .map(|p| {
+            p.iter()
+                .filter_map(|&u| graph.name(u).map(|n| (u, n.to_string())))
+                .collect::<BTreeMap<_, _>>()
+        })
+        .filter(|n| !n.is_empty());
+    let osm_ids = path
+        .as_ref()
+        .filter(|_| graph.has_osm_ids())
+        .map(|p| p.iter().map(|&u| graph.osm_id(u)).collect());
     Ok(SolveReport {
+        schema: SolveReport::SCHEMA,
         instance: problem.name().to_string(),
         status: outcome.status,
         cost,
@@ -286,6 +307,11 @@ pub fn solve_observed(
         path,
         strategy: strategy.name().to_string(),
         bounder: bounder.map_or("none", |b| b.name()).to_string(),
+        delegate: outcome.delegate.clone(),
+        lower_bound_kind,
+        wall_ms: started.elapsed().as_secs_f64() * 1e3,
+        names,
+        osm_ids,
         stats: Stats {
             nodes: outcome.nodes,
             closure_ms,
@@ -305,6 +331,7 @@ fn closure_timed_out(
     t0: Instant,
 ) -> SolveReport {
     SolveReport {
+        schema: SolveReport::SCHEMA,
         instance: problem.name().to_string(),
         status: Status::Unknown,
         cost: None,
@@ -314,6 +341,11 @@ fn closure_timed_out(
         path: None,
         strategy: strategy.name().to_string(),
         bounder: bounder.map_or("none", |b| b.name()).to_string(),
+        delegate: None,
+        lower_bound_kind: None,
+        wall_ms: t0.elapsed().as_secs_f64() * 1e3,
+        names: None,
+        osm_ids: None,
         stats: Stats {
             nodes: 0,
             closure_ms: t0.elapsed().as_secs_f64() * 1e3,

@@ -1,8 +1,6 @@
 //! The `SearchStrategy` and `UpperBoundProvider` plugin kinds.
 
-use std::collections::BTreeMap;
 use std::fmt::Debug;
-use std::str::FromStr;
 
 use dyn_clone::DynClone;
 
@@ -138,6 +136,9 @@ pub struct SearchOutcome {
     pub stop_reason: Option<StopReason>,
     /// For delegating strategies: the registry name of the one that ran.
     pub delegate: Option<String>,
+    /// The lower bound it proved with, when the strategy sets it here (delegating
+    /// strategies); otherwise the pipeline asks [`SearchStrategy::lower_bound_kind`].
+    pub lower_bound_kind: Option<String>,
 }
 
 impl SearchOutcome {
@@ -151,6 +152,7 @@ impl SearchOutcome {
             nodes,
             stop_reason: None,
             delegate: None,
+            lower_bound_kind: None,
         }
     }
 
@@ -164,6 +166,7 @@ impl SearchOutcome {
             nodes,
             stop_reason: None,
             delegate: None,
+            lower_bound_kind: None,
         }
     }
 
@@ -186,61 +189,8 @@ impl SearchOutcome {
             nodes,
             stop_reason: Some(reason),
             delegate: None,
+            lower_bound_kind: None,
         }
-    }
-}
-
-/// Named string options for building plugins (`formulation=graph`, `model=FILE`, …).
-///
-/// One set is shared by the strategy and the bounder of a solve; each plugin reads the
-/// keys it knows.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct PluginOptions(BTreeMap<String, String>);
-
-impl PluginOptions {
-    /// No options.
-    pub fn new() -> Self {
-        PluginOptions::default()
-    }
-
-    /// Sets `key` to `value`.
-    #[must_use]
-    pub fn with(mut self, key: &str, value: impl Into<String>) -> Self {
-        self.0.insert(key.to_string(), value.into());
-        self
-    }
-
-    /// Sets `key` to `value`.
-    pub fn set(&mut self, key: &str, value: impl Into<String>) {
-        self.0.insert(key.to_string(), value.into());
-    }
-
-    /// The raw value of `key`.
-    pub fn get(&self, key: &str) -> Option<&str> {
-        self.0.get(key).map(String::as_str)
-    }
-
-    /// The value of `key` parsed as `T`, or `default` when absent.
-    ///
-    /// # Errors
-    /// [`Error::BadOption`] when the value does not parse.
-    pub fn parse_or<T: FromStr>(&self, plugin: &str, key: &str, default: T) -> Result<T>
-    where
-        T::Err: std::fmt::Display,
-    {
-        match self.get(key) {
-            None => Ok(default),
-            Some(v) => v.parse().map_err(|e: T::Err| Error::BadOption {
-                plugin: plugin.to_string(),
-                option: key.to_string(),
-                message: format!("cannot parse `{v}`: {e}"),
-            }),
-        }
-    }
-
-    /// Iterates over all options.
-    pub fn iter(&self) -> impl Iterator<Item = (&str, &str)> {
-        self.0.iter().map(|(k, v)| (k.as_str(), v.as_str()))
     }
 }
 
@@ -273,6 +223,13 @@ pub trait SearchStrategy: Send + Sync + Debug + DynClone {
     /// Whether it uses the bounder's incumbent (the pipeline runs no bounder otherwise).
     fn uses_bounder(&self) -> bool {
         false
+    }
+
+    /// The lower bound it proves with on this problem (`one-tree`, `pi`, `lp`, …), for
+    /// the report's `lower_bound_kind`; `None` when it has none to name. Delegating
+    /// strategies set [`SearchOutcome::lower_bound_kind`] from their delegate instead.
+    fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
+        None
     }
 
     /// Whether it proves optimality when it is not stopped by a limit.

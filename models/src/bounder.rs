@@ -19,8 +19,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use copath_framework::{
-    BounderRegistration, Closure, Error, Graph, Leg, PluginOptions, Problem, Result, SearchContext,
-    Terminal, UpperBoundProvider,
+    BounderRegistration, Closure, Error, Graph, Leg, OptionSpec, OptionType, PluginOptions,
+    Problem, Result, SearchContext, Terminal, UpperBoundProvider,
 };
 
 use crate::model::{BASE_CHANNELS, GcnModel, ModelFile, Scratch};
@@ -234,4 +234,9 @@ copath_framework::inventory::submit! {
         "the paper's GCN: recursive next-node prediction (option `model`, a file from `copath train`)",
         |o| Ok(Box::new(GcnBounder::from_options(o)?)),
     )
+    .with_options(&[OptionSpec::new(
+        "model",
+        OptionType::Path,
+        "the model file written by `copath train` (required with this bounder)",
+    )])
 }

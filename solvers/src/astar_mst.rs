@@ -49,6 +49,14 @@ impl Default for AStarMst {
 /// Default memory budget of the search: 4 GiB.
 pub const DEFAULT_MEMORY_MIB: u64 = 4096;
 
+/// Option `memory` of `astar-mst`: the budget of its state tables in MiB.
+pub const MEMORY: copath_framework::OptionSpec = copath_framework::OptionSpec::new(
+    "memory",
+    copath_framework::OptionType::Integer,
+    "budget of the state tables in MiB; the search stops with memory-limit beyond it",
+)
+.with_default("4096");
+
 /// Bytes counted per state record, index entry, heap entry and memoised MST.
 const RECORD_BYTES: u64 = 24;
 const INDEX_BYTES: u64 = 48;
@@ -61,7 +69,7 @@ impl AStarMst {
     /// # Errors
     /// [`Error::BadOption`] when `memory` is not a number.
     pub fn from_options(options: &copath_framework::PluginOptions) -> Result<Self> {
-        let mib: u64 = options.parse_or("strategy astar-mst", "memory", DEFAULT_MEMORY_MIB)?;
+        let mib: u64 = options.parse_or("strategy astar-mst", MEMORY.name, DEFAULT_MEMORY_MIB)?;
         Ok(AStarMst {
             memory_bytes: mib.saturating_mul(1 << 20),
         })
@@ -113,6 +121,10 @@ impl SearchStrategy for AStarMst {
     }
 
     #[allow(clippy::too_many_lines)]
+    fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
+        Some("mst".into())
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let p = ctx.problem;
         let c = ctx.closure()?;
@@ -326,4 +338,5 @@ copath_framework::inventory::submit! {
         "forward A* over (node, remaining set) states with the MST heuristic (exact)",
         |o| Ok(Box::new(AStarMst::from_options(o)?)),
     )
+    .with_options(&[MEMORY])
 }

@@ -116,6 +116,24 @@ impl SearchStrategy for Auto {
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
+        let mut o = self.run(ctx)?;
+        if o.lower_bound_kind.is_none() {
+            // The bound of the delegate that ran.
+            o.lower_bound_kind = match o.delegate.as_deref() {
+                Some("dp") => self.dp.lower_bound_kind(ctx),
+                Some("bnb") => self.bnb.lower_bound_kind(ctx),
+                Some("bnc") => self.bnc.lower_bound_kind(ctx),
+                Some("milp") => self.milp.lower_bound_kind(ctx),
+                _ => None,
+            };
+        }
+        Ok(o)
+    }
+}
+
+impl Auto {
+    /// Chooses the delegate and runs it.
+    fn run(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let c = ctx.closure()?;
         let k = c.mandatory_count();
         let fits_dp = self.dp.check_size(ctx.problem).is_ok();
@@ -191,4 +209,11 @@ copath_framework::inventory::submit! {
         "the best exact strategy for the instance: dp for small |M|, bnc/milp where the LP wins, else bnb(one-tree) with a local-search bound",
         |o| Ok(Box::new(Auto::from_options(o)?)),
     )
+    // What it passes on to dp and bnb.
+    .with_options(&[
+        crate::held_karp::MEMORY,
+        crate::bnb::LOWER_BOUND,
+        crate::bnb::ROOT_ITERATIONS,
+        crate::bnb::CHILD_ITERATIONS,
+    ])
 }

@@ -11,13 +11,36 @@
 //! - T. Volgenant, R. Jonker, EJOR 9, 1982: 1-tree bounds with warm-started multipliers.
 
 use copath_framework::{
-    Capabilities, Closure, Error, Leg, LimitClock, PluginOptions, Result, SearchContext,
-    SearchOutcome, SearchStrategy, Solution, StopReason, StrategyRegistration, Terminal,
+    Capabilities, Closure, Error, Leg, LimitClock, OptionSpec, OptionType, PluginOptions, Result,
+    SearchContext, SearchOutcome, SearchStrategy, Solution, StopReason, StrategyRegistration,
+    Terminal,
 };
 use copath_framework::{ResourceStates, Resources};
 
 use crate::bounds::one_tree::OneTreeBuffers;
 use crate::bounds::{LowerBoundKind, OneTree, assignment_bound, pi_bound, pi_bound_directed};
+
+/// Option `lower-bound` of `bnb` (and `auto`).
+pub const LOWER_BOUND: OptionSpec = OptionSpec::new(
+    "lower-bound",
+    OptionType::Choice(&["one-tree", "pi", "none"]),
+    "lower bound at each node: the 1-tree (assignment bound when asymmetric), the paper's pi, or none",
+)
+.with_default("one-tree");
+/// Option `root-iterations` of `bnb` (and `auto`).
+pub const ROOT_ITERATIONS: OptionSpec = OptionSpec::new(
+    "root-iterations",
+    OptionType::Integer,
+    "subgradient iterations of the 1-tree bound at the root",
+)
+.with_default("60");
+/// Option `child-iterations` of `bnb` (and `auto`).
+pub const CHILD_ITERATIONS: OptionSpec = OptionSpec::new(
+    "child-iterations",
+    OptionType::Integer,
+    "subgradient iterations of the 1-tree bound below the root (warm-started)",
+)
+.with_default("15");
 
 /// Depth-first branch and bound with a selectable lower bound.
 ///
@@ -56,7 +79,7 @@ impl BranchAndBound {
     /// # Errors
     /// [`Error::BadOption`] for an unknown bound name.
     pub fn from_options(options: &PluginOptions) -> Result<Self> {
-        let lb = match options.get("lower-bound") {
+        let lb = match options.get(LOWER_BOUND.name) {
             None => LowerBoundKind::OneTree,
             Some(s) => s.parse().map_err(|m| Error::BadOption {
                 plugin: "strategy bnb".into(),
@@ -68,12 +91,12 @@ impl BranchAndBound {
         let one_tree = OneTree {
             root_iterations: options.parse_or(
                 "strategy bnb",
-                "root-iterations",
+                ROOT_ITERATIONS.name,
                 d.root_iterations,
             )?,
             child_iterations: options.parse_or(
                 "strategy bnb",
-                "child-iterations",
+                CHILD_ITERATIONS.name,
                 d.child_iterations,
             )?,
         };
@@ -391,6 +414,20 @@ impl SearchStrategy for BranchAndBound {
         true
     }
 
+    fn lower_bound_kind(&self, ctx: &SearchContext<'_>) -> Option<String> {
+        let symmetric = ctx.closure().ok()?.is_symmetric();
+        Some(
+            match (self.lower_bound, symmetric) {
+                (LowerBoundKind::OneTree, true) => "one-tree",
+                (LowerBoundKind::OneTree, false) => "assignment",
+                (LowerBoundKind::Pi, true) => "pi",
+                (LowerBoundKind::Pi, false) => "pi-directed",
+                (LowerBoundKind::None, _) => "none",
+            }
+            .into(),
+        )
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let c = ctx.closure()?;
         let k = c.mandatory_count();
@@ -462,4 +499,5 @@ copath_framework::inventory::submit! {
         "depth-first branch and bound over the mandatory search tree (option lower-bound: one-tree|pi|none)",
         |o| Ok(Box::new(BranchAndBound::from_options(o)?)),
     )
+    .with_options(&[LOWER_BOUND, ROOT_ITERATIONS, CHILD_ITERATIONS])
 }

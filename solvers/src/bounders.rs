@@ -299,6 +299,11 @@ copath_framework::inventory::submit! {
         "nearest-neighbour order improved by 2-opt and Or-opt, then iterated with double-bridge kicks",
         |o| Ok(Box::new(LocalSearch::from_options(o)?)),
     )
+    .with_options(&[copath_framework::OptionSpec::new(
+        "kicks",
+        copath_framework::OptionType::Integer,
+        "double-bridge kicks of the iterated local search (default: by the number of mandatory nodes)",
+    )])
 }
 
 #[cfg(test)]

@@ -6,12 +6,20 @@
 //! - A. Osanlou et al., IROS 2019: the DP baseline over the mandatory search tree.
 
 use copath_framework::{
-    Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome, SearchStrategy, Solution,
-    StrategyRegistration, Terminal,
+    Error, OptionSpec, OptionType, PluginOptions, Problem, Result, SearchContext, SearchOutcome,
+    SearchStrategy, Solution, StrategyRegistration, Terminal,
 };
 
 /// Default memory budget of the DP table: 4 GiB.
 pub const DEFAULT_MEMORY_MIB: u64 = 4096;
+
+/// Option `memory` of `dp` (and `auto`, which passes it on): the table budget in MiB.
+pub const MEMORY: OptionSpec = OptionSpec::new(
+    "memory",
+    OptionType::Integer,
+    "table budget in MiB; a larger table is refused before any work",
+)
+.with_default("4096");
 
 /// Exact Held–Karp DP: `best[S][j]` = cheapest walk from start serving exactly the set
 /// `S` of mandatory nodes and ending at `j ∈ S`, over the closure costs.
@@ -44,7 +52,7 @@ impl HeldKarp {
     /// # Errors
     /// [`Error::BadOption`] when `memory` is not a number.
     pub fn from_options(options: &PluginOptions) -> Result<Self> {
-        let mib: u64 = options.parse_or("strategy dp", "memory", DEFAULT_MEMORY_MIB)?;
+        let mib: u64 = options.parse_or("strategy dp", MEMORY.name, DEFAULT_MEMORY_MIB)?;
         Ok(HeldKarp {
             memory_bytes: mib.saturating_mul(1 << 20),
         })
@@ -143,6 +151,11 @@ impl SearchStrategy for HeldKarp {
             });
         }
         Ok(())
+    }
+
+    fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
+        // The complete table is the proof; there is no bound before it.
+        Some("dp".into())
     }
 
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
@@ -273,4 +286,5 @@ copath_framework::inventory::submit! {
         "Held-Karp bitmask DP over the terminal closure (exact; memory 2^|M|*|M|)",
         |o| Ok(Box::new(HeldKarp::from_options(o)?)),
     )
+    .with_options(&[MEMORY])
 }

@@ -95,21 +95,26 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         Ok(s) => s,
         Err(e) => return fail(e, exit::BAD_INPUT),
     };
-    let mut plugins: Vec<super::options::Plugin<'_>> = args
+    // `lineup` checked every name.
+    let plugins: Result<Vec<super::options::Plugin>, copath::Error> = args
         .strategies
         .iter()
         .map(|s| s.trim().split(':').next().unwrap_or(""))
         .filter(|s| !s.is_empty())
-        .map(super::options::Plugin::strategy)
+        .map(|s| super::options::Plugin::strategy(registry, s))
+        .chain(
+            args.bounders
+                .iter()
+                .map(|b| b.trim())
+                .filter(|b| !b.is_empty())
+                .map(|b| super::options::Plugin::bounder(registry, b)),
+        )
         .collect();
-    plugins.extend(
-        args.bounders
-            .iter()
-            .map(|b| b.trim())
-            .filter(|b| !b.is_empty())
-            .map(super::options::Plugin::bounder),
-    );
-    if let Err(e) = super::options::check_keys(&options, &plugins, crate::SHORTHANDS) {
+    let plugins = match plugins {
+        Ok(p) => p,
+        Err(e) => return fail(e, exit::BAD_INPUT),
+    };
+    if let Err(e) = super::options::check_keys(registry, &options, &plugins) {
         return fail(e, exit::BAD_INPUT);
     }
     let instances = match load_instances(&args.instances) {

@@ -5,6 +5,8 @@ pub mod cleanup;
 pub mod closure;
 pub mod generate;
 pub mod import;
+pub mod input;
+pub mod list;
 pub mod maps;
 pub mod options;
 pub mod progress;

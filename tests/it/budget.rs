@@ -73,7 +73,7 @@ proptest! {
                 o.set(k, val);
             }
             let s = registry().build_strategy(name, &o).unwrap();
-            let b = registry().build_bounder(bounder, &o).unwrap();
+            let b = registry().build_bounder(bounder, &PluginOptions::new()).unwrap();
             let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), Limits::NONE)
                 .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
             if fits {

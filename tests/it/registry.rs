@@ -40,11 +40,15 @@ fn builtin_plugins_build_by_name() {
     for &(kind, name) in copath::BUILTIN_PLUGINS {
         match kind {
             "strategy" => {
-                let s = r.build_strategy(name, &options).expect("strategy builds");
+                let s = r
+                    .build_strategy_shared(name, &options)
+                    .expect("strategy builds");
                 assert_eq!(s.name(), name);
             }
             "bounder" => {
-                let b = r.build_bounder(name, &options).expect("bounder builds");
+                let b = r
+                    .build_bounder_shared(name, &options)
+                    .expect("bounder builds");
                 assert_eq!(b.name(), name);
             }
             "constraint" => {

@@ -45,8 +45,8 @@ pub(crate) mod search;
 pub(crate) mod separation;
 
 use copath_framework::{
-    Capabilities, Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome,
-    SearchStrategy, StrategyRegistration, Terminal,
+    Capabilities, Error, OptionSpec, OptionType, PluginOptions, Problem, Result, SearchContext,
+    SearchOutcome, SearchStrategy, StrategyRegistration, Terminal,
 };
 
 /// Tuning of the search.
@@ -72,6 +72,41 @@ impl Default for Settings {
         }
     }
 }
+
+/// The options of `bnc`.
+pub const OPTIONS: &[OptionSpec] = &[
+    OptionSpec::new(
+        "neighbours",
+        OptionType::Integer,
+        "candidate edges per node (>= 1)",
+    )
+    .with_default("10"),
+    OptionSpec::new("strong", OptionType::Integer, "strong-branching candidates").with_default("6"),
+    OptionSpec::new(
+        "strong-depth",
+        OptionType::Integer,
+        "tree depth down to which strong branching runs",
+    )
+    .with_default("4"),
+    OptionSpec::new(
+        "node-rounds",
+        OptionType::Integer,
+        "blossom rounds per tree node",
+    )
+    .with_default("10"),
+    OptionSpec::new(
+        "plunge",
+        OptionType::Bool,
+        "dive into one child first instead of pure best-bound node selection",
+    )
+    .with_default("false"),
+    OptionSpec::new(
+        "progress",
+        OptionType::Bool,
+        "a progress line on stderr every 2 s",
+    )
+    .with_default("false"),
+];
 
 /// Branch and cut over the closure (needs the `highs` feature).
 ///
@@ -172,6 +207,11 @@ impl SearchStrategy for BranchAndCut {
         }
     }
 
+    fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
+        // The LP relaxation, tightened by cuts and branching.
+        Some("lp".into())
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         self.check_size(ctx.problem)?;
         let c = ctx.closure()?;
@@ -253,4 +293,5 @@ copath_framework::inventory::submit! {
         "branch and cut over the closure: subtour and blossom cuts, HiGHS LP (needs the highs feature)",
         |o| Ok(Box::new(BranchAndCut::from_options(o)?)),
     )
+    .with_options(OPTIONS)
 }

@@ -526,6 +526,7 @@ fn solve_with(
                     nodes: rounds,
                     stop_reason: None,
                     delegate: None,
+                    lower_bound_kind: None,
                 },
                 Proof::TimeLimit => SearchOutcome::stopped(
                     StopReason::TimeLimit,

@@ -344,6 +344,7 @@ fn outcome(
             nodes: 1,
             stop_reason: None,
             delegate: None,
+            lower_bound_kind: None,
         },
         Proof::TimeLimit => {
             SearchOutcome::stopped(StopReason::TimeLimit, Some((solution, cost)), bound, 1)

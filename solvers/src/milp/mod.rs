@@ -42,10 +42,36 @@ use std::str::FromStr;
 
 pub use backend::Backend;
 use copath_framework::{
-    Capabilities, Error, PluginOptions, Problem, Result, SearchContext, SearchOutcome,
-    SearchStrategy, StrategyRegistration,
+    Capabilities, Error, OptionSpec, OptionType, PluginOptions, Problem, Result, SearchContext,
+    SearchOutcome, SearchStrategy, StrategyRegistration,
 };
 use precedence::Ordering;
+
+/// The options of `milp`.
+pub const OPTIONS: &[OptionSpec] = &[
+    OptionSpec::new(
+        "formulation",
+        OptionType::Choice(&["closure", "graph"]),
+        "the model: over the terminal closure, or layered over the graph's arcs",
+    )
+    .with_default("closure"),
+    OptionSpec::new(
+        "backend",
+        OptionType::Choice(&["microlp", "highs"]),
+        "the MILP solver (highs needs the highs feature)",
+    )
+    .with_default(if cfg!(feature = "highs") {
+        "highs"
+    } else {
+        "microlp"
+    }),
+    OptionSpec::new(
+        "mip-gap",
+        OptionType::Number,
+        "relative gap at which the solver may stop (>= 0; above 0 the answer is feasible, not proven)",
+    )
+    .with_default("0"),
+];
 
 /// Largest |M| the `closure` formulation takes with `microlp`: a few minutes of
 /// branching at worst on the instances measured (see the README's benchmark).
@@ -256,6 +282,11 @@ impl SearchStrategy for Milp {
         }
     }
 
+    fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
+        // The LP relaxation, tightened by cuts and branching.
+        Some("lp".into())
+    }
+
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let ord = Ordering::new(ctx.problem);
         match self.formulation {
@@ -280,6 +311,7 @@ copath_framework::inventory::submit! {
         "MILP through good_lp, exact (options formulation: closure|graph, backend: microlp|highs, mip-gap)",
         |o| Ok(Box::new(Milp::from_options(o)?)),
     )
+    .with_options(OPTIONS)
 }
 
 #[cfg(test)]
