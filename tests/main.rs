@@ -20,6 +20,8 @@ mod bench;
 mod bnc;
 #[path = "it/budget.rs"]
 mod budget;
+#[path = "it/cli.rs"]
+mod cli;
 #[path = "it/closure.rs"]
 mod closure;
 #[path = "it/dp_props.rs"]

@@ -270,6 +270,7 @@ mod tests {
     #[test]
     fn json_field_names_are_the_contract() {
         let r = SolveReport {
+            schema: SolveReport::SCHEMA,
             instance: "a.json".into(),
             status: Status::Optimal,
             cost: Some(118.0),

@@ -39,9 +39,15 @@ pub struct BenchArgs {
     )]
     bounders: Vec<String>,
     /// Wall-time limit per run, in seconds (the paper: 5 minutes); a run that hits it
-    /// is T/O in the table.
-    #[arg(long, value_name = "SECS", value_parser = crate::parse_seconds, default_value = "300")]
-    timeout: Duration,
+    /// is T/O in the table. `--timeout` is the old name, still accepted.
+    #[arg(
+        long,
+        visible_alias = "timeout",
+        value_name = "SECS",
+        value_parser = crate::parse_seconds,
+        default_value = "300"
+    )]
+    time_limit: Duration,
     /// Limit on developed tree nodes (or expanded states) per run; a run that hits it
     /// is T/O too. Default: none.
     #[arg(long, value_name = "N")]
@@ -146,7 +152,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         );
     }
     let limits = Limits {
-        time: Some(args.timeout),
+        time: Some(args.time_limit),
         nodes: args.node_limit,
     };
 
@@ -199,7 +205,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
     }
     let about = copath::bench::About {
         instances: args.instances.display().to_string(),
-        timeout: args.timeout,
+        timeout: args.time_limit,
         node_limit: args.node_limit,
         jobs: args.jobs as usize,
         repeat: args.repeat as usize,

@@ -55,7 +55,7 @@ pub fn load(path: &Path) -> Result<Instance, Error> {
             .read_to_string(&mut text)
             .map_err(|e| Error::parse(STDIN_NAME, format!("cannot read standard input: {e}")))?;
         // Paths in the instance are relative to the working directory.
-        return Instance::from_json_str(&text, Path::new("-"))
+        return Instance::from_json_str(&text, Path::new(STDIN_NAME))
             .map_err(|e| {
                 if is_graph_json(&text) {
                     Error::parse(STDIN_NAME, GRAPH_FILE_HINT)
@@ -127,7 +127,7 @@ pub fn error_line(file: &Path, message: &str) -> String {
 pub fn report_error(file: &Path, e: &Error, json: bool) -> bool {
     let msg = e.to_string();
     let name = shown(file);
-    if msg.contains(&name) || (is_stdin(file) && msg.starts_with("-:")) {
+    if msg.contains(&name) {
         eprintln!("copath: error: {msg}");
     } else {
         eprintln!("copath: error: {name}: {msg}");

@@ -76,10 +76,11 @@ pub fn check_keys(
             .find(|o| o.name == key)
         {
             if let Err(e) = spec.kind.check(value) {
+                let to: Vec<&str> = takers.iter().map(|p| p.label.as_str()).collect();
                 return Err(format!(
-                    "{}: {e} (type {})",
+                    "{}: option `{key}` of {}: {e}",
                     flag_of(key),
-                    spec.kind.describe()
+                    to.join(" and ")
                 ));
             }
             continue;
@@ -242,12 +243,12 @@ mod tests {
         let e = check_keys(r, &o, &plugins(r, "dp", "none")).unwrap_err();
         assert_eq!(
             e,
-            "--option memory=...: `lots` is not a whole number >= 0 (type integer)"
+            "--option memory=...: option `memory` of strategy dp: `lots` is not a whole number >= 0"
         );
         let o = PluginOptions::new().with("lower-bound", "pie");
         let e = check_keys(r, &o, &plugins(r, "bnb", "none")).unwrap_err();
         assert!(
-            e.starts_with("--lower-bound: `pie` is not one of one-tree, pi, none"),
+            e.starts_with("--lower-bound: option `lower-bound` of strategy bnb: `pie` is not one of one-tree, pi, none"),
             "{e}"
         );
     }

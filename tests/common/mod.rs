@@ -69,6 +69,18 @@ impl Run {
         self
     }
 
+    /// Asserts that stdout holds no report: nothing, or only the JSON Lines records
+    /// of instances that failed (`"status": "error"`, with the file and the message).
+    pub fn assert_no_report(&self) -> &Self {
+        for l in self.stdout.lines().filter(|l| !l.trim().is_empty()) {
+            let v: Value = serde_json::from_str(l)
+                .unwrap_or_else(|e| panic!("stdout line is not JSON ({e}): {l}\n{self:#?}"));
+            assert_eq!(v["status"], "error", "a report for bad input: {self:#?}");
+            assert!(v["instance"].is_string() && v["message"].is_string(), "{l}");
+        }
+        self
+    }
+
     /// Asserts that stderr does not show a Rust panic.
     pub fn assert_no_panic(&self) -> &Self {
         assert!(
@@ -108,6 +120,36 @@ where
     S: AsRef<std::ffi::OsStr>,
 {
     run_in(Some(dir), args)
+}
+
+/// Runs `copath ARGS` with `input` on standard input.
+pub fn copath_stdin<I, S>(args: I, input: &str) -> Run
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<std::ffi::OsStr>,
+{
+    use std::io::Write as _;
+    let mut child = Command::new(copath_bin())
+        .args(args)
+        .env_remove("RUST_BACKTRACE")
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("cannot spawn the copath binary");
+    let mut stdin = child.stdin.take().expect("piped stdin");
+    // A run that does not read its input closes the pipe: not the test's failure.
+    let _ = stdin.write_all(input.as_bytes());
+    drop(stdin);
+    let out = child.wait_with_output().expect("copath runs");
+    Run {
+        code: out
+            .status
+            .code()
+            .unwrap_or_else(|| panic!("copath was killed by a signal: {:?}", out.status)),
+        stdout: String::from_utf8(out.stdout).expect("stdout is UTF-8"),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
 }
 
 fn run_in<I, S>(dir: Option<&Path>, args: I) -> Run

@@ -1,5 +1,6 @@
 //! Bad input through the CLI: a clear message that names the file, field or node, the
-//! exact exit code, nothing on stdout, and never a panic.
+//! exact exit code, no report on stdout (only the JSON Lines record of the failed
+//! file), and never a panic.
 
 use std::path::Path;
 
@@ -12,7 +13,7 @@ use crate::common::{Run, copath, copath_in, exit, graph_json, tempdir, write, wr
 fn refused(file: &Path, needles: &[&str]) -> Run {
     let run = copath([std::ffi::OsStr::new("solve"), file.as_os_str()]);
     run.assert_code(exit::BAD_INPUT).assert_no_panic();
-    assert!(run.stdout.is_empty(), "no report for bad input: {run:#?}");
+    run.assert_no_report();
     let shown = file.display().to_string();
     run.assert_stderr_has(&[&shown]).assert_stderr_has(needles);
     assert!(run.stderr.starts_with("copath: error: "), "{run:#?}");
@@ -184,7 +185,14 @@ fn nan_and_infinite_costs_in_dimacs() {
 fn dimacs_graph_is_not_an_instance() {
     let dir = tempdir();
     let f = write(dir.path(), "road.gr", "p sp 2 1\na 1 2 3\n");
-    refused(&f, &["DIMACS", "graph_file"]);
+    refused(
+        &f,
+        &[
+            "this is a graph file",
+            "graph_file",
+            "--graph/--start/--dest",
+        ],
+    );
 }
 
 #[test]
@@ -292,10 +300,18 @@ fn a_bad_file_does_not_stop_the_others() {
     run.assert_code(exit::BAD_INPUT)
         .assert_no_panic()
         .assert_stderr_has(&["b.json"]);
-    let names: Vec<_> = run
+    // The failed file keeps its place in the stream, as a line of its own.
+    let lines: Vec<_> = run
         .json_lines()
         .iter()
-        .map(|r| r["instance"].clone())
+        .map(|r| (r["instance"].clone(), r["status"].clone()))
         .collect();
-    assert_eq!(names, [json!("a.json"), json!("c.json")]);
+    assert_eq!(
+        lines,
+        [
+            (json!("a.json"), json!("optimal")),
+            (json!("b.json"), json!("error")),
+            (json!("c.json"), json!("optimal"))
+        ]
+    );
 }

@@ -26,7 +26,7 @@ fn tiny_budget_refuses_large_mandatory_sets() {
     let run = solve_with_memory("dp", "1", "ulysses22");
     run.assert_code(exit::BAD_INPUT).assert_no_panic();
     run.assert_stderr_has(&["ulysses22.tsp", "memory", "|M| = 21", "1 MiB"]);
-    assert!(run.stdout.is_empty(), "{run:#?}");
+    run.assert_no_report();
     // ulysses16: |M| = 15 needs 3.75 MiB.
     solve_with_memory("dp", "1", "ulysses16")
         .assert_code(exit::BAD_INPUT)

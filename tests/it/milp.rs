@@ -320,7 +320,7 @@ fn too_large_for_a_formulation_is_a_clear_error_not_a_hang() {
         file.as_os_str(),
     ]);
     run.assert_code(exit::BAD_INPUT).assert_no_panic();
-    assert!(run.stdout.is_empty(), "{run:#?}");
+    run.assert_no_report();
     run.assert_stderr_has(&[
         "bays29",
         "graph formulation",
@@ -401,8 +401,8 @@ fn library_reports_too_large_for_every_backend() {
 fn bad_options_are_bad_input() {
     let file = tsplib("burma14");
     for (option, needle) in [
-        ("formulation=flow", "unknown formulation `flow`"),
-        ("backend=cplex", "unknown backend `cplex`"),
+        ("formulation=flow", "`flow` is not one of closure, graph"),
+        ("backend=cplex", "`cplex` is not one of microlp, highs"),
         ("mip-gap=-0.5", "option `mip-gap`"),
         #[cfg(not(feature = "highs"))]
         ("backend=highs", "`highs` cargo feature"),

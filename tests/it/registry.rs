@@ -109,3 +109,127 @@ fn list_prints_each_builtin_under_its_kind() {
         );
     }
 }
+
+/// The option names of every built-in strategy and bounder: a contract (scripts pass
+/// them with `--option`), so a rename or a lost option fails here.
+const OPTION_CONTRACT: &[(&str, &str, &[&str])] = &[
+    ("strategy", "dp", &["memory"]),
+    (
+        "strategy",
+        "bnb",
+        &["lower-bound", "root-iterations", "child-iterations"],
+    ),
+    (
+        "strategy",
+        "auto",
+        &[
+            "memory",
+            "lower-bound",
+            "root-iterations",
+            "child-iterations",
+        ],
+    ),
+    ("strategy", "astar-mst", &["memory"]),
+    ("strategy", "milp", &["formulation", "backend", "mip-gap"]),
+    (
+        "strategy",
+        "bnc",
+        &[
+            "neighbours",
+            "strong",
+            "strong-depth",
+            "node-rounds",
+            "plunge",
+            "progress",
+        ],
+    ),
+    ("bounder", "none", &[]),
+    ("bounder", "nearest", &[]),
+    ("bounder", "local-search", &["kicks"]),
+    ("bounder", "gcn", &["model"]),
+];
+
+fn declared(kind: &str, name: &str) -> &'static [copath::OptionSpec] {
+    let r = registry();
+    match kind {
+        "strategy" => r.strategy(name).unwrap().options,
+        _ => r.bounder(name).unwrap().options,
+    }
+}
+
+#[test]
+fn builtin_plugins_declare_the_option_names_of_the_contract() {
+    for &(kind, name, keys) in OPTION_CONTRACT {
+        let got: Vec<&str> = declared(kind, name).iter().map(|o| o.name).collect();
+        assert_eq!(got, keys, "{kind} {name}");
+        for o in declared(kind, name) {
+            assert!(!o.help.is_empty(), "{kind} {name} {}: no help", o.name);
+            if let Some(d) = o.default {
+                assert!(
+                    o.kind.check(d).is_ok(),
+                    "{kind} {name} {}: default {d}",
+                    o.name
+                );
+            }
+        }
+    }
+    // Every built-in strategy and bounder is in the table.
+    let r = registry();
+    let listed = |kind: &str, n: &str| OPTION_CONTRACT.iter().any(|c| c.0 == kind && c.1 == n);
+    assert!(r.strategies().all(|s| listed("strategy", s.name)));
+    assert!(r.bounders().all(|b| listed("bounder", b.name)));
+}
+
+#[test]
+fn declared_defaults_are_the_defaults_the_plugins_use() {
+    let r = registry();
+    for s in r.strategies() {
+        let mut all = copath::PluginOptions::new();
+        for o in s.options {
+            if let Some(d) = o.default {
+                all.set(o.name, d);
+            }
+        }
+        let implicit = r
+            .build_strategy(s.name, &copath::PluginOptions::new())
+            .unwrap();
+        let explicit = r.build_strategy(s.name, &all).unwrap();
+        assert_eq!(
+            format!("{implicit:?}"),
+            format!("{explicit:?}"),
+            "strategy {}",
+            s.name
+        );
+    }
+    for b in r.bounders().filter(|b| b.name != "gcn") {
+        assert!(b.options.iter().all(|o| o.default.is_none()) || b.options.is_empty());
+        r.build_bounder(b.name, &copath::PluginOptions::new())
+            .unwrap();
+    }
+}
+
+#[test]
+fn building_by_name_refuses_undeclared_and_mistyped_options() {
+    let r = registry();
+    let o = copath::PluginOptions::new().with("lower-bound", "pi");
+    let e = r.build_strategy("dp", &o).unwrap_err();
+    assert!(matches!(e, copath::Error::UnknownOption { .. }), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "unknown option `lower-bound` of strategy dp (it takes memory)"
+    );
+    let e = r.build_bounder("nearest", &o).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "unknown option `lower-bound` of bounder nearest (it takes no options)"
+    );
+    let e = r
+        .build_strategy("bnc", &copath::PluginOptions::new().with("strong", "many"))
+        .unwrap_err();
+    assert!(matches!(e, copath::Error::BadOption { .. }), "{e}");
+    // A set shared by a strategy and its bounder: each takes its own share.
+    let shared = o.with("kicks", "4");
+    assert!(r.build_strategy_shared("bnb", &shared).is_ok());
+    assert!(r.build_bounder_shared("local-search", &shared).is_ok());
+    assert!(r.build_strategy("bnb", &shared).is_err());
+}

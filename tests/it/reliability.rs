@@ -23,7 +23,7 @@ fn refused<S: AsRef<OsStr>>(args: &[S], needles: &[&str]) -> Run {
     run.assert_code(exit::BAD_INPUT)
         .assert_no_panic()
         .assert_stderr_has(needles);
-    assert!(run.stdout.is_empty(), "no report for bad input: {run:#?}");
+    run.assert_no_report();
     run
 }
 

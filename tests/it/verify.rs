@@ -347,7 +347,7 @@ fn verify_bad_input_and_usage() {
         ["verify", "--option", "backend=nope", "bad.json"],
     );
     run.assert_code(exit::BAD_INPUT);
-    run.assert_stderr_has(&["unknown backend `nope`"]);
+    run.assert_stderr_has(&["`nope` is not one of microlp, highs"]);
     let run = copath_in(dir.path(), ["verify", "--expect", "1", "a.json", "b.json"]);
     run.assert_code(exit::USAGE);
     let run = copath_in(dir.path(), ["verify", "--expect", "nan", "a.json"]);
