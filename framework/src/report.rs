@@ -218,7 +218,7 @@ impl SolveReport {
     }
 }
 
-/// A cost for people: six significant digits, no trailing zeros (`169.5`, not
+/// A cost for people: six significant digits (at most 12 decimals), no trailing zeros (`169.5`, not
 /// `169.50000000000003`); whole numbers above a million in full.
 pub fn round_cost(v: f64) -> String {
     if !v.is_finite() {
@@ -227,10 +227,10 @@ pub fn round_cost(v: f64) -> String {
     let digits = if v == 0.0 {
         1
     } else {
-        // Digits before the point; at most 308 for a finite f64.
-        (v.abs().log10().floor() as i64 + 1).max(1)
+        // Digits before the point (negative below 0.1); |v| <= 1.8e308.
+        v.abs().log10().floor() as i64 + 1
     };
-    let decimals = (6 - digits).clamp(0, 6) as usize;
+    let decimals = (6 - digits).clamp(0, 12) as usize;
     let s = format!("{v:.decimals$}");
     let s = if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -330,7 +330,8 @@ mod tests {
         assert_eq!(round_cost(169.50000000000003), "169.5");
         assert_eq!(round_cost(118.0), "118");
         assert_eq!(round_cost(0.0), "0");
-        assert_eq!(round_cost(0.000_123_456_7), "0.000123");
+        assert_eq!(round_cost(0.000_123_456_7), "0.000123457");
+        assert_eq!(round_cost(-2.5), "-2.5");
         assert_eq!(round_cost(1_234_567.89), "1234568");
         assert_eq!(round_cost(2.0 / 3.0), "0.666667");
         assert_eq!(percent(0.0), "0 %");
