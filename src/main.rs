@@ -34,16 +34,17 @@ mod exit {
     /// ... | head -1`) ends the run quietly with 0, as ripgrep does.
     pub const HELP: &str = "\
 Exit status:
-  0  every instance solved (optimal, or feasible within limits); also when standard
-     output is closed early (`| head`): copath stops quietly
-  1  internal failure: an answer failed verification, output could not be written
-  2  usage error (bad flags)
-  3  bad input: unreadable or invalid file, unknown plugin or option, an instance the
-     strategy cannot take
-  4  at least one instance is infeasible
-  5  a limit stopped a search before any solution; for verify, no strategy reached a
-     proof on some instance
-  6  verify: the strategies disagree, or an answer failed verification
+    0  every instance solved (optimal, or feasible within limits); also when standard
+       output is closed early (`| head`): copath stops quietly
+    1  internal failure: an answer failed verification, output could not be written
+    2  usage error (bad flags)
+    3  bad input: unreadable or invalid file, unknown plugin or option, an instance the
+       strategy cannot take
+    4  at least one instance is infeasible
+    5  a limit stopped a search before any solution; for verify, no strategy reached a
+       proof on some instance
+    6  verify: the strategies disagree, or an answer failed verification
+  130  interrupted (SIGINT, SIGTERM); `train` writes its best checkpoint first
 The most severe code of all instances wins (6, 1, 3, 5, 4, 0).";
 
     /// The most severe of two exit codes.

@@ -11,6 +11,8 @@
 //! training short (libtorch's CPU kernels are run with the thread count it chooses;
 //! reductions may differ in the last bits across machines).
 
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use copath_framework::generate::Rng;
@@ -31,6 +33,41 @@ pub fn set_threads(n: usize) {
 
 /// The libtorch version copath's `tch` binds.
 pub const LIBTORCH_VERSION: &str = "2.15.0";
+
+/// A request from outside the training loop (an interrupt handler) to stop at the
+/// next batch with the best checkpoint so far, and whether training has begun (before,
+/// during the data generation, there is nothing to keep).
+///
+/// Clones share the state: give one to [`TrainConfig::stop`] and keep one for the
+/// handler.
+#[derive(Debug, Clone, Default)]
+pub struct StopSignal {
+    requested: Arc<AtomicBool>,
+    training: Arc<AtomicBool>,
+}
+
+impl StopSignal {
+    /// A signal nobody has raised.
+    pub fn new() -> Self {
+        StopSignal::default()
+    }
+
+    /// Asks the training to stop at the next batch.
+    pub fn request(&self) {
+        self.requested.store(true, Ordering::SeqCst);
+    }
+
+    /// Whether a stop was asked for.
+    pub fn is_requested(&self) -> bool {
+        self.requested.load(Ordering::SeqCst)
+    }
+
+    /// Whether the training loop runs, so that a stop now still returns a model (the
+    /// best checkpoint, or the weights so far when none was validated yet).
+    pub fn is_training(&self) -> bool {
+        self.training.load(Ordering::SeqCst)
+    }
+}
 
 /// What to train and for how long.
 #[derive(Debug, Clone)]
@@ -62,6 +99,8 @@ pub struct TrainConfig {
     /// of another run) two threads on two cores ran 50× slower than one in copath's
     /// measurements; raise it on an idle many-core machine.
     pub threads: usize,
+    /// Stops training at the next batch when raised (the best checkpoint is returned).
+    pub stop: Option<StopSignal>,
 }
 
 impl Default for TrainConfig {
@@ -78,6 +117,7 @@ impl Default for TrainConfig {
             seed: 1,
             progress: false,
             threads: 1,
+            stop: None,
         }
     }
 }
@@ -117,6 +157,8 @@ pub struct TrainReport {
     pub samples_per_sec: f64,
     /// Whether the time budget ended training before `epochs`.
     pub timed_out: bool,
+    /// Whether a [`StopSignal`] ended training before `epochs`.
+    pub interrupted: bool,
     /// Total wall time.
     pub elapsed: Duration,
 }
@@ -454,12 +496,16 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut epochs = Vec::new();
     let mut best: Option<(f64, usize, Params)> = None;
     let mut timed_out = false;
+    let mut interrupted = false;
     let mut trained = 0usize;
     let mut train_secs = 0.0f64;
     // Validate every `eval_every` training samples and at the end of every epoch.
     let eval_every = config.eval_every.max(1);
     let mut since_eval = 0usize;
     let mut window = (0.0f64, 0usize, 0usize, 0.0f64); // loss sum, batches, samples, seconds
+    if let Some(s) = &config.stop {
+        s.training.store(true, Ordering::SeqCst);
+    }
     'epochs: for epoch in 1..=config.epochs {
         rng.shuffle(&mut train_set);
         let bar = progress(
@@ -472,8 +518,12 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             if deadline.is_some_and(|d| Instant::now() >= d) {
                 timed_out = true;
             }
+            if config.stop.as_ref().is_some_and(StopSignal::is_requested) {
+                interrupted = true;
+            }
+            let stopping = timed_out || interrupted;
             let last = b_i + 1 == chunks.len();
-            if !timed_out {
+            if !stopping {
                 let t0 = Instant::now();
                 let (x, y, mask) = batch(chunk, n, c);
                 let mut logits = net.forward(&x, true);
@@ -497,7 +547,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
                     ));
                 }
             }
-            if window.2 > 0 && (since_eval >= eval_every || last || timed_out) {
+            if window.2 > 0 && (since_eval >= eval_every || last || stopping) {
                 since_eval = 0;
                 trained += window.2;
                 train_secs += window.3;
@@ -507,6 +557,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
                 if improved {
                     best = Some((acc, epoch, export_params(&vs, n, c, hyper)?));
                 }
+
                 if config.progress {
                     bar.suspend(|| {
                         eprintln!(
@@ -528,7 +579,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
                 });
                 window = (0.0, 0, 0, 0.0);
             }
-            if timed_out {
+            if stopping {
                 bar.finish_and_clear();
                 break 'epochs;
             }
@@ -576,6 +627,7 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             0.0
         },
         timed_out,
+        interrupted,
         elapsed: began.elapsed(),
         epochs,
     };

@@ -5,12 +5,33 @@
 //! A [`Pending`] guard registers a path; dropping it (the work failed, or the path was
 //! renamed into place by [`Pending::finish`]) unregisters it. The signal handler,
 //! installed with the first guard, removes whatever is registered and exits with 130.
+//!
+//! A long run that can end well when asked to (training, which writes its best
+//! checkpoint) takes the first interrupt over with [`on_first_interrupt`]; a second
+//! one exits as above.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, MutexGuard, Once};
 
 static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 static INSTALL: Once = Once::new();
+/// Interrupts received so far.
+static INTERRUPTS: AtomicUsize = AtomicUsize::new(0);
+/// Run on the first interrupt; `true` when it took it over (the run ends by itself).
+type Graceful = Box<dyn Fn() -> bool + Send>;
+static GRACEFUL: Mutex<Option<Graceful>> = Mutex::new(None);
+
+/// Lets `stop` handle the first SIGINT or SIGTERM instead of exiting: it asks the run to
+/// end well and returns `true`, or returns `false` when it cannot, and the run exits
+/// with [`INTERRUPTED`] as usual. A second interrupt always exits.
+#[cfg_attr(not(feature = "gcn"), allow(dead_code))] // Only `train` ends well.
+pub fn on_first_interrupt(stop: impl Fn() -> bool + Send + 'static) {
+    *GRACEFUL
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner) = Some(Box::new(stop));
+    install();
+}
 
 /// The exit code of a run stopped by a signal: 128 + SIGINT, as shells report it.
 pub const INTERRUPTED: i32 = 130;
@@ -49,6 +70,15 @@ fn remove(path: &Path) {
 fn install() {
     INSTALL.call_once(|| {
         let installed = ctrlc::set_handler(|| {
+            if INTERRUPTS.fetch_add(1, Ordering::SeqCst) == 0
+                && GRACEFUL
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .as_ref()
+                    .is_some_and(|stop| stop())
+            {
+                return;
+            }
             // Holding the lock until exit: a rename in `finish` is either done (the
             // path is no longer listed) or not started.
             let list = pending();

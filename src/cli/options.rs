@@ -118,6 +118,15 @@ pub fn check_keys(
     Ok(())
 }
 
+/// A strategy and its bounder.
+pub type SolvePair = (Box<dyn SearchStrategy>, Box<dyn UpperBoundProvider>);
+
+/// The lineup of a cross-check and its bounder.
+pub type VerifyLineup = (
+    Vec<copath::crosscheck::Contender>,
+    Box<dyn UpperBoundProvider>,
+);
+
 /// The strategy and bounder of a solve, built from one shared set of options after
 /// [`check_keys`].
 ///
@@ -128,7 +137,7 @@ pub fn build_pair(
     strategy: &str,
     bounder: &str,
     options: &PluginOptions,
-) -> Result<(Box<dyn SearchStrategy>, Box<dyn UpperBoundProvider>), String> {
+) -> Result<SolvePair, String> {
     let plugins = [
         Plugin::strategy(registry, strategy).map_err(|e| e.to_string())?,
         Plugin::bounder(registry, bounder).map_err(|e| e.to_string())?,
@@ -159,13 +168,7 @@ pub fn verify_lineup(
     bounder: &str,
     skip: &[String],
     options: &PluginOptions,
-) -> Result<
-    (
-        Vec<copath::crosscheck::Contender>,
-        Box<dyn UpperBoundProvider>,
-    ),
-    String,
-> {
+) -> Result<VerifyLineup, String> {
     let mut lineup = copath::contenders(registry, options).map_err(|e| e.to_string())?;
     if let Some(bad) = skip.iter().find(|s| {
         !lineup

@@ -25,9 +25,10 @@ pub struct TrainArgs {
     pub epochs: usize,
     /// Wall-time budget of the whole run (data generation and training), in seconds;
     /// the data generation takes at most `--data-share` of it. The best checkpoint so
-    /// far is kept when it runs out.
-    #[arg(long, value_parser = crate::parse_seconds)]
-    pub time_limit: Option<Duration>,
+    /// far is kept when it runs out, and when SIGINT or SIGTERM stops training (exit
+    /// 130, the model written). Default: one hour.
+    #[arg(long, value_parser = crate::parse_seconds, default_value = "3600")]
+    pub time_limit: Duration,
     /// Share of `--time-limit` the data generation may use.
     #[arg(long, default_value_t = 0.25)]
     pub data_share: f64,
@@ -86,7 +87,7 @@ pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
 /// Runs `copath train`; returns the exit code.
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
-    use copath::models::train::{TrainConfig, train};
+    use copath::models::train::{StopSignal, TrainConfig, train};
     use copath::models::{DataConfig, Hyper};
 
     for (name, ok) in [
@@ -115,6 +116,27 @@ pub fn run(args: &TrainArgs) -> u8 {
         eprintln!("copath: error: {e}");
         return crate::exit::BAD_INPUT;
     }
+    // SIGINT or SIGTERM during training stops it at the next batch with the best
+    // checkpoint, which is written as at the end; before training (the data
+    // generation) there is nothing to keep, and the run exits at once.
+    let stop = StopSignal::new();
+    {
+        let stop = stop.clone();
+        let out = args.out.display().to_string();
+        super::cleanup::on_first_interrupt(move || {
+            if stop.is_training() {
+                stop.request();
+                eprintln!(
+                    "copath: interrupted; training stops after this batch and writes its best \
+                     checkpoint to {out} (interrupt again to quit without it)"
+                );
+                true
+            } else {
+                eprintln!("copath: interrupted before training began; no model written");
+                false
+            }
+        });
+    }
     let graph = match read_training_graph(&args.graph) {
         Ok(g) => g,
         Err(e) => {
@@ -138,12 +160,13 @@ pub fn run(args: &TrainArgs) -> u8 {
             progress: !args.quiet,
         },
         epochs: args.epochs,
-        time_limit: args.time_limit,
+        time_limit: Some(args.time_limit),
         data_share: args.data_share,
         val_fraction: args.val_fraction,
         seed: args.seed,
         progress: !args.quiet,
         threads: args.threads,
+        stop: Some(stop),
         ..TrainConfig::default()
     };
     let (model, report) = match train(&graph, &config) {
@@ -183,12 +206,24 @@ pub fn run(args: &TrainArgs) -> u8 {
         "baseline_accuracy": report.baseline_accuracy,
         "train_samples_per_sec": report.samples_per_sec,
         "timed_out": report.timed_out,
+        "interrupted": report.interrupted,
         "seconds": report.elapsed.as_secs_f64(),
     });
-    if crate::emit(&summary.to_string()) {
-        crate::exit::SOLVED
-    } else {
+    if report.interrupted {
+        eprintln!(
+            "copath: interrupted: wrote the best checkpoint (epoch {}, validation top-1 {:.2}%) to {}",
+            report.best_epoch,
+            100.0 * report.best_accuracy,
+            args.out.display()
+        );
+    }
+    if !crate::emit(&summary.to_string()) {
         crate::exit::INTERNAL
+    } else if report.interrupted {
+        // As a shell reports a run stopped by SIGINT; the model is written.
+        u8::try_from(super::cleanup::INTERRUPTED).unwrap_or(crate::exit::INTERNAL)
+    } else {
+        crate::exit::SOLVED
     }
 }
 

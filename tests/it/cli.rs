@@ -545,6 +545,7 @@ fn help_lists_the_exit_codes() {
             "Exit status:",
             "  3  bad input",
             "  6  verify: the strategies disagree",
+            "130  interrupted",
         ] {
             assert!(
                 run.stdout.contains(needle),

@@ -332,6 +332,13 @@ fn train_without_the_feature_says_how_to_get_it() {
     assert!(!out.exists());
 }
 
+#[test]
+fn train_has_a_default_time_limit() {
+    let run = copath(["train", "--help"]);
+    run.assert_code(exit::SOLVED);
+    assert!(run.stdout.contains("[default: 3600]"), "{}", run.stdout);
+}
+
 #[cfg(feature = "gcn")]
 mod training {
     use super::*;
@@ -401,6 +408,77 @@ mod training {
             let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
             assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
             assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
+        }
+    }
+
+    /// SIGINT or SIGTERM during training stops it with the best checkpoint written,
+    /// said on stderr, and exit 130.
+    #[test]
+    fn an_interrupted_training_writes_its_best_checkpoint() {
+        use std::io::BufRead as _;
+        for signal in ["INT", "TERM"] {
+            let dir = tempdir();
+            let g = Arc::new(augv_like(10, 1));
+            let graph = crate::common::write_json(
+                dir.path(),
+                "g.json",
+                &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g))
+                    .unwrap(),
+            );
+            let out = dir.path().join("m.safetensors");
+            // Far more epochs than the test waits for; the time limit is the safety net.
+            let mut child = std::process::Command::new(crate::common::copath_bin())
+                .args(["train", "--graph"])
+                .arg(&graph)
+                .arg("--out")
+                .arg(&out)
+                .args([
+                    "--states",
+                    "20000",
+                    "--epochs",
+                    "100000",
+                    "--time-limit",
+                    "120",
+                ])
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .unwrap();
+            let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+            let mut seen = String::new();
+            // The first validation line: training runs, a checkpoint exists.
+            loop {
+                let mut line = String::new();
+                assert!(
+                    stderr.read_line(&mut line).unwrap() > 0,
+                    "train ended before its first epoch line: {seen}"
+                );
+                seen.push_str(&line);
+                if line.starts_with("epoch") {
+                    break;
+                }
+            }
+            let killed = std::process::Command::new("kill")
+                .args([&format!("-{signal}"), &child.id().to_string()])
+                .status()
+                .unwrap();
+            assert!(killed.success());
+            let mut rest = String::new();
+            std::io::Read::read_to_string(&mut stderr, &mut rest).unwrap();
+            seen.push_str(&rest);
+            let run = child.wait_with_output().unwrap();
+            assert_eq!(run.status.code(), Some(130), "SIG{signal}: {seen}");
+            assert!(seen.contains("wrote the best checkpoint"), "{seen}");
+            assert!(seen.contains(out.to_str().unwrap()), "{seen}");
+            let summary: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+            assert_eq!(summary["interrupted"], true);
+            assert_eq!(summary["timed_out"], false);
+            let model = GcnModel::load(&out, &g).unwrap();
+            assert!(
+                (model.meta().training.val_accuracy - summary["val_accuracy"].as_f64().unwrap())
+                    .abs()
+                    < 1e-12
+            );
         }
     }
 }
