@@ -46,7 +46,7 @@ echo "== copath bench" >&2
 bench_begin=$(date +%s)
 "$bin" bench --instances "$work/instances" \
     --strategies dp,bnb:pi,bnb,astar-mst,milp --bounders none,local-search,gcn \
-    --model "$work/report/g2.safetensors" --timeout 300 --out "$work/bench"
+    --model "$work/report/g2.safetensors" --time-limit 300 --out "$work/bench"
 bench_end=$(date +%s)
 cp "$work/bench"/* "$work/report/"
 
