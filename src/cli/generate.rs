@@ -133,9 +133,13 @@ fn graph_cmd(args: &GraphArgs) -> u8 {
             .map_err(|e| format!("cannot write {}: {e}", path.display())),
         None => {
             let mut out = std::io::BufWriter::with_capacity(1 << 20, std::io::stdout().lock());
-            write_graph(&g, &mut out)
-                .and_then(|()| out.flush())
-                .map_err(|e| format!("cannot write to stdout: {e}"))
+            match write_graph(&g, &mut out).and_then(|()| out.flush()) {
+                // `gen graph | head`: the reader has what it wanted (as in `solve`).
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                    std::process::exit(i32::from(exit::SOLVED))
+                }
+                r => r.map_err(|e| format!("cannot write to stdout: {e}")),
+            }
         }
     };
     match written {
