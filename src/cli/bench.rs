@@ -39,7 +39,7 @@ pub struct BenchArgs {
     )]
     bounders: Vec<String>,
     /// Wall-time limit per run, in seconds (the paper: 5 minutes); a run that hits it
-    /// is T/O in the table. `--timeout` is the old name, still accepted.
+    /// is T/O in the table.
     #[arg(
         long,
         visible_alias = "timeout",
