@@ -27,6 +27,7 @@ pub mod instance;
 pub mod limits;
 pub mod mission;
 pub mod noderef;
+pub mod options;
 pub mod problem;
 pub mod registry;
 pub mod report;
@@ -49,6 +50,7 @@ pub use graph::{Graph, GraphBuilder, NodeId};
 pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance, InstanceBuilder};
 pub use limits::{LimitClock, Limits, StopReason};
+pub use options::{OptionSpec, OptionType, PluginOptions};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};
 pub use report::{SolveReport, Stats, Status};
@@ -58,8 +60,8 @@ pub use resource::{
 };
 pub use solve::{Warm, check_support, solve, solve_observed, solve_problem, solve_warm};
 pub use strategy::{
-    Incumbent, Observer, PluginOptions, Progress, SearchContext, SearchOutcome, SearchStrategy,
-    Solution, UpperBoundProvider,
+    Incumbent, Observer, Progress, SearchContext, SearchOutcome, SearchStrategy, Solution,
+    UpperBoundProvider,
 };
 pub use terminal::Terminal;
 pub use verify::{Verified, costs_agree, verify};

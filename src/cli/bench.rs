@@ -40,8 +40,14 @@ pub struct BenchArgs {
     bounders: Vec<String>,
     /// Wall-time limit per run, in seconds (the paper: 5 minutes); a run that hits it
     /// is T/O in the table.
-    #[arg(long, value_name = "SECS", value_parser = crate::parse_seconds, default_value = "300")]
-    timeout: Duration,
+    #[arg(
+        long,
+        visible_alias = "timeout",
+        value_name = "SECS",
+        value_parser = crate::parse_seconds,
+        default_value = "300"
+    )]
+    time_limit: Duration,
     /// Limit on developed tree nodes (or expanded states) per run; a run that hits it
     /// is T/O too. Default: none.
     #[arg(long, value_name = "N")]
@@ -95,21 +101,26 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         Ok(s) => s,
         Err(e) => return fail(e, exit::BAD_INPUT),
     };
-    let mut plugins: Vec<super::options::Plugin<'_>> = args
+    // `lineup` checked every name.
+    let plugins: Result<Vec<super::options::Plugin>, copath::Error> = args
         .strategies
         .iter()
         .map(|s| s.trim().split(':').next().unwrap_or(""))
         .filter(|s| !s.is_empty())
-        .map(super::options::Plugin::strategy)
+        .map(|s| super::options::Plugin::strategy(registry, s))
+        .chain(
+            args.bounders
+                .iter()
+                .map(|b| b.trim())
+                .filter(|b| !b.is_empty())
+                .map(|b| super::options::Plugin::bounder(registry, b)),
+        )
         .collect();
-    plugins.extend(
-        args.bounders
-            .iter()
-            .map(|b| b.trim())
-            .filter(|b| !b.is_empty())
-            .map(super::options::Plugin::bounder),
-    );
-    if let Err(e) = super::options::check_keys(&options, &plugins, crate::SHORTHANDS) {
+    let plugins = match plugins {
+        Ok(p) => p,
+        Err(e) => return fail(e, exit::BAD_INPUT),
+    };
+    if let Err(e) = super::options::check_keys(registry, &options, &plugins) {
         return fail(e, exit::BAD_INPUT);
     }
     let instances = match load_instances(&args.instances) {
@@ -141,7 +152,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
         );
     }
     let limits = Limits {
-        time: Some(args.timeout),
+        time: Some(args.time_limit),
         nodes: args.node_limit,
     };
 
@@ -194,7 +205,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
     }
     let about = copath_tools::bench::About {
         instances: args.instances.display().to_string(),
-        timeout: args.timeout,
+        timeout: args.time_limit,
         node_limit: args.node_limit,
         jobs: args.jobs as usize,
         repeat: args.repeat as usize,

@@ -21,7 +21,7 @@ fn block_after(text: &str, marker: &str, lang: &str) -> String {
 /// The `field value` lines of a text report, without the timing line.
 fn fields(text: &str) -> Vec<String> {
     text.lines()
-        .filter(|l| !l.starts_with("stats") && !l.starts_with("instance") && !l.trim().is_empty())
+        .filter(|l| !l.starts_with("time") && !l.starts_with("instance") && !l.trim().is_empty())
         .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
         .collect()
 }
