@@ -85,9 +85,10 @@ fn main() -> anyhow::Result<()> {
         nodes: vec![*extra],
         fields: serde_json::Map::new(),
     };
-    println!("event      fresh_ms  replan_ms  ratio  trees_kept/searched");
+    println!("event      fresh_ms  replan_ms  ratio  trees kept/repaired/searched");
+    // One after the other on the same mission, as a service sees them.
     for (name, event) in [("block", block), ("cost", cost), ("add", add)] {
-        let mut m = mission.clone();
+        let m = &mut mission;
         m.apply(&[event])?;
         let t = Instant::now();
         let plan = m.replan(strategy.as_ref(), None, limits)?.clone();
@@ -110,9 +111,10 @@ fn main() -> anyhow::Result<()> {
             );
         }
         println!(
-            "{name:<10} {fresh_ms:>8.0}  {replan_ms:>9.0}  {:>5.3}  {}/{}  (fresh: closure {:.0} ms, search {:.0} ms; re-plan: closure {:.0} ms, search {:.0} ms)",
+            "{name:<10} {fresh_ms:>8.0}  {replan_ms:>9.0}  {:>5.3}  {}/{}/{}  (fresh: closure {:.0} ms, search {:.0} ms; re-plan: closure {:.0} ms, search {:.0} ms)",
             replan_ms / fresh_ms,
             plan.stats.trees_kept,
+            plan.stats.trees_repaired,
             plan.stats.trees_searched,
             fresh.stats.closure_ms,
             fresh.stats.search_ms,

@@ -387,7 +387,13 @@ impl Row {
     ///
     /// Exact: afterwards every distance is the shortest in `g`, because the labels
     /// are upper bounds throughout and every arc whose head it could lower is relaxed.
-    fn repair(&mut self, g: &Graph, changes: &[ArcChange]) -> bool {
+    fn repair(
+        &mut self,
+        old: &Graph,
+        g: &Graph,
+        changes: &[ArcChange],
+        scratch: &mut Vec<bool>,
+    ) -> bool {
         let n = self.dist.len();
         let pred = Arc::make_mut(&mut self.pred);
         let roots: Vec<NodeId> = changes
@@ -401,25 +407,10 @@ impl Row {
             .collect();
         let mut heap: BinaryHeap<Reverse<(u64, NodeId)>> = BinaryHeap::new();
         if !roots.is_empty() {
-            // Children lists of the tree (compressed rows), then the subtrees.
-            let mut start = vec![0u32; n + 1];
-            for &p in pred.iter() {
-                if p != NO_NODE {
-                    start[p as usize + 1] += 1;
-                }
-            }
-            for i in 0..n {
-                start[i + 1] += start[i];
-            }
-            let mut fill = start.clone();
-            let mut child = vec![0 as NodeId; start[n] as usize];
-            for (v, &p) in pred.iter().enumerate() {
-                if p != NO_NODE {
-                    child[fill[p as usize] as usize] = v as NodeId;
-                    fill[p as usize] += 1;
-                }
-            }
-            let mut cut = vec![false; n];
+            // The subtrees below the roots: a tree arc x → y is an arc of the graph the
+            // tree was grown on, so y is among x's out-neighbours there.
+            let cut = &mut *scratch;
+            cut.resize(n, false);
             let mut stack = roots;
             let mut affected = Vec::new();
             while let Some(v) = stack.pop() {
@@ -427,11 +418,19 @@ impl Row {
                     continue;
                 }
                 affected.push(v);
-                stack.extend_from_slice(
-                    &child[start[v as usize] as usize..start[v as usize + 1] as usize],
-                );
+                if 2 * affected.len() > n {
+                    break;
+                }
+                for (y, _) in old.arcs(v) {
+                    if pred[y as usize] == v && !cut[y as usize] {
+                        stack.push(y);
+                    }
+                }
             }
             if 2 * affected.len() > n {
+                for &v in &affected {
+                    cut[v as usize] = false;
+                }
                 return false;
             }
             for &v in &affected {
@@ -467,6 +466,7 @@ impl Row {
                 }
             }
             for &x in &affected {
+                cut[x as usize] = false;
                 let d = self.dist[x as usize];
                 if d.is_finite() {
                     heap.push(Reverse((d.to_bits(), x)));
@@ -573,7 +573,16 @@ impl Mission {
             walk: vec![instance.start()],
             served: Vec::new(),
             driven_cost: 0.0,
-            tasks: instance.mandatory().to_vec(),
+            // Every path serves the start and the destination: they are no tasks.
+            tasks: {
+                let mut t: Vec<NodeId> = Vec::new();
+                for &u in instance.mandatory() {
+                    if u != instance.start() && u != instance.dest() && !t.contains(&u) {
+                        t.push(u);
+                    }
+                }
+                t
+            },
             constraints,
             plan: None,
             trees_on: None,
@@ -773,6 +782,12 @@ impl Mission {
                         return Err(Error::invalid(
                             "nodes",
                             format!("node {n} is where the vehicle is"),
+                        ));
+                    }
+                    if n == self.base.dest() {
+                        return Err(Error::invalid(
+                            "nodes",
+                            format!("node {n} is the destination, which every plan serves"),
                         ));
                     }
                 }
@@ -1134,12 +1149,13 @@ impl Mission {
                     // A graph rebuilt for the instance's own restrictions differs in
                     // nothing else: the same arcs are compared.
                     let mut repaired = 0;
+                    let mut scratch = Vec::new();
                     own_rows.retain(|_, r| {
                         if r.survives(&changes) {
                             return true;
                         }
                         // A repair that gives up leaves the tree to a fresh search.
-                        let ok = r.repair(g, &changes);
+                        let ok = r.repair(old, g, &changes, &mut scratch);
                         repaired += usize::from(ok);
                         ok
                     });
