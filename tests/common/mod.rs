@@ -4,7 +4,38 @@
 
 #![allow(dead_code)]
 
+pub mod cases;
 pub mod oracle;
+
+/// The time limit of every solve in a test, so that no random draw can hang CI: far
+/// above what any test instance needs, and a failure (not a hang) when a solver
+/// stalls. `copath solve` runs through [`copath`] / [`copath_in`] get it unless the
+/// test passes `--time-limit` itself.
+pub const TIME_LIMIT: Duration = Duration::from_secs(60);
+
+/// [`TIME_LIMIT`] and no node limit: the limits of a library solve in a test.
+pub const LIMITS: Limits = Limits {
+    time: Some(TIME_LIMIT),
+    nodes: None,
+};
+
+/// [`TIME_LIMIT`] with a node limit.
+pub fn node_limit(nodes: u64) -> Limits {
+    Limits {
+        time: Some(TIME_LIMIT),
+        nodes: Some(nodes),
+    }
+}
+
+/// The proptest configuration of a property test with `cases` cases; shrinking a
+/// failure stops after five minutes (each step solves again).
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    proptest::test_runner::Config {
+        cases,
+        max_shrink_time: 300_000,
+        ..proptest::test_runner::Config::default()
+    }
+}
 
 /// A strategy of a test lineup: registry name, options, bounder.
 pub type StrategyEntry = (
@@ -17,6 +48,9 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use std::time::Duration;
+
+use copath::Limits;
 
 use serde_json::Value;
 
@@ -92,7 +126,8 @@ pub fn copath_bin() -> &'static str {
     env!("CARGO_BIN_EXE_copath")
 }
 
-/// Runs `copath ARGS` in the current directory.
+/// Runs `copath ARGS` in the current directory (`solve` with [`TIME_LIMIT`] unless
+/// ARGS give `--time-limit`).
 pub fn copath<I, S>(args: I) -> Run
 where
     I: IntoIterator<Item = S>,
@@ -101,7 +136,8 @@ where
     run_in(None, args)
 }
 
-/// Runs `copath ARGS` with `dir` as working directory.
+/// Runs `copath ARGS` with `dir` as working directory (`solve` with [`TIME_LIMIT`]
+/// unless ARGS give `--time-limit`).
 pub fn copath_in<I, S>(dir: &Path, args: I) -> Run
 where
     I: IntoIterator<Item = S>,
@@ -115,6 +151,16 @@ where
     I: IntoIterator<Item = S>,
     S: AsRef<std::ffi::OsStr>,
 {
+    let mut args: Vec<std::ffi::OsString> =
+        args.into_iter().map(|a| a.as_ref().to_owned()).collect();
+    let limited = args.iter().any(|a| {
+        a.to_str()
+            .is_some_and(|a| a == "--time-limit" || a.starts_with("--time-limit="))
+    });
+    if args.first().is_some_and(|a| a == "solve") && !limited {
+        args.push("--time-limit".into());
+        args.push(TIME_LIMIT.as_secs().to_string().into());
+    }
     let mut cmd = Command::new(copath_bin());
     cmd.args(args)
         .env_remove("RUST_BACKTRACE")
@@ -365,26 +411,4 @@ pub fn nodes(v: &Value) -> Vec<usize> {
 pub fn registry() -> &'static copath::Registry {
     copath::link_plugins();
     copath::Registry::global().expect("the plugin registry builds")
-}
-
-/// The cheapest walk cost from `from` through every node of `through` (in any order) to
-/// `to`, by enumerating every order on an all-pairs matrix `d` (such as
-/// [`floyd_warshall`]'s); ∞ when no order is finite. Exponential: keep `through` small.
-pub fn best_completion(d: &[Vec<f64>], from: usize, through: &[usize], to: usize) -> f64 {
-    fn go(d: &[Vec<f64>], at: usize, left: &mut Vec<usize>, to: usize, acc: f64, best: &mut f64) {
-        if left.is_empty() {
-            *best = best.min(acc + d[at][to]);
-            return;
-        }
-        for i in 0..left.len() {
-            let x = left.swap_remove(i);
-            go(d, x, left, to, acc + d[at][x], best);
-            left.push(x);
-            let last = left.len() - 1;
-            left.swap(i, last);
-        }
-    }
-    let mut best = f64::INFINITY;
-    go(d, from, &mut through.to_vec(), to, 0.0, &mut best);
-    best
 }

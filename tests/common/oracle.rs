@@ -154,3 +154,9 @@ pub fn optimum(
     );
     best
 }
+
+/// The cheapest walk cost from `from` through every node of `through` (in any order,
+/// no rules) to `to` on the all-pairs matrix `d`; ∞ when no order is finite.
+pub fn completion(d: &[Vec<f64>], from: usize, through: &[usize], to: usize) -> f64 {
+    optimum(d, from, to, through, &Rules::default()).unwrap_or(f64::INFINITY)
+}

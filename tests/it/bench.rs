@@ -7,7 +7,7 @@ use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 
 use copath::{
-    Closure, Instance, Limits, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Closure, Instance, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
     Solution,
 };
 use copath_tools::bench::{
@@ -434,7 +434,7 @@ fn a_wrong_optimum_is_named_in_the_summary() {
     let runs = run_all(
         &instances,
         &solvers,
-        copath_tools::bench::RunOptions::new(Limits::NONE),
+        copath_tools::bench::RunOptions::new(crate::common::LIMITS),
         |_| {},
     );
     let d = cross_check(&runs);

@@ -23,14 +23,13 @@ fn bnc_refuses_without_highs_naming_the_feature() {
 #[cfg(feature = "highs")]
 mod with_highs {
     use std::ffi::OsString;
-    use std::sync::Arc;
     use std::time::Duration;
 
-    use copath::{GraphBuilder, Instance, Limits, PluginOptions, SolveReport, Status};
+    use copath::{Instance, Limits, PluginOptions, SolveReport, Status};
     use proptest::prelude::*;
 
     use super::*;
-    use crate::common::{data_dir, registry};
+    use crate::common::{cases, data_dir, registry};
     use crate::tsplib::check_tour;
 
     /// The optimum `bnc` must prove for a tour of OPTIMA.tsv: the published tour
@@ -76,30 +75,6 @@ mod with_highs {
         }
     }
 
-    /// A complete graph on `t` terminals from a cost function; start 0, dest t − 1
-    /// (or 0 when `tour`), every other node mandatory.
-    fn complete_instance(
-        t: usize,
-        directed: bool,
-        tour: bool,
-        cost: impl Fn(usize, usize) -> f64,
-    ) -> Instance {
-        let mut b = GraphBuilder::new(t, directed);
-        for u in 0..t {
-            for v in 0..t {
-                if u != v && (directed || u < v) {
-                    b.add_edge(u, v, cost(u, v)).expect("valid edge");
-                }
-            }
-        }
-        let dest = if tour { 0 } else { t - 1 };
-        let mandatory: Vec<usize> = (1..t).filter(|&v| v != dest).collect();
-        let c = registry()
-            .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": mandatory}))
-            .expect("mandatory builds");
-        Instance::new("bnc", Arc::new(b.build()), 0, dest as u64, vec![c]).expect("valid instance")
-    }
-
     fn solve(inst: &Instance, name: &str, limits: Limits) -> SolveReport {
         let s = registry()
             .build_strategy(name, &PluginOptions::new())
@@ -107,36 +82,15 @@ mod with_highs {
         copath::solve(inst, s.as_ref(), None, limits).unwrap_or_else(|e| panic!("{name}: {e}"))
     }
 
-    prop_compose! {
-        /// 9 to 14 terminals: points in a square (Euclidean, integral or not) or
-        /// near-symmetric directed costs (a one-way penalty on some arcs).
-        fn case()(t in 9usize..=14, directed in any::<bool>(), tour in any::<bool>(),
-                  integral in any::<bool>(),
-                  pts in proptest::collection::vec((0u32..1000, 0u32..1000), 14),
-                  skew in proptest::collection::vec(0u32..4, 14 * 14))
-            -> (usize, bool, bool, Vec<f64>) {
-            let mut m = vec![0.0; t * t];
-            for u in 0..t {
-                for v in 0..t {
-                    let (dx, dy) = (f64::from(pts[u].0) - f64::from(pts[v].0), f64::from(pts[u].1) - f64::from(pts[v].1));
-                    let mut d = (dx * dx + dy * dy).sqrt();
-                    if directed && skew[u * 14 + v] == 0 {
-                        d *= 1.7;
-                    }
-                    m[u * t + v] = if integral { d.round() } else { d };
-                }
-            }
-            (t, directed, tour, m)
-        }
-    }
-
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+        #![proptest_config(crate::common::proptest_config(48))]
 
-        /// bnc = dp on 7 to 12 mandatory nodes, symmetric and directed, tours and paths.
+        /// bnc = dp on 7 to 12 mandatory nodes, symmetric and directed, tours and paths:
+        /// complete graphs on 9 to 14 points in a square (Euclidean, integral or not) or
+        /// near-symmetric directed costs (a one-way penalty on some arcs).
         #[test]
-        fn bnc_agrees_with_dp((t, directed, tour, m) in case()) {
-            let inst = complete_instance(t, directed, tour, |u, v| m[u * t + v]);
+        fn bnc_agrees_with_dp(c in cases::complete_euclidean(9..=14)) {
+            let inst = c.instance();
             let limits = Limits { time: Some(Duration::from_secs(60)), nodes: None };
             let dp = solve(&inst, "dp", limits);
             let bnc = solve(&inst, "bnc", limits);

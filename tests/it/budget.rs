@@ -2,28 +2,20 @@
 //! and its bad inputs.
 
 use std::ffi::OsStr;
-use std::path::Path;
 
-use copath::{Limits, PluginOptions, Status};
+use copath::{PluginOptions, Status};
 use proptest::prelude::*;
 
-use crate::common::{
-    best_completion, close, copath, exit, floyd_warshall, instance_json, registry, tempdir,
-    write_json,
-};
+use crate::common::cases::{self, Case, Costs, GraphSpec};
+use crate::common::{LIMITS, close, copath, exit, instance_json, registry, tempdir, write_json};
 
-type Edge = (usize, usize, f64);
-
-fn case() -> impl Strategy<Value = (usize, bool, Vec<Edge>, usize, usize, Vec<usize>, u8)> {
-    (2usize..=8, any::<bool>(), any::<u64>(), 0u8..5).prop_map(|(n, directed, seed, f)| {
-        let mut rng = crate::common::Rng::new(seed);
-        let m = rng.below(3 * n) + n;
-        let edges: Vec<Edge> = (0..m)
-            .map(|_| (rng.below(n), rng.below(n), (1 + rng.below(20)) as f64 * 0.5))
-            .collect();
-        let mandatory: Vec<usize> = (0..rng.below(5)).map(|_| rng.below(n)).collect();
-        (n, directed, edges, rng.below(n), rng.below(n), mandatory, f)
-    })
+/// Graphs on 2 to 8 nodes with positive costs and up to 4 mandatory nodes.
+fn case() -> impl Strategy<Value = Case> {
+    let spec = GraphSpec {
+        edges: |n| n..=4 * n,
+        ..GraphSpec::new(2..=8, Costs::Positive)
+    };
+    cases::mandatory(cases::graph(spec), 4, false)
 }
 
 const STRATEGIES: &[crate::common::StrategyEntry] = &[
@@ -46,45 +38,93 @@ const STRATEGIES: &[crate::common::StrategyEntry] = &[
 ];
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(96))]
 
     #[test]
-    fn every_strategy_respects_the_budget(
-        (n, directed, edges, start, dest, mandatory, f) in case()
-    ) {
-        let d = floyd_warshall(n, directed, &edges);
-        let mut through = Vec::new();
-        for &m in &mandatory {
-            if m != start && m != dest && !through.contains(&m) {
-                through.push(m);
-            }
+    fn every_strategy_respects_the_budget(c in case(), f in 0usize..5) {
+        check_budget(c, f)?;
+    }
+}
+
+/// Solves `c` with a budget of `[0.5, 0.999, 1, 1.001, 2][f]` times its optimum
+/// (100 when it has none) with every strategy, against the oracle.
+fn check_budget(mut c: Case, f: usize) -> Result<(), TestCaseError> {
+    let optimum = c.optimum();
+    // Budgets below, at and above the optimum (and some when there is none).
+    let factor = [0.5, 0.999, 1.0, 1.001, 2.0][f];
+    let budget = optimum.map_or(100.0, |o| o * factor);
+    c.rules.budget = Some(budget);
+    let inst = c.instance();
+    let fits = optimum.is_some_and(|o| o <= budget * (1.0 + 1e-12));
+    prop_assert_eq!(fits, c.optimum().is_some(), "the oracle with the budget");
+    for &(name, opts, bounder) in STRATEGIES {
+        let mut o = PluginOptions::new();
+        for &(k, val) in opts {
+            o.set(k, val);
         }
-        let optimum = best_completion(&d, start, &through, dest);
-        // Budgets below, at and above the optimum (and some when it is infinite).
-        let factor = [0.5, 0.999, 1.0, 1.001, 2.0][f as usize];
-        let budget = if optimum.is_finite() { optimum * factor } else { 100.0 };
-        let mut v = instance_json(n, directed, &edges, start, dest, Some(&mandatory));
-        v["constraints"].as_array_mut().unwrap().push(serde_json::json!({"type": "budget", "max": budget}));
-        let inst = copath::Instance::from_json_str(&v.to_string(), Path::new("case.json")).unwrap();
-        let fits = optimum.is_finite() && optimum <= budget * (1.0 + 1e-12);
-        for &(name, opts, bounder) in STRATEGIES {
-            let mut o = PluginOptions::new();
-            for &(k, val) in opts {
-                o.set(k, val);
-            }
-            let s = registry().build_strategy(name, &o).unwrap();
-            let b = registry().build_bounder(bounder, &o).unwrap();
-            let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), Limits::NONE)
+        let s = registry().build_strategy(name, &o).unwrap();
+        let b = registry().build_bounder(bounder, &o).unwrap();
+        let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), LIMITS)
+            .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
+        if fits {
+            prop_assert_eq!(
+                r.status,
+                Status::Optimal,
+                "{} {:?} budget {}: {:?}",
+                name,
+                opts,
+                budget,
+                r
+            );
+            let cost = c
+                .check_walk(&r)
                 .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
-            if fits {
-                prop_assert_eq!(r.status, Status::Optimal, "{} {:?} budget {}: {:?}", name, opts, budget, r);
-                prop_assert!(close(r.cost.unwrap(), optimum));
-            } else {
-                prop_assert_eq!(r.status, Status::Infeasible, "{} {:?} budget {} optimum {}: {:?}", name, opts, budget, optimum, r);
-                prop_assert!(r.path.is_none());
-            }
+            prop_assert!(close(cost, optimum.unwrap()));
+        } else {
+            prop_assert_eq!(
+                r.status,
+                Status::Infeasible,
+                "{} {:?} budget {} optimum {:?}: {:?}",
+                name,
+                opts,
+                budget,
+                optimum,
+                r
+            );
+            prop_assert!(r.path.is_none());
         }
     }
+    Ok(())
+}
+
+/// Failures the property test once found (its former generator's regressions).
+#[test]
+fn past_failures() {
+    let c = Case {
+        n: 6,
+        directed: false,
+        edges: vec![
+            (1, 4, 0.5),
+            (4, 2, 3.0),
+            (0, 1, 6.5),
+            (5, 5, 2.0),
+            (5, 1, 3.5),
+            (5, 5, 3.0),
+            (3, 0, 7.5),
+            (1, 4, 1.0),
+            (1, 2, 2.5),
+            (3, 2, 7.0),
+            (2, 2, 1.0),
+            (4, 5, 1.5),
+            (0, 4, 4.5),
+            (2, 1, 7.5),
+        ],
+        start: 0,
+        dest: 3,
+        mandatory: Some(vec![3, 2, 0, 4]),
+        ..Case::default()
+    };
+    check_budget(c, 2).unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn solve_with_budget(max: serde_json::Value) -> crate::common::Run {

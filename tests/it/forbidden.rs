@@ -2,119 +2,21 @@
 //! on the graph without the forbidden parts, and their bad inputs.
 
 use std::ffi::OsStr;
-use std::path::Path;
 
-use copath::{Limits, PluginOptions, Status};
+use copath::{PluginOptions, Status};
 use proptest::prelude::*;
 
-use crate::common::{
-    best_completion, close, copath, exit, floyd_warshall, registry, tempdir, walk_cost, write_json,
-};
+use crate::common::cases::{self, Case, Costs, GraphSpec};
+use crate::common::{LIMITS, close, copath, exit, registry, tempdir, write_json};
 
-type Edge = (usize, usize, f64);
-
-#[derive(Debug, Clone)]
-struct Case {
-    n: usize,
-    directed: bool,
-    edges: Vec<Edge>,
-    start: usize,
-    dest: usize,
-    mandatory: Vec<usize>,
-    forbidden_nodes: Vec<usize>,
-    forbidden_edges: Vec<(usize, usize)>,
-}
-
-impl Case {
-    fn json(&self) -> serde_json::Value {
-        let mut v = crate::common::instance_json(
-            self.n,
-            self.directed,
-            &self.edges,
-            self.start,
-            self.dest,
-            Some(&self.mandatory),
-        );
-        let cs = v["constraints"].as_array_mut().unwrap();
-        cs.push(serde_json::json!({"type": "forbidden-nodes", "nodes": self.forbidden_nodes}));
-        let pairs: Vec<[usize; 2]> = self.forbidden_edges.iter().map(|&(a, b)| [a, b]).collect();
-        cs.push(serde_json::json!({"type": "forbidden-edges", "edges": pairs}));
-        v
-    }
-
-    /// The edges a path may use: none touching a forbidden node, none forbidden.
-    fn allowed_edges(&self) -> Vec<Edge> {
-        self.edges
-            .iter()
-            .copied()
-            .filter(|&(a, b, _)| {
-                !self.forbidden_nodes.contains(&a) && !self.forbidden_nodes.contains(&b)
-            })
-            .filter(|&(a, b, _)| {
-                !self
-                    .forbidden_edges
-                    .iter()
-                    .any(|&(x, y)| (x, y) == (a, b) || (!self.directed && (y, x) == (a, b)))
-            })
-            .collect()
-    }
-
-    fn optimum(&self) -> f64 {
-        let d = floyd_warshall(self.n, self.directed, &self.allowed_edges());
-        let mut through: Vec<usize> = Vec::new();
-        for &m in &self.mandatory {
-            if m != self.start && m != self.dest && !through.contains(&m) {
-                through.push(m);
-            }
-        }
-        best_completion(&d, self.start, &through, self.dest)
-    }
-}
-
+/// Graphs on 2 to 9 nodes, up to 4 mandatory nodes, up to 2 forbidden nodes (a
+/// mandatory one among them makes the case infeasible) and up to 3 forbidden edges.
 fn case() -> impl Strategy<Value = Case> {
-    (2usize..=9, any::<bool>(), any::<u64>()).prop_map(|(n, directed, seed)| {
-        let mut rng = crate::common::Rng::new(seed);
-        let m = rng.below(3 * n) + n;
-        let edges: Vec<Edge> = (0..m)
-            .map(|_| (rng.below(n), rng.below(n), (rng.below(20)) as f64 * 0.5))
-            .collect();
-        let start = rng.below(n);
-        let dest = rng.below(n);
-        let mandatory: Vec<usize> = (0..rng.below(5)).map(|_| rng.below(n)).collect();
-        let forbidden_nodes: Vec<usize> = (0..rng.below(3))
-            .map(|_| rng.below(n))
-            .filter(|&u| u != start && u != dest)
-            .collect();
-        let real: Vec<(usize, usize)> = edges
-            .iter()
-            .filter(|e| e.0 != e.1)
-            .map(|e| (e.0, e.1))
-            .collect();
-        let forbidden_edges: Vec<(usize, usize)> = if real.is_empty() {
-            Vec::new()
-        } else {
-            (0..rng.below(4))
-                .map(|_| {
-                    let (a, b) = real[rng.below(real.len())];
-                    if !directed && rng.below(2) == 1 {
-                        (b, a)
-                    } else {
-                        (a, b)
-                    }
-                })
-                .collect()
-        };
-        Case {
-            n,
-            directed,
-            edges,
-            start,
-            dest,
-            mandatory,
-            forbidden_nodes,
-            forbidden_edges,
-        }
-    })
+    let spec = GraphSpec {
+        edges: |n| n..=4 * n,
+        ..GraphSpec::new(2..=9, Costs::Halves)
+    };
+    cases::forbidden(cases::mandatory(cases::graph(spec), 4, false), 2, 3, false)
 }
 
 const STRATEGIES: &[(&str, &[(&str, &str)])] = &[
@@ -130,12 +32,11 @@ const STRATEGIES: &[(&str, &[(&str, &str)])] = &[
 ];
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(96))]
 
     #[test]
     fn every_strategy_avoids_what_is_forbidden(c in case()) {
-        let text = c.json().to_string();
-        let inst = copath::Instance::from_json_str(&text, Path::new("case.json")).unwrap();
+        let inst = c.instance();
         let optimum = c.optimum();
         let bounder = registry().build_bounder("local-search", &PluginOptions::new()).unwrap();
         for &(name, opts) in STRATEGIES {
@@ -144,17 +45,13 @@ proptest! {
                 o.set(k, v);
             }
             let s = registry().build_strategy(name, &o).unwrap();
-            let r = copath::solve(&inst, s.as_ref(), Some(bounder.as_ref()), Limits::NONE)
+            let r = copath::solve(&inst, s.as_ref(), Some(bounder.as_ref()), LIMITS)
                 .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
-            if optimum.is_finite() {
+            if let Some(optimum) = optimum {
                 prop_assert_eq!(r.status, Status::Optimal, "{} {:?}: {:?}", name, opts, r);
-                let cost = r.cost.unwrap();
+                let cost = c.check_walk(&r)
+                    .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
                 prop_assert!(close(cost, optimum), "{} {:?}: {} vs {}", name, opts, cost, optimum);
-                let path: Vec<usize> = r.path.unwrap().iter().map(|&v| v as usize).collect();
-                let walked = walk_cost(c.directed, &c.allowed_edges(), &path)
-                    .map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
-                prop_assert!(close(walked, cost));
-                prop_assert!(path.iter().all(|v| !c.forbidden_nodes.contains(v)));
             } else {
                 prop_assert_eq!(r.status, Status::Infeasible, "{} {:?}: {:?}", name, opts, r);
             }

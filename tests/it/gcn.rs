@@ -8,7 +8,7 @@ use copath::models::bounder::{predict_feasible_order, predict_order};
 use copath::models::data::{DataConfig, generate};
 use copath::models::model::Scratch;
 use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
-use copath::{Graph, Limits, PluginOptions, Problem, Status};
+use copath::{Graph, PluginOptions, Problem, Status};
 use copath_generate::{Rng, augv_like};
 
 use crate::common::{close, copath, exit, registry, tempdir, write};
@@ -18,7 +18,7 @@ fn optimum(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
     let dp = registry()
         .build_strategy("dp", &PluginOptions::new())
         .unwrap();
-    let r = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
+    let r = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
     assert_eq!(r.status, Status::Optimal);
     r.cost.unwrap()
 }
@@ -132,7 +132,7 @@ fn gcn_orders_are_permutations_and_never_beat_the_optimum() {
         let mut order = predict_order(&model, &p, &mut Scratch::default()).unwrap();
         order.sort_unstable();
         assert_eq!(order, (1..=p.mandatory().len()).collect::<Vec<_>>());
-        let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+        let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), crate::common::LIMITS).unwrap();
         assert_eq!(r.status, Status::Optimal);
         let ub = r.stats.upper_bound.expect("the gcn order is priced");
         assert!(
@@ -204,7 +204,7 @@ fn resources_mask_the_predictions() {
     let bnb = registry()
         .build_strategy("bnb", &PluginOptions::new())
         .unwrap();
-    let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+    let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), crate::common::LIMITS).unwrap();
     assert_eq!(r.status, Status::Optimal);
     assert!(close(r.stats.upper_bound.expect("priced"), r.cost.unwrap()));
 }
@@ -398,7 +398,8 @@ mod training {
             let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
             let m = copath_generate::random_mandatory(&g, a, b, k, rng.next_u64());
             let inst = copath::mandatory_instance("t", Arc::clone(&g), a, b, m.clone()).unwrap();
-            let r = copath::solve(&inst, bnb.as_ref(), Some(&bounder), Limits::NONE).unwrap();
+            let r =
+                copath::solve(&inst, bnb.as_ref(), Some(&bounder), crate::common::LIMITS).unwrap();
             assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
             assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
         }

@@ -4,7 +4,7 @@
 
 use std::ffi::OsStr;
 
-use copath::{Error, Limits, PluginOptions};
+use copath::{Error, PluginOptions};
 
 use crate::common::{copath, exit, registry, tsplib};
 
@@ -68,7 +68,7 @@ fn library_reports_too_large() {
     let dp = registry()
         .build_strategy("dp", &PluginOptions::new().with("memory", "1"))
         .expect("dp builds");
-    match copath::solve(&inst, dp.as_ref(), None, Limits::NONE) {
+    match copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS) {
         Err(e @ Error::TooLarge { .. }) => {
             assert!(e.to_string().contains("memory"), "{e}");
             assert!(!e.is_input_error());

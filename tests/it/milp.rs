@@ -7,16 +7,14 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use copath::solvers::milp::{Backend, Formulation, Milp};
-use copath::{
-    Error, GraphBuilder, Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status,
-};
+use copath::{Error, Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status};
 use copath_generate::{geometric, random_mandatory};
-use proptest::collection::vec;
 use proptest::prelude::*;
 
+use crate::common::cases::{self, Case, Costs, GraphSpec};
 use crate::common::{
-    best_completion, close, copath, copath_in, exit, floyd_warshall, instance_json, registry,
-    tempdir, tsplib, walk_cost, write_json,
+    LIMITS, close, copath, copath_in, exit, floyd_warshall, instance_json, oracle, registry,
+    tempdir, tsplib, write_json,
 };
 use crate::tsplib::check_tour;
 
@@ -35,101 +33,14 @@ fn label(m: &Milp) -> String {
     format!("milp({}, {})", m.formulation(), m.backend())
 }
 
-/// A small random instance: at most 10 nodes and 5 distinct mandatory nodes.
-#[derive(Debug, Clone)]
-struct Case {
-    n: usize,
-    directed: bool,
-    edges: Vec<(usize, usize, f64)>,
-    start: usize,
-    dest: usize,
-    mandatory: Vec<usize>,
-}
-
-fn cost() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        2 => Just(0.0),
-        6 => (0u32..=20).prop_map(f64::from),
-        2 => 0.0f64..100.0,
-        1 => 0.0f64..1e5,
-    ]
-}
-
+/// A small random instance: 2 to 10 nodes, from sparse (often infeasible) to dense,
+/// at most 5 distinct served nodes.
 fn case() -> impl Strategy<Value = Case> {
-    (2usize..=10, any::<bool>())
-        .prop_flat_map(|(n, directed)| {
-            (
-                Just(n),
-                Just(directed),
-                // From sparse (often infeasible) to dense.
-                vec((0..n, 0..n, cost()), 0..=n * n / 2 + n),
-                0..n,
-                0..n,
-                prop_oneof![1 => Just(true), 3 => Just(false)],
-                vec(0..n, 0..=7),
-            )
-        })
-        .prop_map(|(n, directed, edges, start, dest, same, mandatory)| {
-            let dest = if same { start } else { dest };
-            // At most 5 distinct served nodes (start, dest and repeats are free).
-            let mut served = Vec::new();
-            let mandatory: Vec<usize> = mandatory
-                .into_iter()
-                .filter(|&m| {
-                    if m == start || m == dest || served.contains(&m) {
-                        return true;
-                    }
-                    if served.len() < 5 {
-                        served.push(m);
-                        return true;
-                    }
-                    false
-                })
-                .collect();
-            Case {
-                n,
-                directed,
-                edges,
-                start,
-                dest,
-                mandatory,
-            }
-        })
-}
-
-impl Case {
-    fn instance(&self) -> Instance {
-        let mut b = GraphBuilder::new(self.n, self.directed);
-        for &(u, v, c) in &self.edges {
-            b.add_edge(u, v, c).expect("generated edges are valid");
-        }
-        let constraint = registry()
-            .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": self.mandatory}))
-            .expect("mandatory builds");
-        Instance::new(
-            "milp-prop",
-            Arc::new(b.build()),
-            self.start as u64,
-            self.dest as u64,
-            vec![constraint],
-        )
-        .expect("generated instances are valid")
-    }
-
-    fn served(&self) -> Vec<usize> {
-        let mut out: Vec<usize> = Vec::new();
-        for &m in &self.mandatory {
-            if m != self.start && m != self.dest && !out.contains(&m) {
-                out.push(m);
-            }
-        }
-        out
-    }
-
-    fn brute_force(&self) -> f64 {
-        let d = floyd_warshall(self.n, self.directed, &self.edges);
-        best_completion(&d, self.start, &self.served(), self.dest)
-    }
+    let spec = GraphSpec {
+        edges: |n| 0..=n * n / 2 + n,
+        ..GraphSpec::new(2..=10, Costs::Mixed(1e5))
+    };
+    cases::mandatory(cases::graph(spec), 5, false)
 }
 
 fn run(strategy: &dyn SearchStrategy, inst: &Instance, limits: Limits) -> SolveReport {
@@ -138,33 +49,26 @@ fn run(strategy: &dyn SearchStrategy, inst: &Instance, limits: Limits) -> SolveR
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(64))]
 
     #[test]
     fn milp_graph_equals_milp_closure_equals_dp(case in case()) {
         let inst = case.instance();
-        let optimum = case.brute_force();
+        let optimum = case.optimum();
         let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
-        let reference = run(dp.as_ref(), &inst, Limits::NONE);
-        let want = if optimum.is_finite() { Status::Optimal } else { Status::Infeasible };
+        let reference = run(dp.as_ref(), &inst, LIMITS);
+        let want = if optimum.is_some() { Status::Optimal } else { Status::Infeasible };
         prop_assert_eq!(reference.status, want);
         for m in variants() {
-            let r = run(&m, &inst, Limits::NONE);
+            let r = run(&m, &inst, LIMITS);
             let name = label(&m);
             prop_assert_eq!(r.status, reference.status, "{}: {:?}", name, r);
-            if let (Some(a), Some(b)) = (r.cost, reference.cost) {
+            if let (Some(a), Some(b), Some(optimum)) = (r.cost, reference.cost, optimum) {
                 prop_assert!(close(a, b), "{}: cost {} but dp says {}", name, a, b);
                 prop_assert!(close(a, optimum), "{}: cost {} but brute force says {}", name, a, optimum);
                 prop_assert_eq!(r.lower_bound, r.cost);
-                // The pipeline verified the path; check it again with the oracle's edges.
-                let path: Vec<usize> = r.path.as_ref().unwrap().iter().map(|&v| v as usize).collect();
-                let walked = walk_cost(case.directed, &case.edges, &path).map_err(TestCaseError::fail)?;
-                prop_assert!(close(walked, a), "{}: the path costs {}, the report {}", name, walked, a);
-                prop_assert_eq!(path.first().copied(), Some(case.start));
-                prop_assert_eq!(path.last().copied(), Some(case.dest));
-                for m in case.served() {
-                    prop_assert!(path.contains(&m), "{}: {} is not on {:?}", name, m, path);
-                }
+                // The pipeline verified the path; check it again on the test's graph.
+                case.check_walk(&r).map_err(|e| TestCaseError::fail(format!("{name}: {e}")))?;
             } else {
                 prop_assert!(r.path.is_none() && r.cost.is_none(), "{}: {:?}", name, r);
             }
@@ -221,7 +125,7 @@ fn graph_formulation_on_a_sparse_graph_with_a_closed_tour() {
         &instance_json(8, false, &edges, 0, 0, Some(&[2, 4])),
     );
     let d = floyd_warshall(8, false, &edges);
-    let want = best_completion(&d, 0, &[2, 4], 0);
+    let want = oracle::completion(&d, 0, &[2, 4], 0);
     for backend in Backend::available() {
         for formulation in ["graph", "closure"] {
             let run = copath_in(
@@ -380,7 +284,7 @@ fn library_reports_too_large_for_every_backend() {
     let inst = Instance::new("geo50k", Arc::new(g), 0, 1, vec![c]).unwrap();
     for &b in Backend::available() {
         let m = Milp::new(Formulation::Graph, b);
-        match copath::solve(&inst, &m, None, Limits::NONE) {
+        match copath::solve(&inst, &m, None, LIMITS) {
             Err(e @ Error::TooLarge { .. }) => {
                 let msg = e.to_string();
                 assert!(
@@ -392,7 +296,7 @@ fn library_reports_too_large_for_every_backend() {
             other => panic!("{b}: expected TooLarge, got {other:?}"),
         }
         // The closure formulation takes it: |M| = 10.
-        let r = run(&Milp::new(Formulation::Closure, b), &inst, Limits::NONE);
+        let r = run(&Milp::new(Formulation::Closure, b), &inst, LIMITS);
         assert_eq!(r.status, Status::Optimal, "{b}: {r:?}");
     }
 }
@@ -425,7 +329,7 @@ fn mip_gap_is_passed_on_and_never_claims_a_proof_it_lacks() {
     let inst = Instance::load(&tsplib("burma14")).unwrap();
     for &b in Backend::available() {
         let m = Milp::new(Formulation::Closure, b).with_mip_gap(0.05);
-        let r = run(&m, &inst, Limits::NONE);
+        let r = run(&m, &inst, LIMITS);
         match r.status {
             // The backend may still prove optimality.
             Status::Optimal => assert_eq!(r.cost, Some(3323.0), "{b}: {r:?}"),

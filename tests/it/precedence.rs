@@ -6,129 +6,22 @@ use std::ffi::OsStr;
 use std::path::Path;
 
 use copath::solvers::milp::{Backend, Formulation, Milp};
-use copath::{Instance, Limits, PluginOptions, SearchStrategy, SolveReport, Status};
+use copath::{Instance, PluginOptions, SearchStrategy, SolveReport, Status};
 use proptest::prelude::*;
 
-use crate::common::{
-    close, copath, exit, floyd_warshall, instance_json, registry, tempdir, write_json,
-};
+use crate::common::cases::{self, Among, Case, Costs, Edge, GraphSpec};
+use crate::common::oracle::Rules;
+use crate::common::{LIMITS, close, copath, exit, instance_json, registry, tempdir, write_json};
 
-type Edge = (usize, usize, f64);
-
-#[derive(Debug, Clone)]
-struct Case {
-    n: usize,
-    directed: bool,
-    edges: Vec<Edge>,
-    start: usize,
-    dest: usize,
-    mandatory: Vec<usize>,
-    pairs: Vec<(usize, usize)>,
-}
-
+/// Graphs on 3 to 9 nodes, up to 3 mandatory nodes, and up to 3 pairs among up to 7
+/// nodes other than start and dest (about uniform: cycles occur).
 fn case() -> impl Strategy<Value = Case> {
-    (3usize..=9, any::<bool>(), any::<u64>()).prop_map(|(n, directed, seed)| {
-        let mut rng = crate::common::Rng::new(seed);
-        let m = rng.below(3 * n) + n;
-        let edges: Vec<Edge> = (0..m)
-            .map(|_| (rng.below(n), rng.below(n), (rng.below(20)) as f64 * 0.5))
-            .collect();
-        let start = rng.below(n);
-        let dest = rng.below(n);
-        let inner: Vec<usize> = (0..n).filter(|&u| u != start && u != dest).collect();
-        let mandatory: Vec<usize> = (0..rng.below(4))
-            .map(|_| inner[rng.below(inner.len())])
-            .collect();
-        let mut pairs = Vec::new();
-        if inner.len() >= 2 {
-            for _ in 0..rng.below(4) {
-                let a = inner[rng.below(inner.len())];
-                let b = inner[rng.below(inner.len())];
-                if a != b {
-                    pairs.push((a, b));
-                }
-            }
-        }
-        Case {
-            n,
-            directed,
-            edges,
-            start,
-            dest,
-            mandatory,
-            pairs,
-        }
-    })
-}
-
-impl Case {
-    fn json(&self) -> serde_json::Value {
-        let mut v = instance_json(
-            self.n,
-            self.directed,
-            &self.edges,
-            self.start,
-            self.dest,
-            Some(&self.mandatory),
-        );
-        let pairs: Vec<[usize; 2]> = self.pairs.iter().map(|&(a, b)| [a, b]).collect();
-        v["constraints"]
-            .as_array_mut()
-            .unwrap()
-            .push(serde_json::json!({"type": "precedence", "pairs": pairs}));
-        v
-    }
-
-    /// The best cost over the service orders that respect every pair.
-    fn optimum(&self) -> f64 {
-        let d = floyd_warshall(self.n, self.directed, &self.edges);
-        let mut serve: Vec<usize> = Vec::new();
-        for &u in self
-            .mandatory
-            .iter()
-            .chain(self.pairs.iter().flat_map(|p| [&p.0, &p.1]))
-        {
-            if !serve.contains(&u) {
-                serve.push(u);
-            }
-        }
-        let mut best = f64::INFINITY;
-        let mut order = Vec::new();
-        let mut used = vec![false; serve.len()];
-        fn go(
-            c: &Case,
-            d: &[Vec<f64>],
-            serve: &[usize],
-            used: &mut [bool],
-            order: &mut Vec<usize>,
-            best: &mut f64,
-        ) {
-            if order.len() == serve.len() {
-                let mut at = c.start;
-                let mut cost = 0.0;
-                for &x in order.iter() {
-                    cost += d[at][x];
-                    at = x;
-                }
-                *best = best.min(cost + d[at][c.dest]);
-                return;
-            }
-            for i in 0..serve.len() {
-                let x = serve[i];
-                // x may come next only when everything that must precede it is placed.
-                if used[i] || c.pairs.iter().any(|&(a, b)| b == x && !order.contains(&a)) {
-                    continue;
-                }
-                used[i] = true;
-                order.push(x);
-                go(c, d, serve, used, order, best);
-                order.pop();
-                used[i] = false;
-            }
-        }
-        go(self, &d, &serve, &mut used, &mut order, &mut best);
-        best
-    }
+    let spec = GraphSpec {
+        edges: |n| n..=4 * n,
+        ..GraphSpec::new(3..=9, Costs::Halves)
+    };
+    let base = cases::mandatory(cases::graph(spec), 3, false);
+    cases::precedence(base, Among::Inner(7), 0..=3, 2)
 }
 
 const STRATEGIES: &[crate::common::StrategyEntry] = &[
@@ -153,8 +46,8 @@ fn milp_variants() -> Vec<Milp> {
 
 /// Checks a report against the brute-force `optimum` of `c`: optimal at that cost and
 /// serving in precedence order, or infeasible when nothing respects the pairs.
-fn check(c: &Case, optimum: f64, who: &str, r: &SolveReport) -> Result<(), TestCaseError> {
-    if optimum.is_finite() {
+fn check(c: &Case, optimum: Option<f64>, who: &str, r: &SolveReport) -> Result<(), TestCaseError> {
+    if let Some(optimum) = optimum {
         prop_assert_eq!(r.status, Status::Optimal, "{}: {:?}", who, r);
         prop_assert!(
             close(r.cost.unwrap(), optimum),
@@ -163,6 +56,8 @@ fn check(c: &Case, optimum: f64, who: &str, r: &SolveReport) -> Result<(), TestC
             r.cost,
             optimum
         );
+        c.check_walk(r)
+            .map_err(|e| TestCaseError::fail(format!("{who}: {e}")))?;
         let order: Vec<usize> = r
             .order
             .as_ref()
@@ -170,7 +65,7 @@ fn check(c: &Case, optimum: f64, who: &str, r: &SolveReport) -> Result<(), TestC
             .iter()
             .map(|&v| v as usize)
             .collect();
-        for &(a, b) in &c.pairs {
+        for &(a, b) in &c.rules.precedence {
             let pa = order.iter().position(|&x| x == a);
             let pb = order.iter().position(|&x| x == b);
             prop_assert!(
@@ -189,7 +84,7 @@ fn check(c: &Case, optimum: f64, who: &str, r: &SolveReport) -> Result<(), TestC
 }
 
 fn solve_with(inst: &Instance, m: &Milp) -> Result<SolveReport, TestCaseError> {
-    copath::solve(inst, m, None, Limits::NONE)
+    copath::solve(inst, m, None, LIMITS)
         .map_err(|e| TestCaseError::fail(format!("{}: {e}", milp_label(m))))
 }
 
@@ -198,48 +93,133 @@ fn milp_label(m: &Milp) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(128))]
 
     #[test]
     fn every_strategy_serves_in_precedence_order(c in case()) {
-        let inst = copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
-        let optimum = c.optimum();
-        for &(name, opts, bounder) in STRATEGIES {
-            let mut o = PluginOptions::new();
-            for &(k, v) in opts {
-                o.set(k, v);
-            }
-            let s = registry().build_strategy(name, &o).unwrap();
-            let b = registry().build_bounder(bounder, &o).unwrap();
-            let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), Limits::NONE)
-                .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
-            check(&c, optimum, &format!("{name} {opts:?}"), &r)?;
-        }
-        for m in milp_variants() {
-            let r = solve_with(&inst, &m)?;
-            check(&c, optimum, &milp_label(&m), &r)?;
-        }
+        check_lineup(&c)?;
     }
 
 }
 
+/// Solves `c` with every strategy and every milp variant, against the oracle.
+fn check_lineup(c: &Case) -> Result<(), TestCaseError> {
+    let inst = c.instance();
+    let optimum = c.optimum();
+    for &(name, opts, bounder) in STRATEGIES {
+        let mut o = PluginOptions::new();
+        for &(k, v) in opts {
+            o.set(k, v);
+        }
+        let s = registry().build_strategy(name, &o).unwrap();
+        let b = registry().build_bounder(bounder, &o).unwrap();
+        let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), LIMITS)
+            .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
+        check(&c, optimum, &format!("{name} {opts:?}"), &r)?;
+    }
+    for m in milp_variants() {
+        let r = solve_with(&inst, &m)?;
+        check(&c, optimum, &milp_label(&m), &r)?;
+    }
+    Ok(())
+}
+
+/// Failures the property test once found (its former generator's regressions).
+#[test]
+fn past_failures() {
+    let cases = [
+        Case {
+            n: 8,
+            directed: false,
+            edges: vec![
+                (6, 1, 1.0),
+                (2, 5, 5.0),
+                (5, 0, 4.0),
+                (5, 6, 5.5),
+                (7, 7, 1.0),
+                (3, 2, 0.5),
+                (6, 3, 3.5),
+                (2, 6, 2.0),
+                (4, 6, 1.5),
+                (2, 2, 1.0),
+                (6, 2, 9.5),
+                (3, 1, 4.5),
+                (4, 7, 9.5),
+                (0, 1, 2.0),
+                (6, 4, 1.5),
+                (1, 6, 1.5),
+                (7, 4, 1.5),
+                (5, 2, 5.5),
+                (4, 0, 7.5),
+                (1, 2, 5.5),
+            ],
+            start: 3,
+            dest: 5,
+            mandatory: Some(vec![6, 6, 0]),
+            rules: Rules {
+                precedence: vec![(2, 7), (4, 1), (1, 4)],
+                ..Rules::default()
+            },
+            ..Case::default()
+        },
+        Case {
+            n: 8,
+            directed: false,
+            edges: vec![
+                (0, 1, 3.0),
+                (5, 7, 1.5),
+                (5, 5, 8.0),
+                (2, 2, 9.5),
+                (4, 3, 7.0),
+                (3, 7, 7.0),
+                (6, 6, 8.0),
+                (3, 6, 0.5),
+                (2, 1, 0.5),
+                (2, 7, 5.0),
+                (6, 5, 6.0),
+                (6, 7, 9.0),
+                (2, 0, 8.0),
+                (6, 3, 1.5),
+                (6, 2, 2.0),
+                (3, 1, 4.5),
+                (6, 4, 7.5),
+                (5, 0, 9.0),
+                (0, 7, 9.5),
+                (1, 3, 3.5),
+                (3, 3, 1.5),
+                (7, 2, 6.0),
+                (3, 7, 9.0),
+                (6, 3, 4.0),
+                (6, 2, 9.5),
+                (0, 1, 5.5),
+                (7, 2, 0.5),
+            ],
+            start: 3,
+            dest: 2,
+            mandatory: Some(vec![6, 5]),
+            rules: Rules {
+                precedence: vec![(1, 6), (4, 5), (0, 5)],
+                ..Rules::default()
+            },
+            ..Case::default()
+        },
+    ];
+    for c in &cases {
+        check_lineup(c).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
 proptest! {
-    // A fixed seed: a random draw can give microlp a layered graph model that runs for
-    // many minutes (seen once in CI simulation), and a test must end.
-    #![proptest_config(ProptestConfig {
-        cases: 128,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x00c0_9a7f),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(crate::common::proptest_config(128))]
 
     /// Denser pair sets than above (chains, and cycles that make the instance
     /// infeasible), for the formulations whose precedence rows are new.
     #[test]
     fn milp_serves_in_precedence_order_under_many_pairs(c in many_pairs()) {
-        let inst = copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
+        let inst = c.instance();
         let optimum = c.optimum();
         let dp = registry().build_strategy("dp", &PluginOptions::new()).unwrap();
-        let r = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
+        let r = copath::solve(&inst, dp.as_ref(), None, LIMITS).unwrap();
         check(&c, optimum, "dp", &r)?;
         for m in milp_variants() {
             let r = solve_with(&inst, &m)?;
@@ -248,48 +228,72 @@ proptest! {
     }
 }
 
-/// Up to 7 served nodes with 1 to 7 pairs among them: chains, forks, and now and then a
-/// cycle (then the instance is infeasible).
+proptest! {
+    #![proptest_config(crate::common::proptest_config(60))]
+
+    /// `ordered [a, b, c]` and the pairs (a, b), (b, c) agree, for every strategy that
+    /// takes them.
+    #[test]
+    fn ordered_is_a_chain_of_precedence_pairs(c in ordered_chain()) {
+        check_ordered(&c)?;
+    }
+}
+
+/// 5 to 10 nodes with positive costs; 1 to 7 pairs on up to 7 nodes other than start
+/// and dest: chains, forks, and one pair in ten backward (a cycle now and then: then
+/// the instance is infeasible); up to 4 more mandatory nodes.
 fn many_pairs() -> impl Strategy<Value = Case> {
-    (5usize..=10, any::<bool>(), any::<u64>()).prop_map(|(n, directed, seed)| {
-        let mut rng = crate::common::Rng::new(seed);
-        let m = rng.below(3 * n) + 2 * n;
-        let edges: Vec<Edge> = (0..m)
-            .map(|_| (rng.below(n), rng.below(n), (1 + rng.below(20)) as f64 * 0.5))
-            .collect();
-        let start = rng.below(n);
-        let dest = if rng.below(4) == 0 {
-            start
-        } else {
-            rng.below(n)
-        };
-        let mut pool: Vec<usize> = (0..n).filter(|&u| u != start && u != dest).collect();
-        for i in (1..pool.len()).rev() {
-            pool.swap(i, rng.below(i + 1));
+    let spec = GraphSpec {
+        edges: |n| 2 * n..=5 * n,
+        ..GraphSpec::new(5..=10, Costs::Positive)
+    };
+    let base = cases::mandatory(cases::graph(spec), 4, false);
+    cases::precedence(base, Among::Inner(7), 1..=7, 10)
+}
+
+/// 6 to 9 nodes with costs 1 to 9 (as halves), one mandatory node, and a chain of 3
+/// distinct nodes other than start and dest.
+fn ordered_chain() -> impl Strategy<Value = Case> {
+    let spec = GraphSpec {
+        edges: |n| 3 * n..=3 * n,
+        ..GraphSpec::new(6..=9, Costs::Positive)
+    };
+    cases::chain(cases::mandatory(cases::graph(spec), 1, false), 3)
+}
+
+/// Solves `c` with its chain written as an `ordered` list, with dp, bnb, astar-mst and
+/// every milp variant, against the oracle on the pairs.
+fn check_ordered(c: &Case) -> Result<(), TestCaseError> {
+    let mut seq: Vec<usize> = c.rules.precedence.iter().map(|p| p.0).collect();
+    seq.extend(c.rules.precedence.last().map(|p| p.1));
+    let mut v = c.json();
+    let cs = v["constraints"].as_array_mut().unwrap();
+    cs.retain(|x| x["type"] != "precedence");
+    cs.push(serde_json::json!({"type": "ordered", "nodes": seq}));
+    let inst = Instance::from_json_str(&v.to_string(), Path::new("o.json")).unwrap();
+    let optimum = c.optimum();
+    let mut lineup: Vec<(String, Box<dyn SearchStrategy>)> = ["dp", "bnb", "astar-mst"]
+        .into_iter()
+        .map(|name| {
+            let s = registry()
+                .build_strategy(name, &PluginOptions::new())
+                .unwrap();
+            (name.to_string(), s)
+        })
+        .collect();
+    for m in milp_variants() {
+        lineup.push((milp_label(&m), Box::new(m)));
+    }
+    for (name, s) in &lineup {
+        let r = copath::solve(&inst, s.as_ref(), None, LIMITS).unwrap();
+        check(c, optimum, name, &r)?;
+        if optimum.is_some() {
+            let order: Vec<usize> = r.order.unwrap().iter().map(|&x| x as usize).collect();
+            let served: Vec<usize> = order.into_iter().filter(|x| seq.contains(x)).collect();
+            prop_assert_eq!(&served, &seq, "{}", name);
         }
-        pool.truncate(7);
-        let mut pairs = Vec::new();
-        for _ in 0..1 + rng.below(7) {
-            let i = rng.below(pool.len() - 1);
-            // Mostly forward along the pool (acyclic), sometimes backward.
-            let j = i + 1 + rng.below(pool.len() - 1 - i);
-            pairs.push(if rng.below(10) == 0 {
-                (pool[j], pool[i])
-            } else {
-                (pool[i], pool[j])
-            });
-        }
-        let mandatory: Vec<usize> = pool.iter().copied().filter(|_| rng.below(2) == 0).collect();
-        Case {
-            n,
-            directed,
-            edges,
-            start,
-            dest,
-            mandatory,
-            pairs,
-        }
-    })
+    }
+    Ok(())
 }
 
 fn solve(v: &serde_json::Value, extra: &[&str]) -> crate::common::Run {
@@ -346,7 +350,7 @@ fn a_cycle_of_pairs_is_infeasible() {
     v["constraints"][0]["nodes"] = serde_json::json!([3]);
     for m in milp_variants() {
         let inst = Instance::from_json_str(&v.to_string(), Path::new("c.json")).unwrap();
-        let r = copath::solve(&inst, &m, None, Limits::NONE).unwrap();
+        let r = copath::solve(&inst, &m, None, LIMITS).unwrap();
         assert_eq!(r.status, Status::Infeasible, "{}", milp_label(&m));
     }
 }
@@ -484,82 +488,25 @@ fn astar_serves_only_when_the_predecessors_are_served() {
         edges: edges.to_vec(),
         start: 8,
         dest: 7,
-        mandatory: vec![6, 5, 6],
-        pairs: vec![(6, 2), (5, 6)],
+        mandatory: Some(vec![6, 5, 6]),
+        rules: crate::common::oracle::Rules {
+            precedence: vec![(6, 2), (5, 6)],
+            ..Default::default()
+        },
+        ..Case::default()
     };
-    let inst =
-        copath::Instance::from_json_str(&c.json().to_string(), Path::new("case.json")).unwrap();
+    let inst = c.instance();
     for name in ["astar-mst", "dp", "bnb"] {
         let s = registry()
             .build_strategy(name, &PluginOptions::new())
             .unwrap();
-        let r = copath::solve(&inst, s.as_ref(), None, Limits::NONE).unwrap();
+        let r = copath::solve(&inst, s.as_ref(), None, LIMITS).unwrap();
         assert_eq!(r.status, Status::Optimal, "{name}");
-        assert!(close(r.cost.unwrap(), c.optimum()), "{name}: {r:?}");
+        assert!(
+            close(r.cost.unwrap(), c.optimum().unwrap()),
+            "{name}: {r:?}"
+        );
         assert_eq!(r.order, Some(vec![5, 6, 2]), "{name}");
-    }
-}
-
-#[test]
-fn ordered_is_a_chain_of_precedence_pairs() {
-    // On random instances, `ordered [a, b, c]` and pairs (a, b), (b, c) agree.
-    let mut rng = crate::common::Rng::new(77);
-    for _ in 0..60 {
-        let n = 6 + rng.below(4);
-        let edges: Vec<Edge> = (0..3 * n)
-            .map(|_| (rng.below(n), rng.below(n), 1.0 + rng.below(9) as f64))
-            .collect();
-        let (start, dest) = (0, 1);
-        let mut seq: Vec<usize> = Vec::new();
-        while seq.len() < 3 {
-            let u = 2 + rng.below(n - 2);
-            if !seq.contains(&u) {
-                seq.push(u);
-            }
-        }
-        let c = Case {
-            n,
-            directed: rng.below(2) == 1,
-            edges,
-            start,
-            dest,
-            mandatory: vec![2 + rng.below(n - 2)],
-            pairs: vec![(seq[0], seq[1]), (seq[1], seq[2])],
-        };
-        let mut v = instance_json(c.n, c.directed, &c.edges, start, dest, Some(&c.mandatory));
-        v["constraints"]
-            .as_array_mut()
-            .unwrap()
-            .push(serde_json::json!({"type": "ordered", "nodes": seq}));
-        let inst = copath::Instance::from_json_str(&v.to_string(), Path::new("o.json")).unwrap();
-        let optimum = c.optimum();
-        let mut lineup: Vec<(String, Box<dyn SearchStrategy>)> = ["dp", "bnb", "astar-mst"]
-            .into_iter()
-            .map(|name| {
-                let s = registry()
-                    .build_strategy(name, &PluginOptions::new())
-                    .unwrap();
-                (name.to_string(), s)
-            })
-            .collect();
-        for m in milp_variants() {
-            lineup.push((milp_label(&m), Box::new(m)));
-        }
-        for (name, s) in &lineup {
-            let r = copath::solve(&inst, s.as_ref(), None, Limits::NONE).unwrap();
-            if optimum.is_finite() {
-                assert_eq!(r.status, Status::Optimal, "{name}");
-                assert!(
-                    close(r.cost.unwrap(), optimum),
-                    "{name}: {r:?} vs {optimum}"
-                );
-                let order: Vec<usize> = r.order.unwrap().iter().map(|&x| x as usize).collect();
-                let served: Vec<usize> = order.into_iter().filter(|x| seq.contains(x)).collect();
-                assert_eq!(served, seq, "{name}");
-            } else {
-                assert_eq!(r.status, Status::Infeasible, "{name}");
-            }
-        }
     }
 }
 

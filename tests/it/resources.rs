@@ -4,275 +4,25 @@
 //! every answer re-checked on the test's own graph; strategies that cannot honour a
 //! resource refuse it; bad inputs are input errors naming the field.
 
-use std::path::Path;
-
 use copath::{Error, Instance, Limits, PluginOptions, SolveReport, Status};
 use proptest::prelude::*;
 use serde_json::{Value, json};
 
-use crate::common::oracle::{self, Load, Rules, Window};
-use crate::common::{
-    close, copath, exit, floyd_warshall, graph_json, registry, tempdir, write_json,
-};
+use crate::common::cases::{self, Among, Case, Costs, GraphSpec};
+use crate::common::{close, copath, exit, registry, tempdir, write_json};
 
-type Edge = (usize, usize, f64);
-
-/// A random instance: a graph, endpoints, M, and the rules on it.
-#[derive(Debug, Clone)]
-struct Case {
-    n: usize,
-    directed: bool,
-    edges: Vec<Edge>,
-    start: usize,
-    dest: usize,
-    mandatory: Vec<usize>,
-    forbidden: Vec<usize>,
-    rules: Rules,
-}
-
-prop_compose! {
-    fn edges(n: usize)(list in prop::collection::vec((0..n, 0..n, 0u32..=24), n..=4 * n)) -> Vec<Edge> {
-        list.into_iter().map(|(u, v, c)| (u, v, f64::from(c) * 0.5)).collect()
-    }
-}
-
-prop_compose! {
-    fn graph()(n in 4usize..=11)(
-        n in Just(n),
-        directed in any::<bool>(),
-        edges in edges(n),
-        start in 0..n,
-        dest in 0..n,
-    ) -> (usize, bool, Vec<Edge>, usize, usize) {
-        (n, directed, edges, start, dest)
-    }
-}
-
-/// Which rules a case draws.
-#[derive(Debug, Clone, Copy)]
-struct Mix {
-    windows: bool,
-    load: bool,
-    precedence: bool,
-    forbidden: bool,
-    budget: bool,
-}
-
-fn mix() -> impl Strategy<Value = Mix> {
-    (any::<[bool; 5]>(), 0u8..3).prop_map(|(b, which)| Mix {
-        // At least one resource in every case.
-        windows: b[0] || which == 0,
-        load: b[1] || which == 1,
-        precedence: b[2],
-        forbidden: b[3],
-        budget: b[4],
-    })
-}
-
-prop_compose! {
-    fn case()(g in graph(), mix in mix(), picks in prop::collection::vec(any::<u32>(), 48))
-        -> Case {
-        let (n, directed, edges, start, dest) = g;
-        let mut p = picks.into_iter().cycle();
-        let mut next = move |m: u32| p.next().unwrap_or(0) % m.max(1);
-        let inner: Vec<usize> = (0..n).filter(|&u| u != start && u != dest).collect();
-        let k = (next(9) as usize).min(inner.len()).min(8);
-        let mut pool = inner.clone();
-        let mut mandatory = Vec::new();
-        for _ in 0..k {
-            mandatory.push(pool.remove(next(pool.len() as u32) as usize));
-        }
-        let forbidden = if mix.forbidden && !pool.is_empty() {
-            vec![pool[next(pool.len() as u32) as usize]]
-        } else {
-            Vec::new()
-        };
-        let mut rules = Rules::default();
-        if mix.windows {
-            rules.start_time = f64::from(next(4)) * 2.5;
-            for &m in &mandatory {
-                if next(3) > 0 {
-                    let open = f64::from(next(50));
-                    let width = [0.0, 5.0, 20.0, 60.0, f64::INFINITY][next(5) as usize];
-                    rules.windows.push(Window { node: m, open, close: open + width, service: f64::from(next(3)) });
-                }
-            }
-            if dest != start && next(3) == 0 {
-                rules.windows.push(Window { node: dest, open: 0.0, close: f64::from(20 + next(80)), service: 0.0 });
-            }
-        }
-        if mix.load {
-            let capacity = f64::from(3 + next(8));
-            let initial = f64::from(next(capacity as u32 + 1));
-            let mut demands = Vec::new();
-            for &m in &mandatory {
-                if next(3) > 0 {
-                    demands.push((m, f64::from(next(9)) - 4.0));
-                }
-            }
-            if dest != start && next(4) == 0 {
-                demands.push((dest, -f64::from(next(4))));
-            }
-            rules.load = Some(Load { capacity, initial, demands });
-        }
-        if mix.precedence && mandatory.len() >= 2 {
-            for _ in 0..1 + next(3) {
-                let a = mandatory[next(mandatory.len() as u32) as usize];
-                let b = mandatory[next(mandatory.len() as u32) as usize];
-                if a != b {
-                    rules.precedence.push((a, b));
-                }
-            }
-        }
-        if mix.budget {
-            rules.budget = Some(f64::from(5 + next(60)));
-        }
-        Case { n, directed, edges, start, dest, mandatory, forbidden, rules }
-    }
-}
-
-impl Case {
-    fn constraints(&self) -> Vec<Value> {
-        let mut cs = vec![json!({"type": "mandatory", "nodes": self.mandatory})];
-        let r = &self.rules;
-        if !r.windows.is_empty() || r.start_time != 0.0 {
-            let ws: Vec<Value> = r
-                .windows
-                .iter()
-                .map(|w| {
-                    let mut o = json!({"node": w.node, "open": w.open, "service": w.service});
-                    if w.close.is_finite() {
-                        o["close"] = json!(w.close);
-                    }
-                    o
-                })
-                .collect();
-            cs.push(json!({"type": "time-windows", "windows": ws, "start_time": r.start_time}));
-        }
-        if let Some(l) = &r.load {
-            let ds: Vec<Value> = l
-                .demands
-                .iter()
-                .map(|&(u, q)| json!({"node": u, "load": q}))
-                .collect();
-            cs.push(json!({"type": "capacity", "capacity": l.capacity, "initial_load": l.initial, "demands": ds}));
-        }
-        if !r.precedence.is_empty() {
-            let ps: Vec<[usize; 2]> = r.precedence.iter().map(|&(a, b)| [a, b]).collect();
-            cs.push(json!({"type": "precedence", "pairs": ps}));
-        }
-        if !self.forbidden.is_empty() {
-            cs.push(json!({"type": "forbidden-nodes", "nodes": self.forbidden}));
-        }
-        if let Some(b) = r.budget {
-            cs.push(json!({"type": "budget", "max": b}));
-        }
-        cs
-    }
-
-    fn json(&self) -> Value {
-        json!({
-            "graph": graph_json(self.n, self.directed, &self.edges),
-            "start": self.start,
-            "dest": self.dest,
-            "constraints": self.constraints(),
-        })
-    }
-
-    fn instance(&self) -> Instance {
-        Instance::from_json_str(&self.json().to_string(), Path::new("case.json"))
-            .unwrap_or_else(|e| panic!("the case builds: {e}\n{self:#?}"))
-    }
-
-    /// The graph without the forbidden nodes.
-    fn open_edges(&self) -> Vec<Edge> {
-        self.edges
-            .iter()
-            .copied()
-            .filter(|&(u, v, _)| !self.forbidden.contains(&u) && !self.forbidden.contains(&v))
-            .collect()
-    }
-
-    fn optimum(&self) -> Option<f64> {
-        let d = floyd_warshall(self.n, self.directed, &self.open_edges());
-        oracle::optimum(&d, self.start, self.dest, &self.mandatory, &self.rules)
-    }
-
-    /// Checks a reported solution on the test's own graph: a walk from start to dest
-    /// avoiding the forbidden nodes, serving the order at increasing positions, whose
-    /// legs (as walked) satisfy every rule, at the reported cost.
-    fn check_solution(&self, r: &SolveReport) -> Result<(), String> {
-        let path: Vec<usize> = r
-            .path
-            .as_ref()
-            .ok_or("no path")?
-            .iter()
-            .map(|&u| u as usize)
-            .collect();
-        let order: Vec<usize> = r
-            .order
-            .as_ref()
-            .ok_or("no order")?
-            .iter()
-            .map(|&u| u as usize)
-            .collect();
-        if path.first() != Some(&self.start) || path.last() != Some(&self.dest) {
-            return Err(format!("the path {path:?} does not run from start to dest"));
-        }
-        if path.iter().any(|u| self.forbidden.contains(u)) {
-            return Err(format!("the path {path:?} uses a forbidden node"));
-        }
-        let mut sorted = order.clone();
-        sorted.sort_unstable();
-        let mut want = self.mandatory.clone();
-        want.sort_unstable();
-        if sorted != want {
-            return Err(format!("the order {order:?} is not a permutation of M"));
-        }
-        // Positions of the services, then the cost of each walked leg.
-        let mut cuts = vec![0];
-        let mut pos = 0;
-        for &m in &order {
-            pos += path[pos..]
-                .iter()
-                .position(|&v| v == m)
-                .ok_or(format!("{m} not on the path"))?;
-            cuts.push(pos);
-        }
-        cuts.push(path.len() - 1);
-        let mut legs = Vec::new();
-        for w in cuts.windows(2) {
-            legs.push(crate::common::walk_cost(
-                self.directed,
-                &self.edges,
-                &path[w[0]..=w[1]],
-            )?);
-        }
-        // The walked legs as the matrix the oracle's simulation reads: d[a][b] = the
-        // leg walked from a to b (each pair occurs once: M excludes start and dest).
-        let total: f64 = legs.iter().sum();
-        let mut seq = vec![self.start];
-        seq.extend_from_slice(&order);
-        seq.push(self.dest);
-        let mut d = vec![vec![f64::INFINITY; self.n]; self.n];
-        for (w, &leg) in seq.windows(2).zip(&legs) {
-            d[w[0]][w[1]] = leg;
-        }
-        if self
-            .rules
-            .simulate(&d, self.start, &order, self.dest)
-            .is_none()
-        {
-            return Err(format!(
-                "the walked legs {legs:?} break a rule for order {order:?}"
-            ));
-        }
-        let cost = r.cost.ok_or("no cost")?;
-        if !close(cost, total) {
-            return Err(format!("reported cost {cost}, the walk costs {total}"));
-        }
-        Ok(())
-    }
+/// Graphs on 4 to 11 nodes, up to 8 served nodes, windows or a capacity or both, and
+/// now and then precedence pairs among the served nodes, a forbidden node (not a
+/// served one) and a budget.
+fn case() -> impl Strategy<Value = Case> {
+    let spec = GraphSpec {
+        edges: |n| n..=4 * n,
+        ..GraphSpec::new(4..=11, Costs::Halves)
+    };
+    let base = cases::mandatory(cases::graph(spec), 8, false);
+    let base = cases::precedence(base, Among::Served, 0..=3, 2);
+    let base = cases::forbidden(cases::resources(base), 1, 0, true);
+    cases::budget(base, 2)
 }
 
 /// The strategies that honour resources, with their options and bounders.
@@ -305,40 +55,72 @@ fn run(
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(96))]
 
     #[test]
     fn every_resource_strategy_agrees_with_brute_force(c in case()) {
-        let inst = c.instance();
-        let want = c.optimum();
-        for &(name, opts, bounder) in RESOURCE_STRATEGIES {
-            let label = format!("{name} {opts:?} + {bounder}");
-            let r = run(&inst, name, opts, bounder).unwrap_or_else(|e| panic!("{label}: {e}"));
-            match (r.status, want) {
-                (Status::Optimal, Some(w)) => {
-                    prop_assert!(close(r.cost.unwrap(), w), "{label}: cost {:?}, oracle {w}", r.cost);
-                    c.check_solution(&r).map_err(|m| TestCaseError::fail(format!("{label}: {m}")))?;
-                }
-                (Status::Infeasible, None) => {}
-                // Only milp may run into the limit on these sizes, and then it claims
-                // nothing beyond a valid solution and bound.
-                (Status::Feasible, Some(w)) if name == "milp" => {
-                    prop_assert!(r.cost.unwrap() >= w - 1e-6);
-                    prop_assert!(r.lower_bound.is_none_or(|lb| lb <= w + 1e-6));
-                    c.check_solution(&r).map_err(|m| TestCaseError::fail(format!("{label}: {m}")))?;
-                }
-                (Status::Unknown, _) if name == "milp" => {}
-                (status, w) => prop_assert!(false, "{label}: {status} ({:?}), oracle {w:?}", r.cost),
+        check_lineup(&c)?;
+    }
+}
+
+/// Solves `c` with every strategy that honours resources, against the oracle; the
+/// others must refuse it.
+fn check_lineup(c: &Case) -> Result<(), TestCaseError> {
+    let inst = c.instance();
+    let want = c.optimum();
+    for &(name, opts, bounder) in RESOURCE_STRATEGIES {
+        let label = format!("{name} {opts:?} + {bounder}");
+        let r = run(&inst, name, opts, bounder).unwrap_or_else(|e| panic!("{label}: {e}"));
+        match (r.status, want) {
+            (Status::Optimal, Some(w)) => {
+                prop_assert!(
+                    close(r.cost.unwrap(), w),
+                    "{label}: cost {:?}, oracle {w}",
+                    r.cost
+                );
+                c.check_walk(&r)
+                    .map_err(|m| TestCaseError::fail(format!("{label}: {m}")))?;
             }
-        }
-        // A strategy that cannot carry resource states refuses them clearly.
-        let has_resource = c.constraints().iter().any(|v| v["type"] == "time-windows" || v["type"] == "capacity");
-        if has_resource {
-            let err = run(&inst, "astar-mst", &[], "none").unwrap_err();
-            prop_assert!(matches!(err, Error::Unsupported { .. }), "{err}");
-            prop_assert!(err.to_string().contains("resource"), "{err}");
+            (Status::Infeasible, None) => {}
+            // Only milp may run into the limit on these sizes, and then it claims
+            // nothing beyond a valid solution and bound.
+            (Status::Feasible, Some(w)) if name == "milp" => {
+                prop_assert!(r.cost.unwrap() >= w - 1e-6);
+                prop_assert!(r.lower_bound.is_none_or(|lb| lb <= w + 1e-6));
+                c.check_walk(&r)
+                    .map_err(|m| TestCaseError::fail(format!("{label}: {m}")))?;
+            }
+            (Status::Unknown, _) if name == "milp" => {}
+            (status, w) => prop_assert!(false, "{label}: {status} ({:?}), oracle {w:?}", r.cost),
         }
     }
+    // A strategy that cannot carry resource states refuses them clearly.
+    let has_resource = c
+        .constraints()
+        .iter()
+        .any(|v| v["type"] == "time-windows" || v["type"] == "capacity");
+    if has_resource {
+        let err = run(&inst, "astar-mst", &[], "none").unwrap_err();
+        prop_assert!(matches!(err, Error::Unsupported { .. }), "{err}");
+        prop_assert!(err.to_string().contains("resource"), "{err}");
+    }
+    Ok(())
+}
+
+/// Failures the property test once found (its former generator's regressions).
+#[test]
+fn past_failures() {
+    // Only zero-cost self-loops; start = dest, nothing to serve.
+    let c = Case {
+        n: 4,
+        directed: false,
+        edges: vec![(0, 0, 0.0); 4],
+        start: 0,
+        dest: 0,
+        mandatory: Some(Vec::new()),
+        ..Case::default()
+    };
+    check_lineup(&c).unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn town_with(constraints: Value) -> Value {

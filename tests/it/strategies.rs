@@ -6,20 +6,17 @@
 //! feature, `bnc` joins the exact lineup and the limit checks.
 
 use std::ffi::OsString;
-use std::sync::Arc;
 use std::time::Duration;
 
 use copath::solvers::bounds::one_tree::OneTreeBuffers;
 use copath::solvers::bounds::{OneTree, assignment_bound, pi_bound, pi_bound_directed};
-use copath::{
-    Closure, Graph, GraphBuilder, Instance, Limits, NodeId, PluginOptions, SolveReport, Status,
-};
+use copath::{Closure, Instance, Limits, NodeId, PluginOptions, SolveReport, Status};
 use proptest::collection::vec;
 use proptest::prelude::*;
-use proptest::sample::{Index, subsequence};
 
+use crate::common::cases::{self, Case, Costs, GraphSpec};
 use crate::common::{
-    Rng, best_completion, close, copath, exit, floyd_warshall, registry, tsplib, walk_cost,
+    LIMITS, Rng, close, copath, exit, floyd_warshall, node_limit, oracle, registry, tsplib,
 };
 use crate::tsplib::check_tour;
 
@@ -28,139 +25,31 @@ const LOWER_BOUNDS: &[&str] = &["pi", "one-tree", "none"];
 /// Every bounder.
 const BOUNDERS: &[&str] = &["none", "nearest", "local-search"];
 
-/// A random instance: graph, endpoints and a mandatory list (start, dest and duplicates
-/// may be listed; at most 7 distinct nodes are served).
-#[derive(Debug, Clone)]
-struct Case {
-    n: usize,
-    directed: bool,
-    edges: Vec<(usize, usize, f64)>,
-    start: usize,
-    dest: usize,
-    mandatory: Vec<usize>,
-}
-
-fn cost() -> impl Strategy<Value = f64> {
-    prop_oneof![
-        2 => Just(0.0),
-        1 => Just(-0.0),
-        6 => (0u32..=20).prop_map(f64::from),
-        1 => (0u32..=1000).prop_map(|x| f64::from(x) * 0.25),
-        2 => 0.0f64..100.0,
-        1 => 0.0f64..1e6,
-    ]
-}
-
-/// Random edges on `n` nodes: sparse, dense, every ordered pair (so that directed
-/// instances with many mandatory nodes are often feasible), or only from lower to
-/// higher ids (a DAG when directed: reachability one way only).
-fn edges(n: usize) -> impl Strategy<Value = (Vec<(usize, usize, f64)>, bool)> {
-    let pairs: Vec<(usize, usize)> = (0..n)
-        .flat_map(|u| (0..n).filter(move |&v| v != u).map(move |v| (u, v)))
-        .collect();
-    let complete = vec(cost(), pairs.len()).prop_map(move |costs| {
-        let edges = pairs
-            .iter()
-            .zip(costs)
-            .map(|(&(u, v), c)| (u, v, c))
-            .collect();
-        (edges, false)
-    });
-    let forward = vec((0..n, 0..n, cost()), 0..=2 * n * n).prop_map(|e| {
-        let edges = e
-            .into_iter()
-            .filter(|&(u, v, _)| u != v)
-            .map(|(u, v, c)| (u.min(v), u.max(v), c));
-        (edges.collect(), true)
-    });
-    prop_oneof![
-        3 => vec((0..n, 0..n, cost()), 0..=n * n / 2 + 2 * n).prop_map(|e| (e, false)),
-        2 => vec((0..n, 0..n, cost()), n * n / 2..=2 * n * n).prop_map(|e| (e, false)),
-        2 => complete,
-        2 => forward,
-    ]
-}
-
+/// Graphs on 1 to 12 nodes (sparse, dense, complete, or forward-only edges), costs
+/// from zero (±0) to 10⁶, and a mandatory list of at most 7 distinct nodes (start, dest
+/// and repeats may be listed).
 fn case() -> impl Strategy<Value = Case> {
-    let size = prop_oneof![1 => 1usize..=4, 6 => 5usize..=12];
-    (size, any::<bool>())
-        .prop_flat_map(|(n, directed)| {
-            let most = n.min(7);
-            (
-                Just(n),
-                Just(directed),
-                edges(n),
-                0..n,
-                0..n,
-                prop_oneof![1 => Just(true), 3 => Just(false)],
-                // Distinct served nodes, mostly many, shuffled; then a few repeats of
-                // them or of start and dest.
-                prop_oneof![1 => 0..=most.min(4), 3 => most.min(5)..=most].prop_flat_map(
-                    move |k| subsequence((0..n).collect::<Vec<_>>(), k).prop_shuffle(),
-                ),
-                vec(any::<Index>(), 0..=2),
-            )
-        })
-        .prop_map(
-            |(n, directed, (edges, forward), start, dest, same, mut mandatory, extra)| {
-                // On forward-only edges, a path from the first node to the last can be
-                // feasible.
-                let (start, dest) = if forward { (0, n - 1) } else { (start, dest) };
-                let dest = if same && !forward { start } else { dest };
-                let pool: Vec<usize> = mandatory.iter().copied().chain([start, dest]).collect();
-                mandatory.extend(extra.iter().map(|i| pool[i.index(pool.len())]));
-                Case {
-                    n,
-                    directed,
-                    edges,
-                    start,
-                    dest,
-                    mandatory,
-                }
-            },
-        )
+    let spec = GraphSpec {
+        shapes: true,
+        ..GraphSpec::new(1..=12, Costs::Mixed(1e6))
+    };
+    cases::mandatory(cases::graph(spec), 7, false)
 }
 
-impl Case {
-    fn graph(&self) -> Graph {
-        let mut b = GraphBuilder::new(self.n, self.directed);
-        for &(u, v, c) in &self.edges {
-            b.add_edge(u, v, c).expect("generated edges are valid");
-        }
-        b.build()
-    }
+/// A case, a random order of its served nodes (terminal indices 1..=k) and random
+/// 1-tree multipliers (any λ gives a valid bound), for [`check_bounds`].
+fn bounds_case() -> impl Strategy<Value = (Case, Vec<usize>, Vec<f64>)> {
+    case().prop_flat_map(|c| {
+        let k = c.served().len();
+        let order = Just((1..=k).collect::<Vec<_>>()).prop_shuffle();
+        let lambda = vec((-1000i32..=1000).prop_map(|x| f64::from(x) / 20.0), k + 2);
+        (Just(c), order, lambda)
+    })
+}
 
-    fn instance(&self) -> Instance {
-        let constraint = registry()
-            .build_constraint(&serde_json::json!({"type": "mandatory", "nodes": self.mandatory}))
-            .expect("mandatory builds");
-        Instance::new(
-            "strategies",
-            Arc::new(self.graph()),
-            self.start as u64,
-            self.dest as u64,
-            vec![constraint],
-        )
-        .expect("generated instances are valid")
-    }
-
-    /// The distinct mandatory nodes that are neither start nor dest, in listed order
-    /// (the closure's terminals 1..=k).
-    fn served(&self) -> Vec<usize> {
-        let mut out: Vec<usize> = Vec::new();
-        for &m in &self.mandatory {
-            if m != self.start && m != self.dest && !out.contains(&m) {
-                out.push(m);
-            }
-        }
-        out
-    }
-
-    /// The optimum by brute force over Floyd–Warshall (∞ when infeasible).
-    fn brute_force(&self) -> f64 {
-        let d = floyd_warshall(self.n, self.directed, &self.edges);
-        best_completion(&d, self.start, &self.served(), self.dest)
-    }
+/// The brute-force optimum (∞ when infeasible).
+fn brute_force(case: &Case) -> f64 {
+    case.optimum().unwrap_or(f64::INFINITY)
 }
 
 /// `bnb` with a lower bound, or any other strategy by name.
@@ -214,69 +103,8 @@ fn at_most(a: f64, b: f64) -> bool {
 /// dest costing `cost`, through every mandatory node, with the served nodes as the
 /// service order, a subsequence of the walk.
 fn check_solution(case: &Case, report: &SolveReport, what: &str) -> Result<f64, TestCaseError> {
-    let cost = report.cost.expect("a report with a solution has a cost");
-    let path: Vec<usize> = report
-        .path
-        .as_ref()
-        .expect("a report with a solution has a path")
-        .iter()
-        .map(|&v| v as usize)
-        .collect();
-    prop_assert_eq!(
-        path.first().copied(),
-        Some(case.start),
-        "{}: path {:?}",
-        what,
-        path
-    );
-    prop_assert_eq!(
-        path.last().copied(),
-        Some(case.dest),
-        "{}: path {:?}",
-        what,
-        path
-    );
-    let walked = walk_cost(case.directed, &case.edges, &path)
-        .map_err(|e| TestCaseError::fail(format!("{what}: {e} on {path:?}")))?;
-    prop_assert!(
-        close(walked, cost),
-        "{}: the path costs {} but the report says {}",
-        what,
-        walked,
-        cost
-    );
-    for &m in &case.mandatory {
-        prop_assert!(
-            path.contains(&m),
-            "{}: mandatory {} is not on {:?}",
-            what,
-            m,
-            path
-        );
-    }
-    let order: Vec<usize> = report
-        .order
-        .as_ref()
-        .expect("a report with a solution has an order")
-        .iter()
-        .map(|&v| v as usize)
-        .collect();
-    let mut sorted = order.clone();
-    sorted.sort_unstable();
-    let mut want = case.served();
-    want.sort_unstable();
-    prop_assert_eq!(sorted, want, "{}: order {:?}", what, order);
-    let mut rest = path.iter();
-    for m in &order {
-        prop_assert!(
-            rest.any(|v| v == m),
-            "{}: order {:?} is not a subsequence of {:?}",
-            what,
-            order,
-            path
-        );
-    }
-    Ok(cost)
+    case.check_walk(report)
+        .map_err(|e| TestCaseError::fail(format!("{what}: {e}")))
 }
 
 /// Checks an unlimited report against the brute-force optimum.
@@ -411,20 +239,11 @@ fn check_limited(
     Ok(())
 }
 
-/// A random permutation of `1..=k` from `seed` (Fisher–Yates on `common::Rng`).
-fn permutation(k: usize, seed: u64) -> Vec<usize> {
-    let mut rng = Rng::new(seed);
-    let mut p: Vec<usize> = (1..=k).collect();
-    for i in (1..k).rev() {
-        p.swap(i, rng.below(i + 1));
-    }
-    p
-}
-
-/// Checks every bound function at the root and along one random order: each is ≤ the
+/// Checks every bound function at the root and along `order` (of the terminal indices
+/// 1..=k), the 1-tree also warm-started from `lambda`: each is ≤ the
 /// brute-force optimal completion, exact at the leaves, and the 1-tree's completion is
 /// optimal.
-fn check_bounds(case: &Case, seed: u64) -> Result<(), TestCaseError> {
+fn check_bounds(case: &Case, order: &[usize], lambda: &[f64]) -> Result<(), TestCaseError> {
     let served = case.served();
     let k = served.len();
     let terminals: Vec<usize> = std::iter::once(case.start)
@@ -464,13 +283,11 @@ fn check_bounds(case: &Case, seed: u64) -> Result<(), TestCaseError> {
     }
     // What bnb and local search go by, so that they use π and the 1-tree exactly here.
     prop_assert_eq!(c.is_symmetric(), symmetric);
-    let order = permutation(k, seed);
-    let mut rng = Rng::new(seed ^ 0x5eed);
     for depth in 0..=k {
         let v = if depth == 0 { 0 } else { order[depth - 1] };
         let rem = &order[depth..];
         let rem_nodes: Vec<usize> = rem.iter().map(|&r| terminals[r]).collect();
-        let exact = best_completion(&d, terminals[v], &rem_nodes, case.dest);
+        let exact = oracle::completion(&d, terminals[v], &rem_nodes, case.dest);
         let at = format!("v = {v}, rem = {rem:?}, optimal completion {exact}");
         let mut bounds: Vec<(&str, f64)> = vec![
             ("pi_bound_directed", pi_bound_directed(&c, v, rem)),
@@ -481,9 +298,8 @@ fn check_bounds(case: &Case, seed: u64) -> Result<(), TestCaseError> {
             // From zero multipliers at the root; warm-started from arbitrary ones (any
             // λ gives a valid bound) with the early stop at the optimum.
             let mut zero = vec![0.0; c.len()];
-            let mut random: Vec<f64> = (0..c.len())
-                .map(|_| rng.below(2001) as f64 / 20.0 - 50.0)
-                .collect();
+            let mut random = lambda.to_vec();
+            random.resize(c.len(), 0.0);
             let runs = [
                 ("OneTree (root)", &mut zero, f64::INFINITY, true),
                 ("OneTree (warm, ub = optimum)", &mut random, exact, false),
@@ -555,19 +371,19 @@ fn check_bounds(case: &Case, seed: u64) -> Result<(), TestCaseError> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(crate::common::proptest_config(256))]
 
     /// dp = bnb (every lower bound × every bounder) = astar-mst = brute force.
     #[test]
     fn exact_strategies_match_brute_force(case in case()) {
         let inst = case.instance();
-        let optimum = case.brute_force();
-        let dp = run(&inst, "dp", None, None, Limits::NONE);
+        let optimum = brute_force(&case);
+        let dp = run(&inst, "dp", None, None, LIMITS);
         check_exact(&case, &dp, optimum, "dp")?;
         for &lb in LOWER_BOUNDS {
             let mut nearest = None;
             for &b in BOUNDERS {
-                let r = run(&inst, "bnb", Some(lb), Some(b), Limits::NONE);
+                let r = run(&inst, "bnb", Some(lb), Some(b), LIMITS);
                 let what = label(&r, Some(lb));
                 prop_assert_eq!(r.strategy.as_str(), "bnb");
                 prop_assert_eq!(r.bounder.as_str(), b);
@@ -589,20 +405,20 @@ proptest! {
                 }
             }
         }
-        let astar = run(&inst, "astar-mst", None, None, Limits::NONE);
+        let astar = run(&inst, "astar-mst", None, None, LIMITS);
         prop_assert_eq!(astar.strategy.as_str(), "astar-mst");
         check_exact(&case, &astar, optimum, "astar-mst")?;
         #[cfg(feature = "highs")]
         for b in ["none", "local-search"] {
-            let r = run(&inst, "bnc", None, Some(b), Limits::NONE);
+            let r = run(&inst, "bnc", None, Some(b), LIMITS);
             check_exact(&case, &r, optimum, &format!("bnc bounder={b}"))?;
         }
     }
 
     /// Every lower bound ≤ the optimal completion, at the root and along random orders.
     #[test]
-    fn lower_bounds_never_exceed_the_optimal_completion(case in case(), seed in any::<u64>()) {
-        check_bounds(&case, seed)?;
+    fn lower_bounds_never_exceed_the_optimal_completion((case, order, lambda) in bounds_case()) {
+        check_bounds(&case, &order, &lambda)?;
     }
 
     /// Node and time limits: no false proofs, consistent bounds and gaps.
@@ -613,12 +429,12 @@ proptest! {
         kind in 0..3u8,
     ) {
         let limits = match kind {
-            0 => Limits { time: None, nodes: Some(nodes) },
+            0 => node_limit(nodes),
             1 => Limits { time: Some(Duration::ZERO), nodes: None },
             _ => Limits { time: Some(Duration::ZERO), nodes: Some(nodes) },
         };
         let inst = case.instance();
-        let optimum = case.brute_force();
+        let optimum = brute_force(&case);
         for &lb in LOWER_BOUNDS {
             for &b in BOUNDERS {
                 let r = run(&inst, "bnb", Some(lb), Some(b), limits);
@@ -646,7 +462,8 @@ fn fixed_cases() {
             edges: vec![],
             start: 0,
             dest: 0,
-            mandatory: vec![0],
+            mandatory: Some(vec![0]),
+            ..Case::default()
         },
         // Directed triangle: serving 2 before 1 costs a detour.
         Case {
@@ -655,7 +472,8 @@ fn fixed_cases() {
             edges: vec![(0, 1, 1.0), (1, 2, 1.0), (2, 0, 5.0)],
             start: 0,
             dest: 0,
-            mandatory: vec![2, 1],
+            mandatory: Some(vec![2, 1]),
+            ..Case::default()
         },
         // A mandatory node behind a one-way arc: infeasible.
         Case {
@@ -664,7 +482,8 @@ fn fixed_cases() {
             edges: vec![(0, 1, 1.0), (2, 0, 1.0)],
             start: 0,
             dest: 1,
-            mandatory: vec![2],
+            mandatory: Some(vec![2]),
+            ..Case::default()
         },
         // Two components: infeasible with a symmetric closure.
         Case {
@@ -673,7 +492,8 @@ fn fixed_cases() {
             edges: vec![(0, 1, 1.0), (1, 2, 1.0), (3, 4, 0.0)],
             start: 0,
             dest: 2,
-            mandatory: vec![1, 4, 3],
+            mandatory: Some(vec![1, 4, 3]),
+            ..Case::default()
         },
         // One-way links into and out of a two-way pair: every pair of the closure is
         // equal both ways or finite one way only. Not symmetric: π and the 1-tree are
@@ -691,7 +511,8 @@ fn fixed_cases() {
             ],
             start: 0,
             dest: 3,
-            mandatory: vec![1, 2],
+            mandatory: Some(vec![1, 2]),
+            ..Case::default()
         },
         // A one-way chain of zero arcs: the 1-tree, read in one direction only, grew
         // without bound (7·10¹²) while the optimum is 0.
@@ -701,7 +522,8 @@ fn fixed_cases() {
             edges: vec![(3, 4, 0.0), (2, 3, 0.0), (1, 2, 0.0), (0, 1, 0.0)],
             start: 0,
             dest: 4,
-            mandatory: vec![3, 1],
+            mandatory: Some(vec![3, 1]),
+            ..Case::default()
         },
         // Zero-cost cycle, parallel edges, a star where every order but one is dear.
         Case {
@@ -719,33 +541,71 @@ fn fixed_cases() {
             ],
             start: 3,
             dest: 1,
-            mandatory: vec![0, 5, 3, 1, 4],
+            mandatory: Some(vec![0, 5, 3, 1, 4]),
+            ..Case::default()
+        },
+        // Failures the property tests once found (their former generator's
+        // regressions): zero arcs with start and dest among the mandatory nodes, and
+        // zero (±0) arcs beside costs from 9 to 10⁶.
+        Case {
+            n: 5,
+            directed: true,
+            edges: vec![(0, 3, 0.0), (3, 4, 0.0), (4, 2, 0.0)],
+            start: 1,
+            dest: 2,
+            mandatory: Some(vec![3, 2, 0, 4, 1, 4]),
+            ..Case::default()
+        },
+        Case {
+            n: 10,
+            directed: true,
+            edges: vec![
+                (2, 4, 0.0),
+                (0, 2, 0.0),
+                (4, 5, -0.0),
+                (5, 6, 0.0),
+                (2, 4, 15.0),
+                (4, 6, 93.98428064298561),
+                (0, 3, 9.0),
+                (5, 8, -0.0),
+                (0, 9, 9.0),
+                (6, 7, 8.0),
+                (0, 4, 5.0),
+                (4, 9, 0.0),
+                (4, 8, 0.0),
+                (7, 9, 93980.4028489775),
+                (2, 8, 0.0),
+                (4, 7, 45.40253870543916),
+                (7, 9, 43.608745941384825),
+                (3, 9, 55.925261837152725),
+                (0, 2, 556088.6076513432),
+                (0, 6, 0.0),
+                (1, 4, 0.0),
+                (1, 8, 36.49867094557065),
+                (8, 9, 930894.407820982),
+            ],
+            start: 0,
+            dest: 9,
+            mandatory: Some(vec![9, 4, 6, 7]),
+            ..Case::default()
         },
     ];
     for case in &cases {
         let inst = case.instance();
-        let optimum = case.brute_force();
+        let optimum = brute_force(case);
         let fail = |e: TestCaseError| panic!("{case:?}: {e}");
-        check_exact(
-            case,
-            &run(&inst, "dp", None, None, Limits::NONE),
-            optimum,
-            "dp",
-        )
-        .unwrap_or_else(fail);
+        check_exact(case, &run(&inst, "dp", None, None, LIMITS), optimum, "dp")
+            .unwrap_or_else(fail);
         for &lb in LOWER_BOUNDS {
             for &b in BOUNDERS {
-                let r = run(&inst, "bnb", Some(lb), Some(b), Limits::NONE);
+                let r = run(&inst, "bnb", Some(lb), Some(b), LIMITS);
                 check_exact(case, &r, optimum, &label(&r, Some(lb))).unwrap_or_else(fail);
             }
         }
-        let r = run(&inst, "astar-mst", None, None, Limits::NONE);
+        let r = run(&inst, "astar-mst", None, None, LIMITS);
         check_exact(case, &r, optimum, "astar-mst").unwrap_or_else(fail);
         for nodes in [1, 2, 10] {
-            let limits = Limits {
-                time: None,
-                nodes: Some(nodes),
-            };
+            let limits = node_limit(nodes);
             for &lb in LOWER_BOUNDS {
                 for &b in BOUNDERS {
                     let r = run(&inst, "bnb", Some(lb), Some(b), limits);
@@ -753,7 +613,10 @@ fn fixed_cases() {
                 }
             }
         }
-        check_bounds(case, 7).unwrap_or_else(fail);
+        let k = case.served().len();
+        let order: Vec<usize> = (1..=k).rev().collect();
+        let lambda: Vec<f64> = (0..k + 2).map(|i| [-12.5, 0.0, 30.0][i % 3]).collect();
+        check_bounds(case, &order, &lambda).unwrap_or_else(fail);
     }
 }
 
@@ -777,7 +640,8 @@ fn nontrivial_case(seed: u64) -> Case {
         edges,
         start: 0,
         dest: 0,
-        mandatory: (1..=12).collect(),
+        mandatory: Some((1..=12).collect()),
+        ..Case::default()
     }
 }
 
@@ -788,17 +652,14 @@ fn a_node_limit_keeps_the_bounders_incumbent() {
     let inst = case.instance();
     // The optimum by `dp` (12 mandatory nodes are many for the brute force);
     // `exact_strategies_match_brute_force` cross-checks dp on smaller instances.
-    let full = run(&inst, "dp", None, None, Limits::NONE);
+    let full = run(&inst, "dp", None, None, LIMITS);
     assert_eq!(full.status, Status::Optimal);
     let optimum = full.cost.unwrap();
-    let limits = Limits {
-        time: None,
-        nodes: Some(1),
-    };
+    let limits = node_limit(1);
     for &lb in LOWER_BOUNDS {
         if lb != "none" {
             // Without a bound the unlimited search takes seconds; it cannot be short.
-            let unlimited = run(&inst, "bnb", Some(lb), Some("local-search"), Limits::NONE);
+            let unlimited = run(&inst, "bnb", Some(lb), Some("local-search"), LIMITS);
             assert!(close(unlimited.cost.unwrap(), optimum), "{unlimited:?}");
             assert!(
                 unlimited.stats.nodes > 100,

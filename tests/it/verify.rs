@@ -7,7 +7,7 @@ use std::ffi::{OsStr, OsString};
 use std::path::PathBuf;
 
 use copath::{
-    Closure, Instance, Limits, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
+    Closure, Instance, PluginOptions, Result, SearchContext, SearchOutcome, SearchStrategy,
     Solution, Status,
 };
 use copath_generate::{augv_like, random_mandatory};
@@ -235,7 +235,7 @@ fn an_injected_wrong_optimum_is_caught_by_the_cross_check() {
             .unwrap();
         lineup.push(Contender::new(name, s));
     }
-    let honest = copath_tools::verify_instance(&inst, &lineup, None, Limits::NONE);
+    let honest = copath_tools::verify_instance(&inst, &lineup, None, crate::common::LIMITS);
     assert_eq!(
         honest.verdict,
         Verdict::Agree {
@@ -249,7 +249,7 @@ fn an_injected_wrong_optimum_is_caught_by_the_cross_check() {
         "test-wrong",
         Box::new(ClaimsIndexOrderIsOptimal),
     ));
-    let check = copath_tools::verify_instance(&inst, &lineup, None, Limits::NONE);
+    let check = copath_tools::verify_instance(&inst, &lineup, None, crate::common::LIMITS);
     let table = check.to_table();
     match &check.verdict {
         Verdict::Disagree(problems) => {
@@ -267,7 +267,7 @@ fn a_tampered_report_is_caught() {
     let dp = registry()
         .build_strategy("dp", &PluginOptions::new())
         .unwrap();
-    let report = copath::solve(&inst, dp.as_ref(), None, Limits::NONE).unwrap();
+    let report = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
     let row = |label: &str, outcome: Outcome| CheckRow {
         label: label.into(),
         outcome,
