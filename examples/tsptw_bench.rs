@@ -161,10 +161,7 @@ fn main() -> anyhow::Result<()> {
                         let cell = &mut cells[i];
                         cell.runs += 1;
                         cell.ms += t0.elapsed().as_secs_f64() * 1e3;
-                        #[allow(clippy::cast_precision_loss)]
-                        {
-                            cell.nodes += r.stats.nodes as f64;
-                        }
+                        cell.nodes += r.stats.nodes as f64;
                         if matches!(r.status, Status::Optimal | Status::Infeasible) {
                             cell.proved += 1;
                             proofs.push((label.to_string(), r.status, r.cost));

@@ -543,9 +543,7 @@ pub fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }
-    #[allow(clippy::cast_possible_truncation)]
     let magnitude = x.abs().log10().floor() as i64;
-    #[allow(clippy::cast_possible_wrap, clippy::cast_sign_loss)]
     let decimals = (digits as i64 - 1 - magnitude).max(0) as usize;
     format!("{x:.decimals$}")
 }
@@ -591,7 +589,6 @@ impl Summary {
                 _ => {}
             }
             if r.finished() {
-                #[allow(clippy::cast_precision_loss)]
                 let nodes = r.nodes as f64;
                 let s = &mut sums[i][j];
                 s.0 += nodes;
@@ -602,7 +599,6 @@ impl Summary {
         for (row, srow) in cells.iter_mut().zip(&sums) {
             for (c, &(nodes, ms, k)) in row.iter_mut().zip(srow) {
                 if k > 0 {
-                    #[allow(clippy::cast_precision_loss)]
                     let k = k as f64;
                     c.mean_nodes = Some(nodes / k);
                     c.mean_ms = Some(ms / k);
@@ -676,7 +672,6 @@ impl Summary {
             .iter()
             .enumerate()
             .map(|(j, label)| {
-                #[allow(clippy::cast_precision_loss)]
                 let x = |i: usize| self.sizes[i] as f64;
                 crate::plot::Series {
                     label: label.clone(),

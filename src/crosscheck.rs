@@ -367,7 +367,6 @@ pub fn compare(rows: &[CheckRow]) -> Verdict {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use copath_framework::Stats;

@@ -141,7 +141,6 @@ pub fn is_dense(g: &Graph) -> bool {
 
 /// `n` points on a circle.
 fn circle(n: usize) -> Vec<[f64; 2]> {
-    #[allow(clippy::cast_precision_loss)]
     (0..n)
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / n.max(1) as f64;
@@ -157,7 +156,6 @@ fn distances(g: &Graph) -> Vec<f64> {
     let n = g.node_count();
     let mut d = vec![f64::INFINITY; n * n];
     let mut dij = Dijkstra::new(n);
-    #[allow(clippy::cast_possible_truncation)]
     for s in 0..n {
         dij.run(g, s as NodeId, &[]);
         for t in 0..n {
@@ -187,7 +185,6 @@ fn distances(g: &Graph) -> Vec<f64> {
 /// Classical MDS (Torgerson): the top two eigenvectors of the double-centred squared
 /// distances, by power iteration from a fixed start.
 fn classical_mds(d: &[f64], n: usize) -> Vec<[f64; 2]> {
-    #[allow(clippy::cast_precision_loss)]
     let nf = n as f64;
     let sq: Vec<f64> = d.iter().map(|v| v * v).collect();
     let row: Vec<f64> = (0..n)
@@ -389,7 +386,6 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     let draw_arcs = !dense && g.arc_count() <= MAX_DRAWN_ARCS;
     s.push_str("<g id=\"edges\" stroke=\"#b8b8b8\" stroke-width=\"1.2\">\n");
     if draw_arcs {
-        #[allow(clippy::cast_possible_truncation)]
         for u in 0..n as NodeId {
             for &v in g.neighbors(u) {
                 if g.is_directed() || u < v {
@@ -450,7 +446,6 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     // A node's label: its name when the graph has one, else its id.
     let label = |u: NodeId| g.name(u).map_or_else(|| u.to_string(), escape);
     s.push_str("<g id=\"nodes\" font-size=\"10\" text-anchor=\"middle\">\n");
-    #[allow(clippy::cast_possible_truncation)]
     for u in 0..n as NodeId {
         let special = u == problem.start() || u == problem.dest() || mandatory.contains(&u);
         if special || (n > MAX_DRAWN_NODES && !on_path.contains(&u)) {

@@ -193,7 +193,6 @@ fn pairs(g: &Graph, plan: &Plan) -> Result<Vec<(NodeId, NodeId)>> {
                         "no connected pair found in 100 tries per pair: is the graph disconnected?",
                     ));
                 }
-                #[allow(clippy::cast_possible_truncation)]
                 let (s, t) = (rng.below(n) as NodeId, rng.below(n) as NodeId);
                 if s != t && reachable(g, s)[t as usize] {
                     out.push((s, t));

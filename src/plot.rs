@@ -168,7 +168,6 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if !(lo > 0.0 && hi > lo) {
         return Vec::new();
     }
-    #[allow(clippy::cast_possible_truncation)]
     let (d0, d1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
     let decades = d1 - d0;
     let steps: &[f64] = if decades <= 3 {
@@ -225,7 +224,6 @@ fn draw<DB: DrawingBackend>(
             String::new()
         }
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let x_count = ((xr.end - xr.start).round() as usize + 1).clamp(2, 30);
     // The two axis types differ, so the common body is a macro rather than a closure.
     macro_rules! body {

@@ -122,7 +122,6 @@ impl Dijkstra {
         self.touched.push(source);
         self.heap.push(Reverse(entry(0.0, source)));
         while let Some(Reverse(e)) = self.heap.pop() {
-            #[allow(clippy::cast_possible_truncation)]
             let (key, u) = ((e >> 32) as u64, e as NodeId);
             let ui = u as usize;
             // Distances only fall, and each push is strictly lower, so the entry

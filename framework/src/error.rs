@@ -316,7 +316,6 @@ fn decode_text(mut bytes: Vec<u8>, path: &std::path::Path) -> Result<String> {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

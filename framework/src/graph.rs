@@ -297,7 +297,6 @@ impl GraphBuilder {
             }
         }
         check_cost(cost).map_err(|m| Error::invalid(format!("edge {from}->{to} cost"), m))?;
-        #[allow(clippy::cast_possible_truncation)]
         self.push_unchecked(from as NodeId, to as NodeId, cost);
         Ok(())
     }
@@ -435,7 +434,6 @@ pub fn check_cost(cost: f64) -> std::result::Result<(), String> {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

@@ -112,7 +112,6 @@ fn entry(dist: f64, node: NodeId) -> u128 {
 }
 
 #[inline]
-#[allow(clippy::cast_possible_truncation)]
 fn unpack(e: u128) -> (f64, NodeId) {
     (f64::from_bits((e >> 32) as u64), e as NodeId)
 }
@@ -197,7 +196,6 @@ impl Search {
             }
             space.push((u, d));
             for e in arcs.range(u) {
-                #[allow(clippy::cast_possible_truncation)]
                 self.relax(arcs.other[e], d + arcs.cost[e], u, e as u32);
             }
         }
@@ -254,7 +252,6 @@ impl Contraction {
         }
     }
 
-    #[allow(clippy::cast_possible_wrap)]
     fn priority(&mut self, v: NodeId, scratch: &mut Vec<(NodeId, NodeId, f64)>) -> i64 {
         self.shortcuts(v, SIMULATE_SETTLE_LIMIT, scratch);
         let removed = (self.out[v as usize].len() + self.inn[v as usize].len()) as i64;

@@ -188,7 +188,6 @@ impl GraphCache {
 fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
     let n = g.node_count();
     if id < n as u64 {
-        #[allow(clippy::cast_possible_truncation)]
         Ok(id as NodeId)
     } else {
         Err(Error::invalid(field, crate::graph::out_of_range(id, n)))

@@ -64,7 +64,6 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
         .parse()
         .map_err(|_| bad("not a node id, `osm:ID`, `name:NAME`, `@LAT,LON` or `@X,Y`".into()))?;
     if id < g.node_count() as u64 {
-        #[allow(clippy::cast_possible_truncation)]
         Ok(id as NodeId)
     } else {
         Err(bad(format!(
@@ -124,10 +123,7 @@ fn nearest(xy: &[[f64; 2]], dist: impl Fn([f64; 2]) -> f64) -> (NodeId, f64) {
     for (u, &q) in xy.iter().enumerate() {
         let d = dist(q);
         if d < best.1 {
-            #[allow(clippy::cast_possible_truncation)]
-            {
-                best = (u as NodeId, d);
-            }
+            best = (u as NodeId, d);
         }
     }
     best

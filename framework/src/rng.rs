@@ -96,7 +96,6 @@ impl Rng {
             return 0;
         }
         let mut m = u128::from(self.next_u64()) * u128::from(n);
-        #[allow(clippy::cast_possible_truncation)]
         let mut low = m as u64;
         if low < n {
             // 2^64 mod n: the lowest `threshold` values of `low` would over-represent
@@ -104,23 +103,16 @@ impl Rng {
             let threshold = n.wrapping_neg() % n;
             while low < threshold {
                 m = u128::from(self.next_u64()) * u128::from(n);
-                #[allow(clippy::cast_possible_truncation)]
-                {
-                    low = m as u64;
-                }
+                low = m as u64;
             }
         }
-        #[allow(clippy::cast_possible_truncation)]
-        {
-            (m >> 64) as usize
-        }
+        (m >> 64) as usize
     }
 
     /// A uniform float in `[0, 1)`: the top 53 bits of [`Rng::next_u64`] over 2⁵³,
     /// so every value is exact and the same everywhere.
     #[inline]
     pub fn unit_f64(&mut self) -> f64 {
-        #[allow(clippy::cast_precision_loss)]
         let top = (self.next_u64() >> 11) as f64;
         top * (1.0 / (1u64 << 53) as f64)
     }

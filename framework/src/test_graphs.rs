@@ -10,7 +10,6 @@ pub(crate) fn grid(n: usize, seed: u64) -> Graph {
     let mut rng = Rng::new(seed);
     let w = (1..).find(|w| w * w >= n).unwrap_or(1);
     let mut b = GraphBuilder::new(n, false);
-    #[allow(clippy::cast_precision_loss)]
     for u in 0..n {
         b.set_coords(u, (u % w) as f64 * 100.0, (u / w) as f64 * 100.0);
     }

@@ -57,11 +57,6 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Integer square root, rounded up: the least `w` with `w * w >= n`.
 fn ceil_sqrt(n: usize) -> usize {
-    #[allow(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        clippy::cast_precision_loss
-    )]
     let mut w = (n as f64).sqrt() as usize;
     // Correct the float estimate exactly, so the result never depends on rounding.
     while w * w > n {
@@ -105,7 +100,6 @@ impl<'a> PointGrid<'a> {
         } else {
             (hi[0] - lo[0]).max(hi[1] - lo[1])
         };
-        #[allow(clippy::cast_precision_loss)]
         let cell = if extent > 0.0 {
             extent / side as f64
         } else {
@@ -130,10 +124,7 @@ impl<'a> PointGrid<'a> {
         }
         let mut fill = grid.start.clone();
         for (i, &c) in cells.iter().enumerate() {
-            #[allow(clippy::cast_possible_truncation)]
-            {
-                grid.items[fill[c] as usize] = i as u32;
-            }
+            grid.items[fill[c] as usize] = i as u32;
             fill[c] += 1;
         }
         grid.at = grid.items.iter().map(|&i| points[i as usize]).collect();
@@ -142,7 +133,6 @@ impl<'a> PointGrid<'a> {
 
     fn cell_xy(&self, p: [f64; 2]) -> (usize, usize) {
         let f = |a: usize| {
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             let c = ((p[a] - self.origin[a]) / self.cell).max(0.0) as usize;
             c.min(self.side - 1)
         };
@@ -164,7 +154,6 @@ impl<'a> PointGrid<'a> {
         }
         let mut cell = |x: isize, y: isize| {
             if (0..side).contains(&x) && (0..side).contains(&y) {
-                #[allow(clippy::cast_sign_loss)]
                 let c = (y * side + x) as usize;
                 let range = self.start[c] as usize..self.start[c + 1] as usize;
                 for (&j, &q) in self.items[range.clone()].iter().zip(&self.at[range]) {
@@ -210,7 +199,6 @@ impl<'a> PointGrid<'a> {
                 out.select_nth_unstable_by(k - 1, by_dist);
                 out.truncate(k);
                 // Every point beyond ring r is at least r cells away.
-                #[allow(clippy::cast_precision_loss)]
                 let reach = r as f64 * self.cell;
                 if out[k - 1].0 <= reach * reach {
                     break;
@@ -238,7 +226,6 @@ impl<'a> PointGrid<'a> {
             if !inside {
                 break;
             }
-            #[allow(clippy::cast_precision_loss)]
             let reach = r as f64 * self.cell;
             if best.is_some_and(|b| b.0 <= reach * reach) {
                 break;
@@ -265,7 +252,6 @@ fn connect_components(points: &[[f64; 2]], edges: &mut Vec<(u32, u32)>) {
         // Components by root, members ascending, listed by their smallest member.
         let mut members: Vec<Vec<u32>> = Vec::new();
         let mut slot = vec![u32::MAX; n];
-        #[allow(clippy::cast_possible_truncation)]
         for u in 0..n as u32 {
             let r = sets.find_mut(u) as usize;
             if slot[r] == u32::MAX {
@@ -348,7 +334,6 @@ pub const SQUARE_SIDE: f64 = 1000.0;
 pub fn road_like(n: usize, seed: u64) -> Graph {
     let mut rng = Rng::new(seed);
     let w = ceil_sqrt(n).max(1);
-    #[allow(clippy::cast_precision_loss)]
     let points: Vec<[f64; 2]> = (0..n)
         .map(|u| {
             let (r, c) = ((u / w) as f64, (u % w) as f64);
@@ -429,7 +414,6 @@ pub fn grid(n: usize, seed: u64) -> Graph {
     let lw = w / TERRAIN_BLOCK + 2;
     let lh = rows / TERRAIN_BLOCK + 2;
     let lattice: Vec<f64> = (0..lw * lh).map(|_| rng.unit_f64()).collect();
-    #[allow(clippy::cast_precision_loss)]
     let factor: Vec<f64> = (0..n)
         .map(|u| {
             let (r, c) = (u / w, u % w);
@@ -444,7 +428,6 @@ pub fn grid(n: usize, seed: u64) -> Graph {
         })
         .collect();
     let mut b = GraphBuilder::new(n, false);
-    #[allow(clippy::cast_precision_loss)]
     for u in 0..n {
         b.set_coords(
             u,
@@ -455,7 +438,6 @@ pub fn grid(n: usize, seed: u64) -> Graph {
     b.reserve(2 * n);
     let edge = |b: &mut GraphBuilder, u: usize, v: usize, rng: &mut Rng| {
         let cost = GRID_SPACING * 0.5 * (factor[u] + factor[v]) * rng.range_f64(1.0, 1.1);
-        #[allow(clippy::cast_possible_truncation)]
         add(b, u as u32, v as u32, cost);
     };
     for u in 0..n {
@@ -546,7 +528,6 @@ pub fn geometric(n: usize, k: usize, seed: u64) -> Graph {
 /// ```
 pub fn augv_like(n: usize, seed: u64) -> Graph {
     let mut rng = Rng::new(seed);
-    #[allow(clippy::cast_precision_loss)]
     let min_sep = 0.5 * SQUARE_SIDE / (n.max(1) as f64).sqrt();
     let mut points: Vec<[f64; 2]> = Vec::with_capacity(n);
     while points.len() < n {
@@ -564,7 +545,6 @@ pub fn augv_like(n: usize, seed: u64) -> Graph {
     let grid = PointGrid::new(&points);
     let mut edges = Vec::with_capacity(3 * n);
     let mut near = Vec::new();
-    #[allow(clippy::cast_possible_truncation)]
     for i in 0..n as u32 {
         grid.nearest(i, 3, &mut near);
         let take = if rng.chance(0.35) { 3 } else { 2 };
@@ -616,7 +596,6 @@ pub fn random_mandatory(
         let mut chosen = std::collections::HashSet::with_capacity(k);
         let mut out = Vec::with_capacity(k);
         while out.len() < k {
-            #[allow(clippy::cast_possible_truncation)]
             let u = rng.below(n) as NodeId;
             if !excluded(u) && chosen.insert(u) {
                 out.push(u);
@@ -624,7 +603,6 @@ pub fn random_mandatory(
         }
         out
     } else {
-        #[allow(clippy::cast_possible_truncation)]
         let mut all: Vec<NodeId> = (0..n as NodeId).filter(|&u| !excluded(u)).collect();
         rng.shuffle(&mut all);
         all.truncate(k);
@@ -883,7 +861,6 @@ pub fn far_pairs(g: &Graph, fraction: f64) -> Vec<(NodeId, NodeId)> {
     }
     // Longest first; ties in a fixed order so the result is deterministic.
     pairs.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.1, a.2).cmp(&(b.1, b.2))));
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let keep = ((pairs.len() as f64 * fraction.clamp(0.0, 1.0)) as usize).max(1);
     pairs.truncate(keep);
     pairs.into_iter().map(|(_, s, t)| (s, t)).collect()

@@ -179,7 +179,6 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
         "data   [{elapsed_precise}] {bar:40} {human_pos}/{human_len} states ({per_sec}, eta {eta})",
     );
     let stop = AtomicBool::new(false);
-    #[allow(clippy::cast_possible_truncation)]
     let runs: Vec<Run> = (0..n as NodeId)
         .into_par_iter()
         .map(|d| backwards(&reversed, d, share, deadline, &stop, &bar))
@@ -227,7 +226,6 @@ fn key(node: u8, set: u64) -> u128 {
 
 /// Backwards Dijkstra from `F_d`. `reversed` holds, for each node `s`, its in-arcs
 /// `s' → s` as out-arcs `s → s'`.
-#[allow(clippy::cast_possible_truncation)]
 fn backwards(
     reversed: &Graph,
     d: NodeId,
@@ -355,7 +353,6 @@ fn backwards(
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
     use copath_framework::GraphBuilder;

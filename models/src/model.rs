@@ -210,7 +210,6 @@ pub fn normalized_adjacency(graph: &Graph) -> Vec<f32> {
     let mut a = vec![0u8; n * n];
     for u in 0..n {
         a[u * n + u] = 1;
-        #[allow(clippy::cast_possible_truncation)]
         for &v in graph.neighbors(u as NodeId) {
             let v = v as usize;
             a[u * n + v] = 1;
@@ -231,10 +230,7 @@ pub fn normalized_adjacency(graph: &Graph) -> Vec<f32> {
     for u in 0..n {
         for v in 0..n {
             if a[u * n + v] != 0 {
-                #[allow(clippy::cast_possible_truncation)]
-                {
-                    out[u * n + v] = (1.0 / (deg[u] * deg[v]).sqrt()) as f32;
-                }
+                out[u * n + v] = (1.0 / (deg[u] * deg[v]).sqrt()) as f32;
             }
         }
     }
@@ -346,14 +342,10 @@ impl GcnModel {
                 let mut w = vec![0f32; p.input * p.output];
                 for j in 0..p.output {
                     for c in 0..p.input {
-                        #[allow(clippy::cast_possible_truncation)]
-                        {
-                            w[c * p.output + j] =
-                                (f64::from(p.weight[j * p.input + c]) * scale[j]) as f32;
-                        }
+                        w[c * p.output + j] =
+                            (f64::from(p.weight[j * p.input + c]) * scale[j]) as f32;
                     }
                 }
-                #[allow(clippy::cast_possible_truncation)]
                 let b = (0..p.output)
                     .map(|j| (f64::from(p.bn_bias[j]) - f64::from(p.bn_mean[j]) * scale[j]) as f32)
                     .collect();
@@ -392,9 +384,7 @@ impl GcnModel {
         let n = graph.node_count();
         let h = hyper.hidden;
         let mut uniform = |len: usize, fan_in: usize| -> Vec<f32> {
-            #[allow(clippy::cast_precision_loss)]
             let bound = 1.0 / (fan_in.max(1) as f64).sqrt();
-            #[allow(clippy::cast_possible_truncation)]
             (0..len)
                 .map(|_| rng.range_f64(-bound, bound) as f32)
                 .collect()
@@ -903,7 +893,6 @@ fn parse_meta<'a>(path: &Path, bytes: &'a [u8]) -> Result<(ModelMeta, SafeTensor
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 
@@ -926,7 +915,6 @@ mod tests {
         let mut reused = Scratch::default();
         let mut rng = copath_framework::rng::Rng::new(4);
         for _ in 0..200 {
-            #[allow(clippy::cast_possible_truncation)]
             let (s, d) = (rng.below(20) as NodeId, rng.below(20) as NodeId);
             let set = rng.next_u64() & ((1 << 20) - 1) & !(1 << s) & !(1 << d);
             let a = m.logits(&mut reused, s, d, set, &[]);

@@ -25,7 +25,6 @@ use crate::model::{
 
 /// Sets libtorch's intra-op thread count (see [`TrainConfig::threads`]).
 pub fn set_threads(n: usize) {
-    #[allow(clippy::cast_possible_truncation, clippy::cast_possible_wrap)]
     tch::set_num_threads(n.clamp(1, 1024) as i32);
 }
 
@@ -431,7 +430,6 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut rng = Rng::new(config.seed);
     let mut order: Vec<usize> = (0..dataset.samples.len()).collect();
     rng.shuffle(&mut order);
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let n_val = ((order.len() as f64 * config.val_fraction.clamp(0.0, 0.5)).round() as usize)
         .clamp(1, config.max_val.max(1))
         .min(order.len() - 1);
@@ -439,11 +437,8 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
     let mut train_set: Vec<Sample> = order[n_val..].iter().map(|&i| dataset.samples[i]).collect();
     let baseline = val.iter().map(|s| 1.0 / s.size() as f64).sum::<f64>() / val.len() as f64;
 
-    #[allow(clippy::cast_possible_wrap, clippy::cast_possible_truncation)]
-    {
-        tch::set_num_threads(config.threads.max(1) as i32);
-        tch::manual_seed(config.seed as i64);
-    }
+    tch::set_num_threads(config.threads.max(1) as i32);
+    tch::manual_seed(config.seed as i64);
     let vs = nn::VarStore::new(Device::Cpu);
     let adj = crate::model::normalized_adjacency(graph);
     let net = Net::new(&vs.root(), &adj, n, c, hyper);
@@ -583,7 +578,6 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

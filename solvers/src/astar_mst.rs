@@ -112,7 +112,6 @@ impl SearchStrategy for AStarMst {
         Ok(())
     }
 
-    #[allow(clippy::too_many_lines)]
     fn solve(&self, ctx: &SearchContext<'_>) -> Result<SearchOutcome> {
         let p = ctx.problem;
         let c = ctx.closure()?;

@@ -265,7 +265,6 @@ impl Search<'_> {
             .then_some(next)
     }
 
-    #[allow(clippy::too_many_arguments)]
     /// `RES`: whether the problem has resources; a separate instance of the search
     /// without them keeps the plain search free of every resource check.
     fn dfs<const RES: bool>(

@@ -115,11 +115,11 @@ fn check_lineup(c: &Case) -> Result<(), TestCaseError> {
         let b = registry().build_bounder(bounder, &o).unwrap();
         let r = copath::solve(&inst, s.as_ref(), Some(b.as_ref()), LIMITS)
             .map_err(|e| TestCaseError::fail(format!("{name} {opts:?}: {e}")))?;
-        check(&c, optimum, &format!("{name} {opts:?}"), &r)?;
+        check(c, optimum, &format!("{name} {opts:?}"), &r)?;
     }
     for m in milp_variants() {
         let r = solve_with(&inst, &m)?;
-        check(&c, optimum, &milp_label(&m), &r)?;
+        check(c, optimum, &milp_label(&m), &r)?;
     }
     Ok(())
 }

@@ -183,7 +183,6 @@ pub fn from_bytes(bytes: &[u8], path: &Path) -> Result<Graph> {
             }
             check_cost(c).map_err(|msg| bad(format!("arc {e} of node {u}: {msg}")))?;
             prev = Some(v);
-            #[allow(clippy::cast_possible_truncation)]
             arcs.push((u as NodeId, v, c));
         }
     }

@@ -87,7 +87,6 @@ pub fn parse(gr: &str, gr_path: &Path, co: Option<(&str, &Path)>) -> Result<Grap
                         "problem line declares 0 nodes; a graph needs at least one".into(),
                     ));
                 }
-                #[allow(clippy::cast_possible_truncation)] // both checked above
                 let (n, m) = (n as usize, m as usize);
                 declared_arcs = m;
                 let mut b = GraphBuilder::new(n, true);
@@ -180,7 +179,6 @@ pub fn parse(gr: &str, gr_path: &Path, co: Option<(&str, &Path)>) -> Result<Grap
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

@@ -226,7 +226,6 @@ fn strict_values<'de, D: Deserializer<'de>>(
 /// a graph of millions of edges allocates no field names.
 fn id_field(field: impl FnOnce() -> String, id: u64, n: usize) -> Result<usize> {
     if id < n as u64 {
-        #[allow(clippy::cast_possible_truncation)]
         Ok(id as usize)
     } else {
         Err(Error::invalid(field(), out_of_range(id, n)))
@@ -297,9 +296,7 @@ impl JsonGraph {
                 id: u as u64,
                 x: coords.map(|c| c[u][0]),
                 y: coords.map(|c| c[u][1]),
-                #[allow(clippy::cast_possible_truncation)]
                 name: g.name(u as NodeId).map(str::to_string),
-                #[allow(clippy::cast_possible_truncation)]
                 osm_id: g.osm_id(u as NodeId),
             })
             .collect();
@@ -363,11 +360,9 @@ pub fn write_graph<W: std::io::Write>(g: &Graph, mut out: W) -> std::io::Result<
             out.write_all(b", \"y\": ")?;
             json(&mut out, &c[u][1])?;
         }
-        #[allow(clippy::cast_possible_truncation)]
         if let Some(osm) = g.osm_id(u as NodeId) {
             write!(out, ", \"osm_id\": {osm}")?;
         }
-        #[allow(clippy::cast_possible_truncation)]
         if let Some(name) = g.name(u as NodeId) {
             out.write_all(b", \"name\": ")?;
             json(&mut out, name)?;
@@ -409,7 +404,6 @@ pub(crate) fn json_error(path: &std::path::Path, e: &serde_json::Error) -> Error
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

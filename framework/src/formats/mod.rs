@@ -341,7 +341,6 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

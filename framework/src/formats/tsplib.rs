@@ -181,7 +181,6 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
                         ),
                     ));
                 }
-                #[allow(clippy::cast_possible_truncation)] // at most MAX_DIMENSION
                 let d = d as usize;
                 dimension = Some(d);
             }
@@ -422,7 +421,6 @@ pub fn parse(text: &str, path: &Path) -> Result<Tsplib> {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 

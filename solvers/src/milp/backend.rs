@@ -224,7 +224,6 @@ pub(crate) fn solve(
         message,
     };
     // good_lp takes the gap as f32; a tiny positive gap rounds to a tiny f32, never up.
-    #[allow(clippy::cast_possible_truncation)]
     let gap = mip_gap as f32;
     let objective_of = |values: &[f64]| -> f64 {
         values
@@ -327,7 +326,6 @@ fn proof_of(status: SolutionStatus) -> Proof {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -178,7 +178,6 @@ impl Model {
                 }
             }
         }
-        #[allow(clippy::cast_precision_loss)]
         let rhs = (members.len() - 1) as f64;
         self.lp.add_row(terms, Sense::Le, rhs);
     }
@@ -301,7 +300,6 @@ fn excluded(ord: &Ordering, i: usize, j: usize, k: usize) -> bool {
 fn add_positions(lp: &mut LinearModel, column: &[usize], t: usize, ord: &Ordering) {
     let k = t - 2;
     let dest = k + 1;
-    #[allow(clippy::cast_precision_loss)]
     let f = |x: usize| x as f64;
     let mut u = vec![NO_COLUMN; t];
     for (i, ui) in u.iter_mut().enumerate().take(k + 1).skip(1) {
@@ -563,7 +561,6 @@ fn solve_with(
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -242,7 +242,6 @@ impl Layered {
         stops.push(problem.dest());
         let mut path = vec![problem.start()];
         for (l, xl) in self.x.iter().enumerate() {
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             let counts: Vec<u32> = xl
                 .iter()
                 .map(|&c| {
@@ -272,7 +271,6 @@ impl Layered {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use std::sync::Arc;
 

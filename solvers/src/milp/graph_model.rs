@@ -103,7 +103,6 @@ fn build(problem: &Problem, arcs: Vec<Arc3>) -> Model {
     let n = problem.graph().node_count();
     let (s, t) = (problem.start(), problem.dest());
     let k = problem.mandatory().len();
-    #[allow(clippy::cast_precision_loss)]
     let kf = k as f64;
     let mut lp = LinearModel::default();
     let x: Vec<usize> = arcs
@@ -243,7 +242,6 @@ pub(crate) fn solve(
         Ok(solved) => solved,
         Err(ended) => return Ok(ended),
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let counts: Vec<u32> = values[..model.arcs.len()]
         .iter()
         .map(|&v| v.round().max(0.0) as u32)
@@ -352,7 +350,6 @@ fn outcome(
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

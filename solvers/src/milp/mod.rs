@@ -283,7 +283,6 @@ copath_framework::inventory::submit! {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
