@@ -273,6 +273,91 @@ fn too_large_for_a_formulation_is_a_clear_error_not_a_hang() {
     ]);
 }
 
+/// A ring of 30 nodes with chords and 6 mandatory nodes, with or without a chain of
+/// precedence pairs among them: (6 + 1) layers of about 150 arcs is over microlp's
+/// layered guard, while the plain graph model (arcs x (|M| + 1) the same, under its
+/// own guard) takes the instance without pairs.
+fn ring_with_chain(pairs: bool) -> serde_json::Value {
+    let n = 30;
+    let mut edges: Vec<(usize, usize, f64)> = (0..n).map(|u| (u, (u + 1) % n, 3.0)).collect();
+    edges.extend(
+        (0..n)
+            .map(|u| (u, (u * 7 + 3) % n, 5.0))
+            .filter(|e| e.0 != e.1),
+    );
+    edges.extend(
+        (0..n)
+            .map(|u| (u, (u * 11 + 5) % n, 8.0))
+            .filter(|e| e.0 != e.1),
+    );
+    let mandatory = [4, 9, 14, 19, 24, 27];
+    let mut v = instance_json(n, false, &edges, 0, 1, Some(&mandatory));
+    if pairs {
+        let chain: Vec<[usize; 2]> = mandatory.windows(2).map(|w| [w[0], w[1]]).collect();
+        v["constraints"]
+            .as_array_mut()
+            .unwrap()
+            .push(serde_json::json!({"type": "precedence", "pairs": chain}));
+    }
+    v
+}
+
+#[test]
+fn a_layered_model_over_microlps_guard_is_a_clear_error_not_a_hang() {
+    let read = |v: &serde_json::Value| {
+        Instance::from_json_str(&v.to_string(), std::path::Path::new("ring.json")).unwrap()
+    };
+    let graph = Milp::new(Formulation::Graph, Backend::Microlp);
+    let inst = read(&ring_with_chain(true));
+    match copath::solve(&inst, &graph, None, LIMITS) {
+        Err(e @ Error::TooLarge { .. }) => {
+            let msg = e.to_string();
+            for needle in [
+                "precedence pairs",
+                "layered",
+                "usable arcs",
+                "|M| = 6",
+                &format!(
+                    "<= {}",
+                    copath::solvers::milp::GRAPH_LAYERED_MAX_SIZE_MICROLP
+                ),
+                "formulation=closure",
+            ] {
+                assert!(msg.contains(needle), "{needle:?} not in {msg}");
+            }
+        }
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+    // The closure formulation takes it; without the pairs the plain graph model does.
+    let closure = run(
+        &Milp::new(Formulation::Closure, Backend::Microlp),
+        &inst,
+        LIMITS,
+    );
+    assert_eq!(closure.status, Status::Optimal, "{closure:?}");
+    let plain = run(&graph, &read(&ring_with_chain(false)), LIMITS);
+    assert_eq!(plain.status, Status::Optimal, "{plain:?}");
+    // Through the CLI: bad input (exit 3) with the message, nothing on stdout.
+    let dir = tempdir();
+    write_json(dir.path(), "ring.json", &ring_with_chain(true));
+    let run = copath_in(
+        dir.path(),
+        [
+            "solve",
+            "--strategy",
+            "milp",
+            "--option",
+            "formulation=graph",
+            "--option",
+            "backend=microlp",
+            "ring.json",
+        ],
+    );
+    run.assert_code(exit::BAD_INPUT).assert_no_panic();
+    assert!(run.stdout.is_empty(), "{run:#?}");
+    run.assert_stderr_has(&["ring.json", "layered", "formulation=closure"]);
+}
+
 #[test]
 fn library_reports_too_large_for_every_backend() {
     // A 50 000-node graph with 10 mandatory nodes: over every graph-formulation limit.

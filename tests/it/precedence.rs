@@ -6,7 +6,7 @@ use std::ffi::OsStr;
 use std::path::Path;
 
 use copath::solvers::milp::{Backend, Formulation, Milp};
-use copath::{Instance, PluginOptions, SearchStrategy, SolveReport, Status};
+use copath::{Error, Instance, PluginOptions, SolveReport, Status};
 use proptest::prelude::*;
 
 use crate::common::cases::{self, Among, Case, Costs, Edge, GraphSpec};
@@ -83,9 +83,19 @@ fn check(c: &Case, optimum: Option<f64>, who: &str, r: &SolveReport) -> Result<(
     Ok(())
 }
 
-fn solve_with(inst: &Instance, m: &Milp) -> Result<SolveReport, TestCaseError> {
-    copath::solve(inst, m, None, LIMITS)
-        .map_err(|e| TestCaseError::fail(format!("{}: {e}", milp_label(m))))
+/// Solves `inst` with a milp variant; `None` when the graph formulation on microlp
+/// refuses the layered model as over its guard (`GRAPH_LAYERED_MAX_SIZE_MICROLP`).
+fn solve_with(inst: &Instance, m: &Milp) -> Result<Option<SolveReport>, TestCaseError> {
+    match copath::solve(inst, m, None, LIMITS) {
+        Ok(r) => Ok(Some(r)),
+        Err(Error::TooLarge { message, .. })
+            if (m.formulation(), m.backend()) == (Formulation::Graph, Backend::Microlp)
+                && message.contains("layered") =>
+        {
+            Ok(None)
+        }
+        Err(e) => Err(TestCaseError::fail(format!("{}: {e}", milp_label(m)))),
+    }
 }
 
 fn milp_label(m: &Milp) -> String {
@@ -118,8 +128,9 @@ fn check_lineup(c: &Case) -> Result<(), TestCaseError> {
         check(c, optimum, &format!("{name} {opts:?}"), &r)?;
     }
     for m in milp_variants() {
-        let r = solve_with(&inst, &m)?;
-        check(c, optimum, &milp_label(&m), &r)?;
+        if let Some(r) = solve_with(&inst, &m)? {
+            check(c, optimum, &milp_label(&m), &r)?;
+        }
     }
     Ok(())
 }
@@ -222,8 +233,9 @@ proptest! {
         let r = copath::solve(&inst, dp.as_ref(), None, LIMITS).unwrap();
         check(&c, optimum, "dp", &r)?;
         for m in milp_variants() {
-            let r = solve_with(&inst, &m)?;
-            check(&c, optimum, &milp_label(&m), &r)?;
+            if let Some(r) = solve_with(&inst, &m)? {
+                check(&c, optimum, &milp_label(&m), &r)?;
+            }
         }
     }
 }
@@ -272,21 +284,20 @@ fn check_ordered(c: &Case) -> Result<(), TestCaseError> {
     cs.push(serde_json::json!({"type": "ordered", "nodes": seq}));
     let inst = Instance::from_json_str(&v.to_string(), Path::new("o.json")).unwrap();
     let optimum = c.optimum();
-    let mut lineup: Vec<(String, Box<dyn SearchStrategy>)> = ["dp", "bnb", "astar-mst"]
-        .into_iter()
-        .map(|name| {
-            let s = registry()
-                .build_strategy(name, &PluginOptions::new())
-                .unwrap();
-            (name.to_string(), s)
-        })
-        .collect();
-    for m in milp_variants() {
-        lineup.push((milp_label(&m), Box::new(m)));
-    }
-    for (name, s) in &lineup {
+    let mut lineup: Vec<(String, Option<SolveReport>)> = Vec::new();
+    for name in ["dp", "bnb", "astar-mst"] {
+        let s = registry()
+            .build_strategy(name, &PluginOptions::new())
+            .unwrap();
         let r = copath::solve(&inst, s.as_ref(), None, LIMITS).unwrap();
-        check(c, optimum, name, &r)?;
+        lineup.push((name.to_string(), Some(r)));
+    }
+    for m in milp_variants() {
+        lineup.push((milp_label(&m), solve_with(&inst, &m)?));
+    }
+    for (name, r) in lineup {
+        let Some(r) = r else { continue };
+        check(c, optimum, &name, &r)?;
         if optimum.is_some() {
             let order: Vec<usize> = r.order.unwrap().iter().map(|&x| x as usize).collect();
             let served: Vec<usize> = order.into_iter().filter(|x| seq.contains(x)).collect();

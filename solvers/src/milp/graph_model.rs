@@ -93,6 +93,14 @@ fn usable_arcs(g: &Graph, start: NodeId, dest: NodeId) -> (Vec<Arc3>, Vec<bool>,
     (arcs, fwd, bwd)
 }
 
+/// How many arcs a walk from start to dest can use: the columns of one layer of the
+/// layered model.
+pub(super) fn usable_arc_count(problem: &Problem) -> usize {
+    usable_arcs(problem.graph(), problem.start(), problem.dest())
+        .0
+        .len()
+}
+
 /// The columns and rows of the formulation.
 struct Model {
     lp: LinearModel,

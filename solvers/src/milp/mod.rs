@@ -56,6 +56,18 @@ pub const CLOSURE_MAX_MANDATORY_HIGHS: usize = 300;
 pub const GRAPH_MAX_SIZE_MICROLP: usize = 3_000;
 /// Largest arcs × (|M| + 1) the `graph` formulation takes with `highs`.
 pub const GRAPH_MAX_SIZE_HIGHS: usize = 2_000_000;
+/// Largest layers × arcs, (|M| + 1) layers of the arcs a walk from start to dest can
+/// use, the layered `graph` model (under precedence pairs) takes with `microlp`.
+///
+/// Its assignment of nodes to positions makes it much harder for microlp than the
+/// plain model of the same size: measured by `examples/milp_layered_sizes.rs` (6 random
+/// instances per row, pairs drawn as the property tests draw them, limit 10 s, on a
+/// 2-core machine), microlp proved every instance up to 414 (|M| = 8) within 1.2 s,
+/// but was stopped at 10 s on 1 of 6 at 630, 2 of 6 at 1040 and 4 of 6 at 1320. Size
+/// does not bound the tail: of 12 000 draws of the property tests (at most 10 nodes,
+/// 7 served), the slowest, at 8 × 40 = 320, took 10 to 16 s; a time limit still
+/// matters below the guard. Larger layered models go to `closure` or `bnb`.
+pub const GRAPH_LAYERED_MAX_SIZE_MICROLP: usize = 500;
 
 /// Which model of the instance to solve.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -181,13 +193,14 @@ impl Milp {
         self
     }
 
-    /// The size measure of `problem` for this formulation and its limit.
-    fn size_and_limit(&self, problem: &Problem) -> (usize, usize) {
+    /// The size measure of `problem` for this formulation and its limit; whether the
+    /// measure is the layered model's (graph formulation under precedence pairs).
+    fn size_and_limit(&self, problem: &Problem) -> (usize, usize, bool) {
         let k = problem.mandatory().len();
         match (self.formulation, self.backend) {
-            (Formulation::Closure, Backend::Microlp) => (k, CLOSURE_MAX_MANDATORY_MICROLP),
+            (Formulation::Closure, Backend::Microlp) => (k, CLOSURE_MAX_MANDATORY_MICROLP, false),
             #[cfg(feature = "highs")]
-            (Formulation::Closure, Backend::Highs) => (k, CLOSURE_MAX_MANDATORY_HIGHS),
+            (Formulation::Closure, Backend::Highs) => (k, CLOSURE_MAX_MANDATORY_HIGHS, false),
             (Formulation::Graph, b) => {
                 let size = problem.graph().arc_count().saturating_mul(k + 1);
                 let limit = match b {
@@ -195,7 +208,13 @@ impl Milp {
                     #[cfg(feature = "highs")]
                     Backend::Highs => GRAPH_MAX_SIZE_HIGHS,
                 };
-                (size, limit)
+                if size > limit || b != Backend::Microlp || !problem.has_precedence() {
+                    return (size, limit, false);
+                }
+                // The layered model: one layer of the usable arcs per leg.
+                let arcs = graph_model::usable_arc_count(problem);
+                let layered = arcs.saturating_mul(k + 1);
+                (layered, GRAPH_LAYERED_MAX_SIZE_MICROLP, true)
             }
         }
     }
@@ -211,12 +230,25 @@ impl SearchStrategy for Milp {
     }
 
     fn check_size(&self, problem: &Problem) -> Result<()> {
-        let (size, limit) = self.size_and_limit(problem);
+        let (size, limit, layered) = self.size_and_limit(problem);
         if size <= limit {
             return Ok(());
         }
         let b = self.backend;
         let message = match self.formulation {
+            Formulation::Graph if layered => format!(
+                "the graph formulation under precedence pairs (a layered model) on the {b} \
+                 backend takes (|M| + 1) layers x usable arcs <= {limit}; this instance has \
+                 {} usable arcs and |M| = {}, so {size}; use --option formulation=closure{}, \
+                 or bnb",
+                graph_model::usable_arc_count(problem),
+                problem.mandatory().len(),
+                if cfg!(feature = "highs") {
+                    ", --option backend=highs"
+                } else {
+                    ""
+                }
+            ),
             Formulation::Closure => format!(
                 "the closure formulation on the {b} backend takes |M| <= {limit}; this \
                  instance has |M| = {size}; use bnb{}",
