@@ -1,10 +1,11 @@
 //! Measures how large a layered `graph` model (the `milp` graph formulation under
 //! precedence pairs) microlp finishes: random connected graphs of `n` nodes and about
-//! `3n` edges, `k` mandatory nodes, `k` precedence pairs (mostly a chain, some forks),
-//! solved with `--option formulation=graph --option backend=microlp` under a time
-//! limit (pairs drawn as the property tests draw them). Prints, per (n, k), the model's size (layers × arcs, the guard's measure, and
-//! its rows), the median and maximum time and how many runs the limit stopped; the
-//! guard `GRAPH_LAYERED_MAX_SIZE_MICROLP` is set from this table.
+//! `3n` edges, `k` mandatory nodes and `k − 1` precedence pairs among them (forward
+//! along a shuffled pool, one in ten backward, as the property tests draw them),
+//! solved with `formulation=graph, backend=microlp` under a time limit. Prints, per
+//! (n, k), the model's size (layers × arcs, the guard's measure, and its rows), the
+//! median and maximum time and how many runs the limit stopped; the guard
+//! `GRAPH_LAYERED_MAX_SIZE_MICROLP` is set from this table.
 //!
 //! ```sh
 //! cargo run --release --example milp_layered_sizes -- [RUNS] [LIMIT_SECS] [SEED]

@@ -171,9 +171,10 @@ fn edges(
     prop_oneof![3 => random, 2 => dense, 2 => complete, 2 => forward].boxed()
 }
 
-/// Adds a `mandatory` list of at most `most` distinct nodes (four lists in five at least half of `most`; any node,
-/// start and dest included), shuffled, then up to two repeats of its nodes or of start
-/// and dest. With `unconstrained`, one case in ten has no `mandatory` constraint.
+/// Adds a `mandatory` list of at most `most` distinct nodes (four lists in five have at
+/// least half of `most`; any node, start and dest included), shuffled, then up to two
+/// repeats of its nodes or of start and dest. With `unconstrained`, one case in ten has
+/// no `mandatory` constraint.
 pub fn mandatory(
     base: impl Strategy<Value = Case>,
     most: usize,
