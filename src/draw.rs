@@ -94,7 +94,6 @@ fn spread(x: &mut [[f64; 2]]) {
     if side.is_nan() || side <= 0.0 {
         return;
     }
-    #[allow(clippy::cast_precision_loss)]
     let want = MIN_SEPARATION * side / (n as f64).sqrt();
     for sweep in 0..100 {
         let mut moved = false;
@@ -111,7 +110,6 @@ fn spread(x: &mut [[f64; 2]]) {
                     (dx / len, dy / len)
                 } else {
                     // Same place: a direction that depends only on the pair.
-                    #[allow(clippy::cast_precision_loss)]
                     let a = (i * 7 + j * 13 + sweep) as f64;
                     (a.cos(), a.sin())
                 };
@@ -132,9 +130,7 @@ fn spread(x: &mut [[f64; 2]]) {
 /// nodes): drawing its edges would cover the picture.
 pub fn is_dense(g: &Graph) -> bool {
     let n = g.node_count();
-    #[allow(clippy::cast_precision_loss)]
     let possible = (n * n.saturating_sub(1)) as f64;
-    #[allow(clippy::cast_precision_loss)]
     let arcs = g.arc_count() as f64;
     n > 8 && arcs >= 0.5 * possible
 }

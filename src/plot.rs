@@ -73,7 +73,6 @@ pub fn colour_of(label: &str) -> RGBColor {
     let hash = label.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     });
-    #[allow(clippy::cast_possible_truncation)]
     COLOURS[(hash % COLOURS.len() as u64) as usize]
 }
 

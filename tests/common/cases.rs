@@ -395,14 +395,10 @@ pub fn resources(base: impl Strategy<Value = Case>) -> impl Strategy<Value = Cas
 
 /// Adds, one case in `one_in`, a cost budget from 5 to 64.
 pub fn budget(base: impl Strategy<Value = Case>, one_in: u32) -> impl Strategy<Value = Case> {
-    (
-        base,
-        proptest::option::weighted(1.0 / f64::from(one_in), 5u32..=64),
-    )
-        .prop_map(|(mut c, b)| {
-            c.rules.budget = b.map(f64::from);
-            c
-        })
+    (base, 0..one_in.max(1), 5u32..=64).prop_map(|(mut c, draw, b)| {
+        c.rules.budget = (draw == 0).then_some(f64::from(b));
+        c
+    })
 }
 
 /// Complete graphs on `terminals` nodes from points in a 1000 × 1000 square
