@@ -9,8 +9,8 @@ pub mod oracle;
 
 /// The time limit of every solve in a test, so that no random draw can hang CI: far
 /// above what any test instance needs, and a failure (not a hang) when a solver
-/// stalls. `copath solve` runs through [`copath`] / [`copath_in`] get it unless the
-/// test passes `--time-limit` itself.
+/// stalls. `copath solve` and `copath replan` runs through [`copath`] / [`copath_in`]
+/// get it unless the test passes `--time-limit` itself.
 pub const TIME_LIMIT: Duration = Duration::from_secs(60);
 
 /// [`TIME_LIMIT`] and no node limit: the limits of a library solve in a test.
@@ -126,8 +126,8 @@ pub fn copath_bin() -> &'static str {
     env!("CARGO_BIN_EXE_copath")
 }
 
-/// Runs `copath ARGS` in the current directory (`solve` with [`TIME_LIMIT`] unless
-/// ARGS give `--time-limit`).
+/// Runs `copath ARGS` in the current directory (`solve` and `replan` with
+/// [`TIME_LIMIT`] unless ARGS give `--time-limit`).
 pub fn copath<I, S>(args: I) -> Run
 where
     I: IntoIterator<Item = S>,
@@ -136,8 +136,8 @@ where
     run_in(None, args)
 }
 
-/// Runs `copath ARGS` with `dir` as working directory (`solve` with [`TIME_LIMIT`]
-/// unless ARGS give `--time-limit`).
+/// Runs `copath ARGS` with `dir` as working directory (`solve` and `replan` with
+/// [`TIME_LIMIT`] unless ARGS give `--time-limit`).
 pub fn copath_in<I, S>(dir: &Path, args: I) -> Run
 where
     I: IntoIterator<Item = S>,
@@ -157,7 +157,7 @@ where
         a.to_str()
             .is_some_and(|a| a == "--time-limit" || a.starts_with("--time-limit="))
     });
-    if args.first().is_some_and(|a| a == "solve") && !limited {
+    if args.first().is_some_and(|a| a == "solve" || a == "replan") && !limited {
         args.push("--time-limit".into());
         args.push(TIME_LIMIT.as_secs().to_string().into());
     }
