@@ -94,7 +94,6 @@ fn spread(x: &mut [[f64; 2]]) {
     if side.is_nan() || side <= 0.0 {
         return;
     }
-    #[allow(clippy::cast_precision_loss)]
     let want = MIN_SEPARATION * side / (n as f64).sqrt();
     for sweep in 0..100 {
         let mut moved = false;
@@ -111,7 +110,6 @@ fn spread(x: &mut [[f64; 2]]) {
                     (dx / len, dy / len)
                 } else {
                     // Same place: a direction that depends only on the pair.
-                    #[allow(clippy::cast_precision_loss)]
                     let a = (i * 7 + j * 13 + sweep) as f64;
                     (a.cos(), a.sin())
                 };
@@ -132,16 +130,13 @@ fn spread(x: &mut [[f64; 2]]) {
 /// nodes): drawing its edges would cover the picture.
 pub fn is_dense(g: &Graph) -> bool {
     let n = g.node_count();
-    #[allow(clippy::cast_precision_loss)]
     let possible = (n * n.saturating_sub(1)) as f64;
-    #[allow(clippy::cast_precision_loss)]
     let arcs = g.arc_count() as f64;
     n > 8 && arcs >= 0.5 * possible
 }
 
 /// `n` points on a circle.
 fn circle(n: usize) -> Vec<[f64; 2]> {
-    #[allow(clippy::cast_precision_loss)]
     (0..n)
         .map(|i| {
             let a = std::f64::consts::TAU * i as f64 / n.max(1) as f64;
@@ -157,7 +152,6 @@ fn distances(g: &Graph) -> Vec<f64> {
     let n = g.node_count();
     let mut d = vec![f64::INFINITY; n * n];
     let mut dij = Dijkstra::new(n);
-    #[allow(clippy::cast_possible_truncation)]
     for s in 0..n {
         dij.run(g, s as NodeId, &[]);
         for t in 0..n {
@@ -187,7 +181,6 @@ fn distances(g: &Graph) -> Vec<f64> {
 /// Classical MDS (Torgerson): the top two eigenvectors of the double-centred squared
 /// distances, by power iteration from a fixed start.
 fn classical_mds(d: &[f64], n: usize) -> Vec<[f64; 2]> {
-    #[allow(clippy::cast_precision_loss)]
     let nf = n as f64;
     let sq: Vec<f64> = d.iter().map(|v| v * v).collect();
     let row: Vec<f64> = (0..n)
@@ -389,7 +382,6 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     let draw_arcs = !dense && g.arc_count() <= MAX_DRAWN_ARCS;
     s.push_str("<g id=\"edges\" stroke=\"#b8b8b8\" stroke-width=\"1.2\">\n");
     if draw_arcs {
-        #[allow(clippy::cast_possible_truncation)]
         for u in 0..n as NodeId {
             for &v in g.neighbors(u) {
                 if g.is_directed() || u < v {
@@ -450,7 +442,6 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     // A node's label: its name when the graph has one, else its id.
     let label = |u: NodeId| g.name(u).map_or_else(|| u.to_string(), escape);
     s.push_str("<g id=\"nodes\" font-size=\"10\" text-anchor=\"middle\">\n");
-    #[allow(clippy::cast_possible_truncation)]
     for u in 0..n as NodeId {
         let special = u == problem.start() || u == problem.dest() || mandatory.contains(&u);
         if special || (n > MAX_DRAWN_NODES && !on_path.contains(&u)) {

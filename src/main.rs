@@ -434,7 +434,8 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
                 continue;
             }
         };
-        let mut check = copath_tools::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
+        let mut check =
+            copath_tools::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
         if let Some(cost) = args.expect {
             check.rows.push(CheckRow {
                 label: "expected".into(),

@@ -73,7 +73,6 @@ pub fn colour_of(label: &str) -> RGBColor {
     let hash = label.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     });
-    #[allow(clippy::cast_possible_truncation)]
     COLOURS[(hash % COLOURS.len() as u64) as usize]
 }
 
@@ -168,7 +167,6 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if !(lo > 0.0 && hi > lo) {
         return Vec::new();
     }
-    #[allow(clippy::cast_possible_truncation)]
     let (d0, d1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
     let decades = d1 - d0;
     let steps: &[f64] = if decades <= 3 {
@@ -225,7 +223,6 @@ fn draw<DB: DrawingBackend>(
             String::new()
         }
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let x_count = ((xr.end - xr.start).round() as usize + 1).clamp(2, 30);
     // The two axis types differ, so the common body is a macro rather than a closure.
     macro_rules! body {

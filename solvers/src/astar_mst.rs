@@ -120,7 +120,6 @@ impl SearchStrategy for AStarMst {
         Ok(())
     }
 
-    #[allow(clippy::too_many_lines)]
     fn lower_bound_kind(&self, _ctx: &SearchContext<'_>) -> Option<String> {
         Some("mst".into())
     }

@@ -93,6 +93,14 @@ fn usable_arcs(g: &Graph, start: NodeId, dest: NodeId) -> (Vec<Arc3>, Vec<bool>,
     (arcs, fwd, bwd)
 }
 
+/// How many arcs a walk from start to dest can use: the columns of one layer of the
+/// layered model.
+pub(super) fn usable_arc_count(problem: &Problem) -> usize {
+    usable_arcs(problem.graph(), problem.start(), problem.dest())
+        .0
+        .len()
+}
+
 /// The columns and rows of the formulation.
 struct Model {
     lp: LinearModel,
@@ -103,7 +111,6 @@ fn build(problem: &Problem, arcs: Vec<Arc3>) -> Model {
     let n = problem.graph().node_count();
     let (s, t) = (problem.start(), problem.dest());
     let k = problem.mandatory().len();
-    #[allow(clippy::cast_precision_loss)]
     let kf = k as f64;
     let mut lp = LinearModel::default();
     let x: Vec<usize> = arcs
@@ -243,7 +250,6 @@ pub(crate) fn solve(
         Ok(solved) => solved,
         Err(ended) => return Ok(ended),
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let counts: Vec<u32> = values[..model.arcs.len()]
         .iter()
         .map(|&v| v.round().max(0.0) as u32)
@@ -353,7 +359,6 @@ fn outcome(
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 
