@@ -369,6 +369,29 @@ impl Instance {
                 );
             }
         };
+        Instance::from_raw(&raw, graph, path)
+    }
+
+    /// Parses instance JSON whose graph is `graph`, already loaded (a service's named
+    /// graphs): the text names neither `graph` nor `graph_file`. `path` names the
+    /// source in messages.
+    ///
+    /// # Errors
+    /// As [`Instance::from_json_str`]; a `graph` or `graph_file` field is refused.
+    pub fn from_json_str_on(text: &str, path: &Path, graph: Arc<Graph>) -> Result<Instance> {
+        let raw: JsonInstance = serde_json::from_str(text).map_err(|e| json_error(path, &e))?;
+        if raw.graph.is_some() || raw.graph_file.is_some() {
+            return Err(Error::invalid(
+                if raw.graph.is_some() { "graph" } else { "graph_file" },
+                "the graph is given apart; the instance must not name one",
+            )
+            .in_file(path));
+        }
+        Instance::from_raw(&raw, graph, path)
+    }
+
+    /// The instance `raw` describes, on `graph`.
+    fn from_raw(raw: &JsonInstance, graph: Arc<Graph>, path: &Path) -> Result<Instance> {
         let registry = Registry::global()?;
         let mut constraints = Vec::with_capacity(raw.constraints.len());
         for (i, c) in raw.constraints.iter().enumerate() {

@@ -502,6 +502,41 @@ impl Mission {
         self.plan.as_ref()
     }
 
+    /// The vehicle's progress as JSON: `{"at", "served", "remaining", "driven_cost"}`.
+    pub fn state_json(&self) -> Value {
+        serde_json::json!({
+            "at": self.at,
+            "served": self.served,
+            "remaining": self.tasks,
+            "driven_cost": self.driven_cost,
+        })
+    }
+
+    /// The current plan as JSON, as `copath replan` prints it and `copath serve`
+    /// answers: the report's fields, plus `mission` ([`Mission::state_json`]),
+    /// `conflicts` and `replan` (what was reused); `{"mission": ...}` alone when there
+    /// is no plan.
+    pub fn plan_json(&self) -> Value {
+        let state = self.state_json();
+        let Some(plan) = &self.plan else {
+            return serde_json::json!({ "mission": state });
+        };
+        let mut v = serde_json::to_value(&plan.report).unwrap_or_default();
+        if let Some(o) = v.as_object_mut() {
+            o.insert("mission".into(), state);
+            o.insert("conflicts".into(), serde_json::json!(plan.conflicts));
+            o.insert(
+                "replan".into(),
+                serde_json::json!({
+                    "trees_kept": plan.stats.trees_kept,
+                    "trees_searched": plan.stats.trees_searched,
+                    "seeded": plan.stats.seeded,
+                }),
+            );
+        }
+        v
+    }
+
     /// The equivalent instance: the current graph from the vehicle's position to the
     /// destination, the remaining tasks, every constraint carried through what was
     /// driven. A fresh solve of it is the re-plan.

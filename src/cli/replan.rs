@@ -39,35 +39,17 @@ pub struct ReplanArgs {
     format: crate::Format,
 }
 
-/// One output line: the plan's report with the mission's state, or the refusal.
+/// One output line: the plan's JSON ([`Mission::plan_json`]) numbered by batch, or
+/// the refusal.
 fn line(batch: usize, mission: &Mission, error: Option<&Error>) -> serde_json::Value {
-    let state = serde_json::json!({
-        "at": mission.at(),
-        "served": mission.served(),
-        "remaining": mission.remaining(),
-        "driven_cost": mission.driven_cost(),
-    });
     if let Some(e) = error {
         return serde_json::json!({
-            "batch": batch, "status": "error", "error": e.to_string(), "mission": state,
+            "batch": batch, "status": "error", "error": e.to_string(), "mission": mission.state_json(),
         });
     }
-    let Some(plan) = mission.plan() else {
-        return serde_json::json!({"batch": batch, "mission": state});
-    };
-    let mut v = serde_json::to_value(&plan.report).unwrap_or_default();
+    let mut v = mission.plan_json();
     if let Some(o) = v.as_object_mut() {
         o.insert("batch".into(), batch.into());
-        o.insert("mission".into(), state);
-        o.insert("conflicts".into(), serde_json::json!(plan.conflicts));
-        o.insert(
-            "replan".into(),
-            serde_json::json!({
-                "trees_kept": plan.stats.trees_kept,
-                "trees_searched": plan.stats.trees_searched,
-                "seeded": plan.stats.seeded,
-            }),
-        );
     }
     v
 }

@@ -1,0 +1,376 @@
+//! The routes, their handlers and the middleware (token, one log line and the
+//! metrics per request).
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use axum::Router;
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::{DefaultBodyLimit, MatchedPath, Path, Request, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{MethodRouter, get, post};
+use copath::Registry;
+use copath::framework::mission::Mission;
+use serde_json::{Value, json};
+
+use crate::app::{App, Live, batch_json, lock, new_id};
+use crate::error::ApiError;
+use crate::json_response;
+use crate::request::{self, Solver, json_body};
+
+type St = State<Arc<App>>;
+
+/// Every route: path, methods, handlers. The router is built from this table, and a
+/// test checks it against the OpenAPI document.
+pub fn routes() -> Vec<(&'static str, &'static [&'static str], MethodRouter<Arc<App>>)> {
+    vec![
+        ("/v1/solve", &["post"], post(solve)),
+        ("/v1/missions", &["post"], post(create_mission)),
+        ("/v1/missions/{id}/events", &["post"], post(mission_events)),
+        (
+            "/v1/missions/{id}",
+            &["get", "delete"],
+            get(get_mission).delete(delete_mission),
+        ),
+        ("/v1/graphs", &["get"], get(graphs)),
+        ("/v1/plugins", &["get"], get(plugins)),
+        ("/health", &["get"], get(health)),
+        ("/metrics", &["get"], get(metrics)),
+        ("/v1/openapi.json", &["get"], get(openapi)),
+    ]
+}
+
+/// The service's router on `app`, with a body limit of `max_body` bytes.
+pub fn router(app: Arc<App>, max_body: usize) -> Router {
+    let mut r = Router::new();
+    for (path, _, handler) in routes() {
+        r = r.route(path, handler);
+    }
+    r.fallback(|| async {
+        ApiError::not_found("no_route", "no such route (see GET /v1/openapi.json)")
+    })
+    .method_not_allowed_fallback(|| async {
+        ApiError::new(
+            StatusCode::METHOD_NOT_ALLOWED,
+            "method_not_allowed",
+            "the route does not take this method (see GET /v1/openapi.json)",
+        )
+    })
+    .layer(DefaultBodyLimit::max(max_body))
+    .layer(middleware::from_fn_with_state(Arc::clone(&app), auth))
+    .layer(middleware::from_fn_with_state(Arc::clone(&app), observe))
+    .with_state(app)
+}
+
+/// Equal bytes, in time that depends only on the lengths.
+fn same_secret(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
+}
+
+async fn auth(State(app): St, req: Request, next: Next) -> Response {
+    if let Some(token) = &app.token {
+        let given = req
+            .headers()
+            .get(header::AUTHORIZATION)
+            .and_then(|v| v.as_bytes().strip_prefix(b"Bearer "));
+        if !given.is_some_and(|t| same_secret(t, token)) {
+            let mut r = ApiError::new(
+                StatusCode::UNAUTHORIZED,
+                "unauthorized",
+                "this service needs `Authorization: Bearer <token>`",
+            )
+            .into_response();
+            r.headers_mut()
+                .insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
+            return r;
+        }
+    }
+    next.run(req).await
+}
+
+async fn observe(State(app): St, req: Request, next: Next) -> Response {
+    let t = Instant::now();
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or("unmatched", MatchedPath::as_str)
+        .to_string();
+    let method = req.method().clone();
+    let path = req.uri().path().to_string();
+    let r = next.run(req).await;
+    let took = t.elapsed();
+    let status = r.status().as_u16();
+    app.metrics.record(&route, status, took);
+    tracing::info!(
+        %method,
+        %path,
+        %route,
+        status,
+        ms = took.as_secs_f64() * 1e3,
+        "request"
+    );
+    r
+}
+
+/// The body, or 413 over the limit.
+fn body(b: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
+    b.map_err(|e| {
+        if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
+            ApiError::new(
+                StatusCode::PAYLOAD_TOO_LARGE,
+                "too_large",
+                "the body is over the service's size limit",
+            )
+        } else {
+            ApiError::bad_request("bad_body", e.body_text())
+        }
+    })
+}
+
+fn ok(v: &Value) -> Response {
+    json_response(StatusCode::OK, v)
+}
+
+async fn solve(State(app): St, b: Result<Bytes, BytesRejection>) -> Result<Response, ApiError> {
+    let v = json_body(&body(b)?)?;
+    let req = request::instance_request(&app.graphs, v)?;
+    let limits = req.solver.limits(app.max_time);
+    let solver = req.solver.build()?;
+    let instance = req.instance;
+    let report = app
+        .pool
+        .run(move || {
+            copath::solve(
+                &instance,
+                solver.strategy.as_ref(),
+                Some(solver.bounder.as_ref()),
+                limits,
+            )
+        })
+        .await?
+        .map_err(|e| ApiError::from_copath("unsupported", &e))?;
+    Ok(ok(&serde_json::to_value(&report).unwrap_or_default()))
+}
+
+/// Plans `mission`; the plan's JSON, or the error in the plan's place.
+fn replan(mission: &mut Mission, solver: &Solver, app: &App) -> Value {
+    let limits = solver.spec.limits(app.max_time);
+    match mission.replan(
+        solver.strategy.as_ref(),
+        Some(solver.bounder.as_ref()),
+        limits,
+    ) {
+        Ok(_) => mission.plan_json(),
+        Err(e) => json!({"status": "error", "error": e.to_string(), "mission": mission.state_json()}),
+    }
+}
+
+async fn create_mission(
+    State(app): St,
+    b: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let v = json_body(&body(b)?)?;
+    if lock(&app.missions).len() >= app.max_missions {
+        return Err(ApiError::unavailable(
+            "too_many_missions",
+            format!(
+                "the service keeps at most {} missions; delete one, or retry when idle ones expire",
+                app.max_missions
+            ),
+            60,
+        ));
+    }
+    let stored = v.to_string();
+    let req = request::instance_request(&app.graphs, v)?;
+    let graph = req.graph;
+    let solver = req.solver.build()?;
+    let instance = req.instance;
+    let job_app = Arc::clone(&app);
+    let (id, live, plan) = app
+        .pool
+        .run(move || -> Result<_, ApiError> {
+            let mut mission =
+                Mission::new(instance).map_err(|e| ApiError::from_copath("invalid", &e))?;
+            let limits = solver.spec.limits(job_app.max_time);
+            mission
+                .replan(
+                    solver.strategy.as_ref(),
+                    Some(solver.bounder.as_ref()),
+                    limits,
+                )
+                .map_err(|e| ApiError::from_copath("unsupported", &e))?;
+            let id = new_id();
+            lock(&job_app.store)
+                .create(&id, &stored)
+                .map_err(ApiError::internal)?;
+            let plan = mission.plan_json();
+            let live = Live {
+                mission,
+                solver,
+                graph,
+                used: Instant::now(),
+            };
+            Ok((id, live, plan))
+        })
+        .await??;
+    lock(&app.missions).insert(id.clone(), Arc::new(std::sync::Mutex::new(live)));
+    Ok(json_response(
+        StatusCode::CREATED,
+        &json!({"id": id, "plan": plan}),
+    ))
+}
+
+async fn mission_events(
+    State(app): St,
+    Path(id): Path<String>,
+    b: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let live = app.mission(&id)?;
+    let v = json_body(&body(b)?)?;
+    let job_app = Arc::clone(&app);
+    let answer = app
+        .pool
+        .run(move || -> Result<Value, ApiError> {
+            let mut l = lock(&live);
+            // Deleted while this request waited.
+            job_app.mission(&id)?;
+            l.used = Instant::now();
+            let Live {
+                mission, solver, ..
+            } = &mut *l;
+            if mission.plan().is_none() {
+                // Restored: `advance` along the plan needs the plan.
+                replan(mission, solver, &job_app);
+            }
+            let events = request::events(&v, mission.graph())?;
+            let before = mission.clone();
+            mission.apply(&events).map_err(|e| {
+                let mut a = ApiError::from_copath("conflict", &e);
+                if a.status == StatusCode::UNPROCESSABLE_ENTITY {
+                    a.status = StatusCode::CONFLICT;
+                }
+                a
+            })?;
+            let seq = mission.log().len() - 1;
+            let text = batch_json(mission.log().last().map_or(&[], Vec::as_slice));
+            // Written before the answer: an acknowledged batch is on disk.
+            if let Err(e) = lock(&job_app.store).append(&id, seq, &text) {
+                *mission = before;
+                return Err(ApiError::internal(e));
+            }
+            let plan = replan(mission, solver, &job_app);
+            Ok(json!({"id": id, "batch": seq, "plan": plan}))
+        })
+        .await??;
+    Ok(ok(&answer))
+}
+
+async fn get_mission(State(app): St, Path(id): Path<String>) -> Result<Response, ApiError> {
+    let live = app.mission(&id)?;
+    let job_app = Arc::clone(&app);
+    let answer = app
+        .pool
+        .run(move || {
+            let mut l = lock(&live);
+            l.used = Instant::now();
+            let Live {
+                mission,
+                solver,
+                graph,
+                ..
+            } = &mut *l;
+            let plan = if mission.plan().is_none() {
+                replan(mission, solver, &job_app)
+            } else {
+                mission.plan_json()
+            };
+            let log: Vec<Value> = mission
+                .log()
+                .iter()
+                .map(|b| Value::Array(b.iter().map(|e| e.to_json()).collect()))
+                .collect();
+            json!({
+                "id": id,
+                "graph": graph,
+                "solver": solver.spec.to_json(),
+                "walk": mission.walk(),
+                "log": log,
+                "plan": plan,
+            })
+        })
+        .await?;
+    Ok(ok(&answer))
+}
+
+async fn delete_mission(State(app): St, Path(id): Path<String>) -> Result<Response, ApiError> {
+    let live = lock(&app.missions).remove(&id);
+    if live.is_none() {
+        return Err(ApiError::not_found("unknown_mission", format!("no mission `{id}`")).field("id"));
+    }
+    let store = Arc::clone(&app.store);
+    let key = id.clone();
+    tokio::task::spawn_blocking(move || lock(&store).delete(&key))
+        .await
+        .map_err(|e| ApiError::internal(e.to_string()))?
+        .map_err(ApiError::internal)?;
+    Ok(ok(&json!({"id": id, "deleted": true})))
+}
+
+async fn graphs(State(app): St) -> Response {
+    let list: Vec<Value> = app
+        .graphs
+        .named
+        .iter()
+        .map(|(name, g)| {
+            json!({
+                "name": name,
+                "nodes": g.node_count(),
+                "arcs": g.arc_count(),
+                "directed": g.is_directed(),
+                "coordinates": g.coords().is_some(),
+                "hierarchy": g.hierarchy().is_some(),
+            })
+        })
+        .collect();
+    ok(&json!({"graphs": list, "inline_limit": app.graphs.max_inline}))
+}
+
+async fn plugins() -> Result<Response, ApiError> {
+    let r = Registry::global().map_err(|e| ApiError::internal(e.to_string()))?;
+    let rows = |it: &mut dyn Iterator<Item = (&str, &str)>| -> Vec<Value> {
+        it.map(|(name, about)| json!({"name": name, "about": about}))
+            .collect()
+    };
+    Ok(ok(&json!({
+        "constraints": rows(&mut r.constraints().map(|p| (p.name, p.about))),
+        "bounders": rows(&mut r.bounders().map(|p| (p.name, p.about))),
+        "strategies": rows(&mut r.strategies().map(|p| (p.name, p.about))),
+    })))
+}
+
+async fn health(State(app): St) -> Response {
+    ok(&json!({
+        "status": "ok",
+        "graphs": app.graphs.named.len(),
+        "missions": lock(&app.missions).len(),
+    }))
+}
+
+async fn metrics(State(app): St) -> Response {
+    let mut r = app.metrics.render(app.gauges()).into_response();
+    r.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("text/plain; version=0.0.4"),
+    );
+    r
+}
+
+async fn openapi() -> Response {
+    ok(&crate::openapi::document())
+}
