@@ -78,6 +78,8 @@ enum Command {
     /// Re-plan a mission after each batch of events (advance, block, cost, add, …):
     /// one report line per batch, the initial plan first.
     Replan(cli::replan::ReplanArgs),
+    /// The planning service: solves and missions over HTTP on loaded graphs.
+    Serve(cli::serve::ServeArgs),
 }
 
 #[derive(ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -534,6 +536,7 @@ fn main() -> ExitCode {
         Command::Import(args) => cli::import::run(args),
         Command::Bench(args) => cli::bench::bench_cmd(args),
         Command::Replan(args) => cli::replan::run(args),
+        Command::Serve(args) => cli::serve::run(args),
     };
     ExitCode::from(code)
 }

@@ -9,6 +9,7 @@ pub mod maps;
 pub mod options;
 pub mod progress;
 pub mod replan;
+pub mod serve;
 pub mod svg;
 pub mod train;
 
