@@ -48,6 +48,8 @@ pub struct App {
     pub mission_idle: Duration,
     /// The bearer token, when one is required.
     pub token: Option<Vec<u8>>,
+    /// The largest request body, in bytes.
+    pub max_body: usize,
 }
 
 /// Locks, ignoring poisoning: a panicking solve must not take the service down, and

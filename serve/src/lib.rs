@@ -98,6 +98,7 @@ pub fn json_response(status: StatusCode, v: &serde_json::Value) -> Response {
 /// # Errors
 /// When the database cannot be opened or read.
 pub fn build(config: &Config) -> Result<Arc<app::App>, String> {
+    copath::link_plugins();
     let store = store::Store::open(&config.db)?;
     let app = Arc::new(app::App {
         graphs: request::Graphs {
@@ -112,6 +113,7 @@ pub fn build(config: &Config) -> Result<Arc<app::App>, String> {
         max_missions: config.max_missions,
         mission_idle: config.mission_idle,
         token: config.token.as_ref().map(|t| t.as_bytes().to_vec()),
+        max_body: config.max_body,
     });
     let (n, skipped) = app.restore()?;
     for s in &skipped {

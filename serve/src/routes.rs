@@ -91,7 +91,24 @@ async fn auth(State(app): St, req: Request, next: Next) -> Response {
             return r;
         }
     }
+    // A body announced over the limit is refused before it is sent.
+    let announced = req
+        .headers()
+        .get(header::CONTENT_LENGTH)
+        .and_then(|v| v.to_str().ok())
+        .and_then(|v| v.parse::<u64>().ok());
+    if announced.is_some_and(|n| n > app.max_body as u64) {
+        return too_large().into_response();
+    }
     next.run(req).await
+}
+
+fn too_large() -> ApiError {
+    ApiError::new(
+        StatusCode::PAYLOAD_TOO_LARGE,
+        "too_large",
+        "the body is over the service's size limit",
+    )
 }
 
 async fn observe(State(app): St, req: Request, next: Next) -> Response {
@@ -122,11 +139,7 @@ async fn observe(State(app): St, req: Request, next: Next) -> Response {
 fn body(b: Result<Bytes, BytesRejection>) -> Result<Bytes, ApiError> {
     b.map_err(|e| {
         if e.status() == StatusCode::PAYLOAD_TOO_LARGE {
-            ApiError::new(
-                StatusCode::PAYLOAD_TOO_LARGE,
-                "too_large",
-                "the body is over the service's size limit",
-            )
+            too_large()
         } else {
             ApiError::bad_request("bad_body", e.body_text())
         }
