@@ -44,6 +44,8 @@ mod registry;
 mod reliability;
 #[path = "it/resources.rs"]
 mod resources;
+#[path = "it/serve.rs"]
+mod serve;
 #[path = "it/semantics.rs"]
 mod semantics;
 #[path = "it/strategies.rs"]
