@@ -44,10 +44,10 @@ mod registry;
 mod reliability;
 #[path = "it/resources.rs"]
 mod resources;
-#[path = "it/serve.rs"]
-mod serve;
 #[path = "it/semantics.rs"]
 mod semantics;
+#[path = "it/serve.rs"]
+mod serve;
 #[path = "it/strategies.rs"]
 mod strategies;
 #[path = "it/svg.rs"]

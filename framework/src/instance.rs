@@ -382,7 +382,11 @@ impl Instance {
         let raw: JsonInstance = serde_json::from_str(text).map_err(|e| json_error(path, &e))?;
         if raw.graph.is_some() || raw.graph_file.is_some() {
             return Err(Error::invalid(
-                if raw.graph.is_some() { "graph" } else { "graph_file" },
+                if raw.graph.is_some() {
+                    "graph"
+                } else {
+                    "graph_file"
+                },
                 "the graph is given apart; the instance must not name one",
             )
             .in_file(path));

@@ -139,7 +139,8 @@ pub async fn serve(
     let router = routes::router(Arc::clone(&app), config.max_body);
     let sweeper = {
         let app = Arc::clone(&app);
-        let every = (config.mission_idle / 4).clamp(Duration::from_millis(100), Duration::from_secs(60));
+        let every =
+            (config.mission_idle / 4).clamp(Duration::from_millis(100), Duration::from_secs(60));
         tokio::spawn(async move {
             let mut tick = tokio::time::interval(every);
             loop {
@@ -185,7 +186,9 @@ impl Running {
             let _ = s.send(());
         }
         match self.thread.take() {
-            Some(t) => t.join().map_err(|_| "the server thread panicked".to_string())?,
+            Some(t) => t
+                .join()
+                .map_err(|_| "the server thread panicked".to_string())?,
             None => Ok(()),
         }
     }
@@ -216,8 +219,8 @@ pub fn start(config: Config, addr: SocketAddr) -> Result<Running, String> {
         .spawn(move || {
             let rt = runtime()?;
             rt.block_on(async move {
-                let listener = tokio::net::TcpListener::from_std(std_listener)
-                    .map_err(|e| e.to_string())?;
+                let listener =
+                    tokio::net::TcpListener::from_std(std_listener).map_err(|e| e.to_string())?;
                 serve(config, listener, async {
                     let _ = rx.await;
                 })

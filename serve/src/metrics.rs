@@ -38,7 +38,10 @@ pub struct Gauges {
 impl Metrics {
     /// Counts one answered request.
     pub fn record(&self, route: &str, status: u16, took: Duration) {
-        let mut m = self.inner.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut m = self
+            .inner
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         *m.requests.entry((route.to_string(), status)).or_default() += 1;
         let s = took.as_secs_f64();
         let h = m
@@ -56,26 +59,55 @@ impl Metrics {
 
     /// The Prometheus text exposition.
     pub fn render(&self, g: Gauges) -> String {
-        let m = self.inner.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        let m = self
+            .inner
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         let mut out = String::new();
-        let _ = writeln!(out, "# HELP copath_requests_total Requests answered, by route and status.");
+        let _ = writeln!(
+            out,
+            "# HELP copath_requests_total Requests answered, by route and status."
+        );
         let _ = writeln!(out, "# TYPE copath_requests_total counter");
         for ((route, code), n) in &m.requests {
-            let _ = writeln!(out, "copath_requests_total{{route=\"{route}\",code=\"{code}\"}} {n}");
+            let _ = writeln!(
+                out,
+                "copath_requests_total{{route=\"{route}\",code=\"{code}\"}} {n}"
+            );
         }
-        let _ = writeln!(out, "# HELP copath_request_seconds Request latency, by route.");
+        let _ = writeln!(
+            out,
+            "# HELP copath_request_seconds Request latency, by route."
+        );
         let _ = writeln!(out, "# TYPE copath_request_seconds histogram");
         for (route, (buckets, sum, count)) in &m.latency {
             for (b, n) in BUCKETS.iter().zip(buckets) {
-                let _ = writeln!(out, "copath_request_seconds_bucket{{route=\"{route}\",le=\"{b}\"}} {n}");
+                let _ = writeln!(
+                    out,
+                    "copath_request_seconds_bucket{{route=\"{route}\",le=\"{b}\"}} {n}"
+                );
             }
-            let _ = writeln!(out, "copath_request_seconds_bucket{{route=\"{route}\",le=\"+Inf\"}} {count}");
+            let _ = writeln!(
+                out,
+                "copath_request_seconds_bucket{{route=\"{route}\",le=\"+Inf\"}} {count}"
+            );
             let _ = writeln!(out, "copath_request_seconds_sum{{route=\"{route}\"}} {sum}");
-            let _ = writeln!(out, "copath_request_seconds_count{{route=\"{route}\"}} {count}");
+            let _ = writeln!(
+                out,
+                "copath_request_seconds_count{{route=\"{route}\"}} {count}"
+            );
         }
         for (name, help, v) in [
-            ("copath_solves_in_flight", "Solves running on the pool.", g.running),
-            ("copath_solves_waiting", "Solves waiting for a worker.", g.waiting),
+            (
+                "copath_solves_in_flight",
+                "Solves running on the pool.",
+                g.running,
+            ),
+            (
+                "copath_solves_waiting",
+                "Solves waiting for a worker.",
+                g.waiting,
+            ),
             ("copath_missions", "Missions in memory.", g.missions),
         ] {
             let _ = writeln!(out, "# HELP {name} {help}");

@@ -33,21 +33,36 @@ pub fn document() -> Value {
     let instance_errors: &[(&str, &str)] = &[
         ("400", "the body is not JSON, or not an object"),
         ("413", "the body or the inline graph is over the size limit"),
-        ("422", "not a valid instance, solver or plugin choice (unknown graph included)"),
+        (
+            "422",
+            "not a valid instance, solver or plugin choice (unknown graph included)",
+        ),
         ("503", "the solve queue is full (Retry-After)"),
     ];
-    let mut solve = vec![("200", "the solve report, as `copath solve --format json` prints it")];
+    let mut solve = vec![(
+        "200",
+        "the solve report, as `copath solve --format json` prints it",
+    )];
     solve.extend_from_slice(instance_errors);
-    let mut create = vec![("201", "`{\"id\", \"plan\"}`: the mission and its first plan")];
+    let mut create = vec![(
+        "201",
+        "`{\"id\", \"plan\"}`: the mission and its first plan",
+    )];
     create.extend_from_slice(instance_errors);
     let mut events = json!(op(
         "Apply one event or a list of them (atomically), then re-plan",
         Some("Events"),
         &[
-            ("200", "`{\"id\", \"batch\", \"plan\"}`: the batch was stored, and the new plan"),
+            (
+                "200",
+                "`{\"id\", \"batch\", \"plan\"}`: the batch was stored, and the new plan"
+            ),
             ("400", "the body is not JSON, or not an event or list"),
             ("404", "no such mission"),
-            ("409", "the mission's state refuses the batch (nothing applied)"),
+            (
+                "409",
+                "the mission's state refuses the batch (nothing applied)"
+            ),
             ("413", "the body is over the size limit"),
             ("422", "an event is malformed (unknown type, field or node)"),
             ("503", "the solve queue is full (Retry-After)"),
@@ -57,13 +72,20 @@ pub fn document() -> Value {
     let mut get_m = op(
         "The mission: its graph, solver, walk, event log and plan (planned now if restored)",
         None,
-        &[("200", "the mission"), ("404", "no such mission"), ("503", "the solve queue is full")],
+        &[
+            ("200", "the mission"),
+            ("404", "no such mission"),
+            ("503", "the solve queue is full"),
+        ],
     );
     get_m["parameters"] = id_param();
     let mut del_m = op(
         "Forget the mission (in memory and on disk)",
         None,
-        &[("200", "`{\"id\", \"deleted\": true}`"), ("404", "no such mission")],
+        &[
+            ("200", "`{\"id\", \"deleted\": true}`"),
+            ("404", "no such mission"),
+        ],
     );
     del_m["parameters"] = id_param();
     json!({

@@ -8,7 +8,9 @@ use std::time::Duration;
 
 use copath::framework::formats::json::JsonGraph;
 use copath::framework::mission::Event;
-use copath::{Graph, Instance, Limits, PluginOptions, Registry, SearchStrategy, UpperBoundProvider};
+use copath::{
+    Graph, Instance, Limits, PluginOptions, Registry, SearchStrategy, UpperBoundProvider,
+};
 use serde_json::Value;
 
 use crate::error::ApiError;
@@ -75,7 +77,10 @@ impl SolverSpec {
         if let Some(k) = o.keys().find(|k| !SOLVER_FIELDS.contains(&k.as_str())) {
             return Err(bad(
                 k,
-                &format!("unknown field (the solver takes {})", SOLVER_FIELDS.join(", ")),
+                &format!(
+                    "unknown field (the solver takes {})",
+                    SOLVER_FIELDS.join(", ")
+                ),
             ));
         }
         let text = |k: &str| -> Result<Option<String>, ApiError> {
@@ -92,15 +97,19 @@ impl SolverSpec {
             spec.bounder = b;
         }
         if let Some(t) = o.get("time_limit") {
-            let t = t.as_f64().ok_or_else(|| bad("time_limit", "must be a number of seconds"))?;
+            let t = t
+                .as_f64()
+                .ok_or_else(|| bad("time_limit", "must be a number of seconds"))?;
             if !t.is_finite() || t < 0.0 {
                 return Err(bad("time_limit", &format!("{t} must be finite and >= 0")));
             }
             spec.time_limit = Some(t);
         }
         if let Some(n) = o.get("node_limit") {
-            spec.node_limit =
-                Some(n.as_u64().ok_or_else(|| bad("node_limit", "must be an integer >= 0"))?);
+            spec.node_limit = Some(
+                n.as_u64()
+                    .ok_or_else(|| bad("node_limit", "must be an integer >= 0"))?,
+            );
         }
         if let Some(opts) = o.get("options") {
             let opts = opts
@@ -118,7 +127,12 @@ impl SolverSpec {
                     Value::String(s) => s.clone(),
                     Value::Number(n) => n.to_string(),
                     Value::Bool(b) => b.to_string(),
-                    _ => return Err(bad(&format!("options.{k}"), "must be a string, number or boolean")),
+                    _ => {
+                        return Err(bad(
+                            &format!("options.{k}"),
+                            "must be a string, number or boolean",
+                        ));
+                    }
                 };
                 spec.options.insert(k.clone(), v);
             }
@@ -291,7 +305,9 @@ pub fn events(v: &Value, graph: &Graph) -> Result<Vec<Event>, ApiError> {
         }
     };
     if items.is_empty() {
-        return Err(ApiError::unprocessable("invalid", "the list of events is empty").field("events"));
+        return Err(
+            ApiError::unprocessable("invalid", "the list of events is empty").field("events"),
+        );
     }
     if items.len() > MAX_EVENTS {
         return Err(ApiError::unprocessable(

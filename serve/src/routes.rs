@@ -25,7 +25,11 @@ type St = State<Arc<App>>;
 
 /// Every route: path, methods, handlers. The router is built from this table, and a
 /// test checks it against the OpenAPI document.
-pub fn routes() -> Vec<(&'static str, &'static [&'static str], MethodRouter<Arc<App>>)> {
+pub fn routes() -> Vec<(
+    &'static str,
+    &'static [&'static str],
+    MethodRouter<Arc<App>>,
+)> {
     vec![
         ("/v1/solve", &["post"], post(solve)),
         ("/v1/missions", &["post"], post(create_mission)),
@@ -180,7 +184,9 @@ fn replan(mission: &mut Mission, solver: &Solver, app: &App) -> Value {
         limits,
     ) {
         Ok(_) => mission.plan_json(),
-        Err(e) => json!({"status": "error", "error": e.to_string(), "mission": mission.state_json()}),
+        Err(e) => {
+            json!({"status": "error", "error": e.to_string(), "mission": mission.state_json()})
+        }
     }
 }
 
@@ -324,7 +330,9 @@ async fn get_mission(State(app): St, Path(id): Path<String>) -> Result<Response,
 async fn delete_mission(State(app): St, Path(id): Path<String>) -> Result<Response, ApiError> {
     let live = lock(&app.missions).remove(&id);
     if live.is_none() {
-        return Err(ApiError::not_found("unknown_mission", format!("no mission `{id}`")).field("id"));
+        return Err(
+            ApiError::not_found("unknown_mission", format!("no mission `{id}`")).field("id"),
+        );
     }
     let store = Arc::clone(&app.store);
     let key = id.clone();

@@ -155,6 +155,7 @@ impl Store {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
 mod tests {
     use super::*;
 
@@ -164,8 +165,14 @@ mod tests {
         s.create("a", "{}").unwrap();
         s.append("a", 0, "[1]").unwrap();
         s.append("a", 1, "[2]").unwrap();
-        assert!(s.append("a", 1, "[3]").is_err(), "a batch number is written once");
-        assert!(s.append("nope", 0, "[]").is_err(), "no batch without its mission");
+        assert!(
+            s.append("a", 1, "[3]").is_err(),
+            "a batch number is written once"
+        );
+        assert!(
+            s.append("nope", 0, "[]").is_err(),
+            "no batch without its mission"
+        );
         let all = s.all().unwrap();
         assert_eq!(all.len(), 1);
         assert_eq!(all[0].batches, vec!["[1]", "[2]"]);

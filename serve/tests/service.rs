@@ -51,9 +51,7 @@ fn call(s: &Running, method: &str, path: &str, body: Option<&str>, token: Option
         req = req.set("Authorization", &format!("Bearer {t}"));
     }
     let r = match body {
-        Some(b) => req
-            .set("Content-Type", "application/json")
-            .send_string(b),
+        Some(b) => req.set("Content-Type", "application/json").send_string(b),
         None => req.call(),
     };
     let resp = match r {
@@ -92,7 +90,9 @@ fn slow(seconds: f64) -> Value {
     let n = 40u64;
     let mut x = 12345u64;
     let mut rnd = || {
-        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (x >> 33) as f64 / (1u64 << 31) as f64 * 1000.0
     };
     let pts: Vec<(f64, f64)> = (0..n).map(|_| (rnd(), rnd())).collect();
@@ -131,8 +131,14 @@ fn raw_tcp(s: &Running, request: &str) -> (u16, String) {
         }
     }
     let text = String::from_utf8_lossy(&got).to_string();
-    let status = text.split(' ').nth(1).and_then(|c| c.parse().ok()).unwrap_or(0);
-    let body = text.split_once("\r\n\r\n").map_or(String::new(), |(_, b)| b.to_string());
+    let status = text
+        .split(' ')
+        .nth(1)
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(0);
+    let body = text
+        .split_once("\r\n\r\n")
+        .map_or(String::new(), |(_, b)| b.to_string());
     (status, body)
 }
 
@@ -213,7 +219,11 @@ fn every_route_answers() {
 
     let metrics = get(&s, "/metrics");
     assert_eq!(metrics.status, 200);
-    assert!(metrics.text.contains("copath_requests_total{route=\"/v1/solve\",code=\"200\"} 1"));
+    assert!(
+        metrics
+            .text
+            .contains("copath_requests_total{route=\"/v1/solve\",code=\"200\"} 1")
+    );
     assert!(metrics.text.contains("copath_request_seconds_bucket"));
     assert!(metrics.text.contains("copath_missions 0"));
     let doc = get(&s, "/v1/openapi.json");
@@ -243,7 +253,11 @@ fn the_openapi_document_names_exactly_the_routes() {
         let p = path.replace("{id}", "nosuchmission");
         let body = (method == "post").then_some("{}");
         let a = call(&s, &method.to_uppercase(), &p, body, None);
-        assert!(![404, 405].contains(&a.status) || error_of(&a).0 == "unknown_mission", "{method} {p}: {}", a.status);
+        assert!(
+            ![404, 405].contains(&a.status) || error_of(&a).0 == "unknown_mission",
+            "{method} {p}: {}",
+            a.status
+        );
         let other = if method == "get" { "PUT" } else { "PATCH" };
         assert_eq!(call(&s, other, &p, None, None).status, 405, "{other} {p}");
     }
@@ -283,18 +297,30 @@ fn every_error_is_json_with_its_code() {
     let mut big = slow(0.1);
     big["solver"]["time_limit"] = json!(0.1);
     let a = post(&s, "/v1/solve", &big);
-    assert_eq!((a.status, error_of(&a)), (413, ("graph_too_large", Some("graph"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (413, ("graph_too_large", Some("graph")))
+    );
     // 422: unknown graph, server files, negative limits, bad instance, bad plugin.
     let mut r = small();
     r["graph"] = json!("helsinki");
     let a = post(&s, "/v1/solve", &r);
-    assert_eq!((a.status, error_of(&a)), (422, ("unknown_graph", Some("graph"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (422, ("unknown_graph", Some("graph")))
+    );
     let a = raw(r#"{"graph_file": "/etc/passwd", "start": 0, "dest": 0}"#);
-    assert_eq!((a.status, error_of(&a)), (422, ("invalid", Some("graph_file"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (422, ("invalid", Some("graph_file")))
+    );
     let mut r = small();
     r["solver"]["time_limit"] = json!(-1);
     let a = post(&s, "/v1/solve", &r);
-    assert_eq!((a.status, error_of(&a)), (422, ("invalid", Some("solver.time_limit"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (422, ("invalid", Some("solver.time_limit")))
+    );
     let mut r = small();
     r["solver"]["node_limit"] = json!(-5);
     assert_eq!(post(&s, "/v1/solve", &r).status, 422);
@@ -305,7 +331,10 @@ fn every_error_is_json_with_its_code() {
     let mut r = small();
     r["solver"]["strategy"] = json!("nope");
     let a = post(&s, "/v1/solve", &r);
-    assert_eq!((a.status, error_of(&a)), (422, ("unknown_plugin", Some("solver.strategy"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (422, ("unknown_plugin", Some("solver.strategy")))
+    );
     let mut r = small();
     r["solver"]["options"] = json!({"model": "/etc/passwd"});
     assert_eq!(post(&s, "/v1/solve", &r).status, 422);
@@ -313,13 +342,26 @@ fn every_error_is_json_with_its_code() {
     let m = post(&s, "/v1/missions", &small());
     let id = m.body["id"].as_str().unwrap();
     let ev = format!("/v1/missions/{id}/events");
-    let a = post(&s, &ev, &json!([{"type": "block", "edges": [[0, 14]]}, {"type": "remove", "nodes": [4]}]));
-    assert_eq!((a.status, error_of(&a)), (409, ("conflict", Some("events[1].nodes"))));
+    let a = post(
+        &s,
+        &ev,
+        &json!([{"type": "block", "edges": [[0, 14]]}, {"type": "remove", "nodes": [4]}]),
+    );
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (409, ("conflict", Some("events[1].nodes")))
+    );
     let a = post(&s, &ev, &json!({"type": "teleport"}));
-    assert_eq!((a.status, error_of(&a)), (422, ("invalid_event", Some("events[0].type"))));
+    assert_eq!(
+        (a.status, error_of(&a)),
+        (422, ("invalid_event", Some("events[0].type")))
+    );
     let a = post(&s, &ev, &json!([]));
     assert_eq!(a.status, 422);
-    assert_eq!(get(&s, &format!("/v1/missions/{id}")).body["log"], json!([]));
+    assert_eq!(
+        get(&s, &format!("/v1/missions/{id}")).body["log"],
+        json!([])
+    );
     // Not UTF-8.
     let a = call(&s, "POST", &ev, Some("\u{feff}{"), None);
     assert_eq!(a.status, 400);
@@ -336,9 +378,18 @@ fn a_token_is_required_when_set() {
     let a = call(&s, "GET", "/health", None, None);
     assert_eq!((a.status, error_of(&a).0), (401, "unauthorized"));
     assert_eq!(call(&s, "GET", "/health", None, Some("s3creT")).status, 401);
-    assert_eq!(call(&s, "GET", "/health", None, Some("s3cret!")).status, 401);
+    assert_eq!(
+        call(&s, "GET", "/health", None, Some("s3cret!")).status,
+        401
+    );
     assert_eq!(call(&s, "GET", "/health", None, Some("s3cret")).status, 200);
-    let a = call(&s, "POST", "/v1/solve", Some(&small().to_string()), Some("s3cret"));
+    let a = call(
+        &s,
+        "POST",
+        "/v1/solve",
+        Some(&small().to_string()),
+        Some("s3cret"),
+    );
     assert_eq!(a.status, 200);
 }
 
@@ -355,8 +406,14 @@ fn a_full_queue_answers_503_with_retry_after() {
     };
     // Wait until the slow solve holds the only worker.
     let t = std::time::Instant::now();
-    while !get(&s, "/metrics").text.contains("copath_solves_in_flight 1") {
-        assert!(t.elapsed() < Duration::from_secs(10), "the slow solve never started");
+    while !get(&s, "/metrics")
+        .text
+        .contains("copath_solves_in_flight 1")
+    {
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "the slow solve never started"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let a = post(&s, "/v1/solve", &small());
@@ -371,16 +428,21 @@ fn shutdown_lets_in_flight_requests_finish_and_refuses_new_ones() {
     let s = start(config());
     let addr = s.addr;
     let busy = std::thread::spawn(move || {
-        let agent = ureq::AgentBuilder::new().timeout(Duration::from_secs(30)).build();
+        let agent = ureq::AgentBuilder::new()
+            .timeout(Duration::from_secs(30))
+            .build();
         agent
             .post(&format!("http://{addr}/v1/solve"))
             .send_string(&slow(1.0).to_string())
             .map(|r| r.status())
+            .map_err(|e| e.to_string())
     });
     std::thread::sleep(Duration::from_millis(300));
     s.stop().unwrap();
     assert_eq!(busy.join().unwrap().unwrap(), 200);
-    let agent = ureq::AgentBuilder::new().timeout(Duration::from_secs(5)).build();
+    let agent = ureq::AgentBuilder::new()
+        .timeout(Duration::from_secs(5))
+        .build();
     assert!(agent.get(&format!("http://{addr}/health")).call().is_err());
 }
 
@@ -399,7 +461,10 @@ fn mission_count_and_idle_lifetime_are_bounded() {
     let id = m.body["id"].as_str().unwrap();
     let t = std::time::Instant::now();
     while get(&s, &format!("/v1/missions/{id}")).status == 200 {
-        assert!(t.elapsed() < Duration::from_secs(10), "the idle mission was kept");
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "the idle mission was kept"
+        );
         std::thread::sleep(Duration::from_millis(400));
     }
     assert_eq!(post(&s, "/v1/missions", &small()).status, 201);
@@ -417,7 +482,10 @@ fn missions_survive_a_restart() {
     let id = m.body["id"].as_str().unwrap().to_string();
     let ev = format!("/v1/missions/{id}/events");
     let next = m.body["plan"]["path"][2].clone();
-    assert_eq!(post(&s, &ev, &json!({"type": "advance", "to": next})).status, 200);
+    assert_eq!(
+        post(&s, &ev, &json!({"type": "advance", "to": next})).status,
+        200
+    );
     let last = post(&s, &ev, &json!({"type": "add", "nodes": [20]}));
     assert_eq!(last.status, 200);
     let before = get(&s, &format!("/v1/missions/{id}"));
@@ -428,8 +496,14 @@ fn missions_survive_a_restart() {
     assert_eq!(after.body["log"], before.body["log"]);
     assert_eq!(after.body["walk"], before.body["walk"]);
     assert_eq!(after.body["plan"]["cost"], before.body["plan"]["cost"]);
-    assert_eq!(after.body["plan"]["mission"], before.body["plan"]["mission"]);
+    assert_eq!(
+        after.body["plan"]["mission"],
+        before.body["plan"]["mission"]
+    );
     // And it goes on: an advance along the (re-made) plan.
     let to = after.body["plan"]["path"][1].clone();
-    assert_eq!(post(&s, &ev, &json!({"type": "advance", "to": to})).body["batch"], 2);
+    assert_eq!(
+        post(&s, &ev, &json!({"type": "advance", "to": to})).body["batch"],
+        2
+    );
 }

@@ -71,7 +71,9 @@ pub fn run(args: &ServeArgs) -> u8 {
                 return exit::BAD_INPUT;
             }
         };
-        if let Err(e) = crate::cli::closure::prepare(&g, file, crate::cli::closure::ClosureMethod::Auto) {
+        if let Err(e) =
+            crate::cli::closure::prepare(&g, file, crate::cli::closure::ClosureMethod::Auto)
+        {
             eprintln!("copath: error: {}: {e}", file.display());
             return exit::BAD_INPUT;
         }
@@ -79,7 +81,11 @@ pub fn run(args: &ServeArgs) -> u8 {
             "copath serve: graph {name}: {} nodes, {} arcs{}",
             g.node_count(),
             g.arc_count(),
-            if g.hierarchy().is_some() { ", contraction hierarchy attached" } else { "" }
+            if g.hierarchy().is_some() {
+                ", contraction hierarchy attached"
+            } else {
+                ""
+            }
         );
         graphs.insert(name.clone(), g);
     }

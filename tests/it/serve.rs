@@ -23,7 +23,13 @@ impl Server {
     fn start(db: &Path) -> Server {
         let g2 = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/g2.json");
         let mut child = Command::new(copath_bin())
-            .args(["serve", "--graph", &format!("g2={g2}"), "--addr", "127.0.0.1:0"])
+            .args([
+                "serve",
+                "--graph",
+                &format!("g2={g2}"),
+                "--addr",
+                "127.0.0.1:0",
+            ])
             .args(["--workers", "2", "--max-time", "5", "--db"])
             .arg(db)
             .stdin(Stdio::null())
@@ -96,11 +102,27 @@ fn a_killed_server_loses_no_acknowledged_event() {
     let ev = format!("/v1/missions/{id}/events");
     let path = m["plan"]["path"].as_array().unwrap().clone();
     // Phase 1: batches one after the other, then SIGKILL with nothing in flight.
-    let a = s.ok("POST", &ev, Some(&json!({"type": "advance", "to": path[2]})));
+    let a = s.ok(
+        "POST",
+        &ev,
+        Some(&json!({"type": "advance", "to": path[2]})),
+    );
     let edge = (a["plan"]["path"][0].clone(), a["plan"]["path"][1].clone());
-    s.ok("POST", &ev, Some(&json!({"type": "block", "edges": [[edge.0, edge.1]]})));
-    s.ok("POST", &ev, Some(&json!([{"type": "remove", "nodes": [20]}, {"type": "add", "nodes": [16]}])));
-    let last = s.ok("POST", &ev, Some(&json!({"type": "unblock", "edges": [[edge.0, edge.1]]})));
+    s.ok(
+        "POST",
+        &ev,
+        Some(&json!({"type": "block", "edges": [[edge.0, edge.1]]})),
+    );
+    s.ok(
+        "POST",
+        &ev,
+        Some(&json!([{"type": "remove", "nodes": [20]}, {"type": "add", "nodes": [16]}])),
+    );
+    let last = s.ok(
+        "POST",
+        &ev,
+        Some(&json!({"type": "unblock", "edges": [[edge.0, edge.1]]})),
+    );
     let before = s.ok("GET", &format!("/v1/missions/{id}"), None);
     drop(s); // SIGKILL
     let s = Server::start(&db);
@@ -112,16 +134,25 @@ fn a_killed_server_loses_no_acknowledged_event() {
     assert_eq!(after["plan"]["mission"], last["plan"]["mission"]);
 
     // Phase 2: SIGKILL while a client keeps sending batches.
-    let (a, b) = (after["plan"]["path"][0].clone(), after["plan"]["path"][1].clone());
+    let (a, b) = (
+        after["plan"]["path"][0].clone(),
+        after["plan"]["path"][1].clone(),
+    );
     let sender = {
         let addr = s.addr;
         let ev = ev.clone();
         std::thread::spawn(move || {
-            let agent = ureq::AgentBuilder::new().timeout(Duration::from_secs(10)).build();
+            let agent = ureq::AgentBuilder::new()
+                .timeout(Duration::from_secs(10))
+                .build();
             let mut acked = Vec::new();
             for i in 0..10_000 {
-                let body = json!({"type": "cost", "edges": [{"from": a, "to": b, "cost": 100 + i}]});
-                match agent.post(&format!("http://{addr}{ev}")).send_string(&body.to_string()) {
+                let body =
+                    json!({"type": "cost", "edges": [{"from": a, "to": b, "cost": 100 + i}]});
+                match agent
+                    .post(&format!("http://{addr}{ev}"))
+                    .send_string(&body.to_string())
+                {
                     Ok(r) => acked.push(r.into_json::<Value>().unwrap()["batch"].as_u64().unwrap()),
                     Err(_) => break,
                 }
@@ -134,7 +165,10 @@ fn a_killed_server_loses_no_acknowledged_event() {
     s.child.kill().unwrap();
     s.child.wait().unwrap();
     let acked = sender.join().unwrap();
-    assert!(!acked.is_empty(), "no batch was acknowledged before the kill");
+    assert!(
+        !acked.is_empty(),
+        "no batch was acknowledged before the kill"
+    );
     let s = Server::start(&db);
     let after = s.ok("GET", &format!("/v1/missions/{id}"), None);
     let log = after["log"].as_array().unwrap();
@@ -146,7 +180,11 @@ fn a_killed_server_loses_no_acknowledged_event() {
         assert_eq!(e["edges"][0]["cost"].as_f64(), Some(100.0 + k as f64));
     }
     let n = *acked.last().unwrap() as usize + 1;
-    assert!(log.len() == n || log.len() == n + 1, "{} batches for {n} acknowledged", log.len());
+    assert!(
+        log.len() == n || log.len() == n + 1,
+        "{} batches for {n} acknowledged",
+        log.len()
+    );
 }
 
 #[test]
@@ -167,7 +205,9 @@ fn sigterm_lets_in_flight_requests_finish() {
         "solver": {"strategy": "bnb", "options": {"lower-bound": "none"}, "time_limit": 1.5}});
     let addr = s.addr;
     let busy = std::thread::spawn(move || {
-        let agent = ureq::AgentBuilder::new().timeout(Duration::from_secs(20)).build();
+        let agent = ureq::AgentBuilder::new()
+            .timeout(Duration::from_secs(20))
+            .build();
         agent
             .post(&format!("http://{addr}/v1/solve"))
             .send_string(&slow.to_string())
@@ -177,15 +217,27 @@ fn sigterm_lets_in_flight_requests_finish() {
     std::thread::sleep(Duration::from_millis(400));
     let t = Instant::now();
     let pid = s.child.id().to_string();
-    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    assert!(
+        Command::new("kill")
+            .args(["-TERM", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
     assert_eq!(busy.join().unwrap(), Ok(200), "the in-flight solve was cut");
     let status = loop {
         if let Some(st) = s.child.try_wait().unwrap() {
             break st;
         }
-        assert!(t.elapsed() < Duration::from_secs(20), "copath serve did not stop");
+        assert!(
+            t.elapsed() < Duration::from_secs(20),
+            "copath serve did not stop"
+        );
         std::thread::sleep(Duration::from_millis(50));
     };
     assert!(status.success(), "{status}");
-    assert!(s.call("GET", "/health", None).is_err(), "a stopped server answered");
+    assert!(
+        s.call("GET", "/health", None).is_err(),
+        "a stopped server answered"
+    );
 }
