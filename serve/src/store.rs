@@ -6,7 +6,7 @@ use std::path::Path;
 
 use rusqlite::{Connection, OptionalExtension as _, params};
 
-/// A stored mission: what [`crate::missions`] needs to rebuild it.
+/// A stored mission: what [`crate::app::App::restore`] needs to rebuild it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StoredMission {
     /// The mission id.
