@@ -70,7 +70,9 @@ fn main() -> anyhow::Result<()> {
                     // Seeded tasks: request k always asks the same.
                     let mut x = k as u64 * 2654435761 + 1;
                     let mut pick = || {
-                        x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                        x = x
+                            .wrapping_mul(6364136223846793005)
+                            .wrapping_add(1442695040888963407);
                         (x >> 33) % n
                     };
                     let (start, dest) = (pick(), pick());

@@ -507,3 +507,43 @@ fn missions_survive_a_restart() {
         2
     );
 }
+
+#[test]
+fn a_waiting_solve_whose_client_went_away_never_runs() {
+    let s = Arc::new(start(Config {
+        workers: 1,
+        queue: 4,
+        ..config()
+    }));
+    let busy = {
+        let s = Arc::clone(&s);
+        std::thread::spawn(move || post(&s, "/v1/solve", &slow(1.5)).status)
+    };
+    let t = std::time::Instant::now();
+    while !get(&s, "/metrics")
+        .text
+        .contains("copath_solves_in_flight 1")
+    {
+        assert!(
+            t.elapsed() < Duration::from_secs(10),
+            "the slow solve never started"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A client that gives up while its solve waits for the worker.
+    let impatient = ureq::AgentBuilder::new()
+        .timeout(Duration::from_millis(300))
+        .build();
+    let r = impatient
+        .post(&format!("http://{}/v1/solve", s.addr))
+        .send_string(&slow(1.5).to_string());
+    assert!(r.is_err(), "the impatient client got an answer");
+    assert_eq!(busy.join().unwrap(), 200);
+    // Had it run, it would hold the worker for 1.5 s from now.
+    for _ in 0..5 {
+        let m = get(&s, "/metrics").text;
+        assert!(m.contains("copath_solves_in_flight 0"), "{m}");
+        assert!(m.contains("copath_solves_waiting 0"), "{m}");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
