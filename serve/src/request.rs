@@ -331,3 +331,40 @@ pub fn events(v: &Value, graph: &Graph) -> Result<Vec<Event>, ApiError> {
         })
         .collect()
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // Tests unwrap what they built themselves.
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn time_limits_are_capped_and_checked() {
+        let max = Duration::from_secs(10);
+        let none = SolverSpec::from_json(None).unwrap();
+        assert_eq!(none.limits(max).time, Some(max));
+        let short = SolverSpec::from_json(Some(&json!({"time_limit": 0.5}))).unwrap();
+        assert_eq!(short.limits(max).time, Some(Duration::from_millis(500)));
+        let long = SolverSpec::from_json(Some(&json!({"time_limit": 1e9}))).unwrap();
+        assert_eq!(long.limits(max).time, Some(max));
+        for bad in [
+            json!({"time_limit": -1}),
+            json!({"node_limit": -1}),
+            json!({"nope": 1}),
+            json!({"strategy": 3}),
+            json!({"options": {"model": "x"}}),
+            json!([]),
+        ] {
+            assert_eq!(
+                SolverSpec::from_json(Some(&bad)).unwrap_err().status,
+                422,
+                "{bad}"
+            );
+        }
+        let spec = SolverSpec::from_json(Some(
+            &json!({"strategy": "dp", "options": {"memory": 64}, "node_limit": 5}),
+        ))
+        .unwrap();
+        assert_eq!(SolverSpec::from_json(Some(&spec.to_json())).unwrap(), spec);
+    }
+}

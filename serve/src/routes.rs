@@ -190,20 +190,23 @@ fn replan(mission: &mut Mission, solver: &Solver, app: &App) -> Value {
     }
 }
 
+fn too_many(max: usize) -> ApiError {
+    ApiError::unavailable(
+        "too_many_missions",
+        format!(
+            "the service keeps at most {max} missions; delete one, or retry when idle ones expire"
+        ),
+        60,
+    )
+}
+
 async fn create_mission(
     State(app): St,
     b: Result<Bytes, BytesRejection>,
 ) -> Result<Response, ApiError> {
     let v = json_body(&body(b)?)?;
     if lock(&app.missions).len() >= app.max_missions {
-        return Err(ApiError::unavailable(
-            "too_many_missions",
-            format!(
-                "the service keeps at most {} missions; delete one, or retry when idle ones expire",
-                app.max_missions
-            ),
-            60,
-        ));
+        return Err(too_many(app.max_missions));
     }
     let stored = v.to_string();
     let req = request::instance_request(&app.graphs, v)?;
@@ -238,7 +241,16 @@ async fn create_mission(
             Ok((id, live, plan))
         })
         .await??;
-    lock(&app.missions).insert(id.clone(), Arc::new(std::sync::Mutex::new(live)));
+    {
+        // Checked again: concurrent creations may have filled the last slots.
+        let mut missions = lock(&app.missions);
+        if missions.len() >= app.max_missions {
+            drop(missions);
+            let _ = lock(&app.store).delete(&id);
+            return Err(too_many(app.max_missions));
+        }
+        missions.insert(id.clone(), Arc::new(std::sync::Mutex::new(live)));
+    }
     Ok(json_response(
         StatusCode::CREATED,
         &json!({"id": id, "plan": plan}),
@@ -394,4 +406,17 @@ async fn metrics(State(app): St) -> Response {
 
 async fn openapi() -> Response {
     ok(&crate::openapi::document())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn secrets_compare_by_content_and_length() {
+        assert!(same_secret(b"abc", b"abc"));
+        assert!(!same_secret(b"abc", b"abd"));
+        assert!(!same_secret(b"abc", b"abcd"));
+        assert!(!same_secret(b"", b"a"));
+    }
 }
