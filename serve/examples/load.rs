@@ -7,7 +7,9 @@
 //! cargo run --release -p copath-serve --example load -- --workers 2 --requests 4000 --clients 4
 //! ```
 //! It stops after `--requests` requests or `--max-seconds` (default 60), whichever
-//! comes first, and talks to loopback only.
+//! comes first, and talks to loopback only. With `--addr 127.0.0.1:PORT` it loads a
+//! running `copath serve --graph g2=scenarios/g2.json` instead (`--workers` is then
+//! the server's flag).
 
 use std::collections::BTreeMap;
 use std::net::SocketAddr;
@@ -37,20 +39,41 @@ fn main() -> anyhow::Result<()> {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/g2.json");
     let g = Arc::new(copath::framework::formats::read_graph(path.as_ref())?);
     let n = g.node_count() as u64;
-    let mut graphs = BTreeMap::new();
-    graphs.insert("g2".to_string(), g);
-    let server = copath_serve::start(
-        copath_serve::Config {
-            graphs,
-            workers,
-            queue: 1024,
-            db: ":memory:".into(),
-            ..copath_serve::Config::default()
-        },
-        SocketAddr::from(([127, 0, 0, 1], 0)),
-    )
-    .map_err(anyhow::Error::msg)?;
-    let url = format!("http://{}/v1/solve", server.addr);
+    // `--addr`: a running `copath serve --graph g2=scenarios/g2.json` on loopback.
+    let external = match args.iter().position(|a| a == "--addr") {
+        None => None,
+        Some(i) => {
+            let a: SocketAddr = args.get(i + 1).context("--addr takes HOST:PORT")?.parse()?;
+            if !a.ip().is_loopback() {
+                bail!("--addr must be a loopback address: this generator stays local");
+            }
+            Some(a)
+        }
+    };
+    let server = match external {
+        Some(_) => None,
+        None => {
+            let mut graphs = BTreeMap::new();
+            graphs.insert("g2".to_string(), g);
+            Some(
+                copath_serve::start(
+                    copath_serve::Config {
+                        graphs,
+                        workers,
+                        queue: 1024,
+                        db: ":memory:".into(),
+                        ..copath_serve::Config::default()
+                    },
+                    SocketAddr::from(([127, 0, 0, 1], 0)),
+                )
+                .map_err(anyhow::Error::msg)?,
+            )
+        }
+    };
+    let addr = external
+        .or(server.as_ref().map(|s| s.addr))
+        .context("no server")?;
+    let url = format!("http://{addr}/v1/solve");
     let next = Arc::new(AtomicUsize::new(0));
     let deadline = Instant::now() + Duration::from_secs(max_seconds);
     let t0 = Instant::now();
@@ -98,14 +121,20 @@ fn main() -> anyhow::Result<()> {
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    server.stop().map_err(anyhow::Error::msg)?;
+    if let Some(server) = server {
+        server.stop().map_err(anyhow::Error::msg)?;
+    }
     if lat.is_empty() {
         bail!("no request was answered");
     }
     lat.sort_by(f64::total_cmp);
     let q = |p: f64| lat[((lat.len() - 1) as f64 * p).round() as usize];
     println!(
-        "workers {workers}, clients {clients}: {} solves in {wall:.2} s = {:.0} req/s; latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        "{}, clients {clients}: {} solves in {wall:.2} s = {:.0} req/s; latency p50 {:.2} ms, p99 {:.2} ms, max {:.2} ms",
+        match external {
+            Some(a) => format!("copath serve at {a}"),
+            None => format!("in-process, workers {workers}"),
+        },
         lat.len(),
         lat.len() as f64 / wall,
         q(0.5),
