@@ -23,13 +23,16 @@ use crate::request::{self, Solver, json_body};
 
 type St = State<Arc<App>>;
 
-/// Every route: path, methods, handlers. The router is built from this table, and a
-/// test checks it against the OpenAPI document.
-pub fn routes() -> Vec<(
+/// A route: its path, its methods (lowercase), its handlers.
+pub type Route = (
     &'static str,
     &'static [&'static str],
     MethodRouter<Arc<App>>,
-)> {
+);
+
+/// Every route: path, methods, handlers. The router is built from this table, and a
+/// test checks it against the OpenAPI document.
+pub fn routes() -> Vec<Route> {
     vec![
         ("/v1/solve", &["post"], post(solve)),
         ("/v1/missions", &["post"], post(create_mission)),
