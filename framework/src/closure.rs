@@ -17,6 +17,10 @@ use crate::graph::{Graph, NodeId};
 use crate::hierarchy::ContractionHierarchy;
 use crate::limits::LimitClock;
 
+/// One terminal's shortest-path tree, as [`Closure::from_rows`] reads it: the
+/// terminal, its distance to every node, its predecessor tree.
+pub(crate) type TreeRow<'a> = (NodeId, &'a [f64], Arc<Vec<NodeId>>);
+
 /// Reusable Dijkstra buffers: one allocation per worker, not per search or per node.
 ///
 /// Distances are reset through a list of touched nodes, so a search that stops early
@@ -397,10 +401,7 @@ impl Closure {
     ///
     /// # Panics
     /// When a terminal has no row (a caller's bug).
-    pub(crate) fn from_rows(
-        terminals: &[NodeId],
-        rows: &[(NodeId, &[f64], Arc<Vec<NodeId>>)],
-    ) -> Closure {
+    pub(crate) fn from_rows(terminals: &[NodeId], rows: &[TreeRow<'_>]) -> Closure {
         let t = terminals.len();
         let tree_of: Vec<u32> = terminals
             .iter()

@@ -136,19 +136,18 @@ impl Event {
                 "missing (advance, block, unblock, cost, add, remove or budget)",
             )
         })?;
-        if let Some((_, allowed)) = FIELDS.iter().find(|(k, _)| *k == kind) {
-            if let Some(extra) = obj
+        if let Some((_, allowed)) = FIELDS.iter().find(|(k, _)| *k == kind)
+            && let Some(extra) = obj
                 .keys()
                 .find(|k| *k != "type" && !allowed.contains(&k.as_str()))
-            {
-                return Err(Error::invalid(
-                    extra.clone(),
-                    format!(
-                        "unknown field of a `{kind}` event (it takes {})",
-                        allowed.join(", ")
-                    ),
-                ));
-            }
+        {
+            return Err(Error::invalid(
+                extra.clone(),
+                format!(
+                    "unknown field of a `{kind}` event (it takes {})",
+                    allowed.join(", ")
+                ),
+            ));
         }
         let node = |v: &Value, field: &str| node_ref(graph, v, field);
         let nodes = |field: &str, required: bool| -> Result<Vec<NodeId>> {
@@ -371,7 +370,7 @@ impl Row {
             if c.new > c.old {
                 !(self.pred[v] == c.from && self.dist[v].is_finite())
             } else if c.new < c.old {
-                !(self.dist[u] + c.new < self.dist[v])
+                (self.dist[u] + c.new).partial_cmp(&self.dist[v]) != Some(std::cmp::Ordering::Less)
             } else {
                 true
             }
@@ -949,7 +948,7 @@ impl Mission {
     /// documentation: exactly a fresh solve of [`Mission::instance`], warm).
     ///
     /// # Errors
-    /// As [`crate::solve`]: a strategy that cannot take the instance, a failed
+    /// As [`crate::solve()`]: a strategy that cannot take the instance, a failed
     /// verification.
     pub fn replan(
         &mut self,
@@ -1064,7 +1063,7 @@ impl Mission {
             );
             stats.trees_searched += 1;
         }
-        let mut rows: Vec<(NodeId, &[f64], Arc<Vec<NodeId>>)> = Vec::new();
+        let mut rows: Vec<crate::closure::TreeRow<'_>> = Vec::new();
         for &s in terminals {
             if rows.iter().all(|r| r.0 != s) {
                 let r = &self.rows[&s];
