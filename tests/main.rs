@@ -50,6 +50,8 @@ mod reliability;
 mod resources;
 #[path = "it/semantics.rs"]
 mod semantics;
+#[path = "it/serve.rs"]
+mod serve;
 #[path = "it/strategies.rs"]
 mod strategies;
 #[path = "it/svg.rs"]
