@@ -228,10 +228,6 @@ fn symmetric_matrix(cost: &[f64], t: usize) -> bool {
     })
 }
 
-/// A terminal's full shortest-path tree for [`Closure::from_rows`]: the source, its
-/// distance to every node and its predecessor tree.
-pub(crate) type TreeRow<'a> = (NodeId, &'a [f64], Arc<Vec<NodeId>>);
-
 /// Predecessor trees above this many bytes are not kept: the legs of the final order
 /// are then recomputed one Dijkstra each (k + 1 searches, far fewer than the t²
 /// entries of the matrix).
