@@ -86,7 +86,11 @@ fn main() -> anyhow::Result<()> {
     );
 
     let cache = dir.join(format!("closure_scale_{kind}_{n}.ch"));
-    let _ = std::fs::remove_file(&cache);
+    // KEEP_CACHE=1 keeps the hierarchy between runs (to time queries alone).
+    let keep = std::env::var_os("KEEP_CACHE").is_some();
+    if !keep {
+        let _ = std::fs::remove_file(&cache);
+    }
     let t = Instant::now();
     let (ch, _) = ContractionHierarchy::load_or_build(&g, &cache)?;
     println!(
@@ -102,9 +106,20 @@ fn main() -> anyhow::Result<()> {
         t.elapsed().as_secs_f64()
     );
     let ch = Arc::new(ch);
-    let t = Instant::now();
-    let h = Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?;
-    println!("closure ch |M|={m}: {:.3} s", t.elapsed().as_secs_f64());
+    // Repeated: the machine is shared, so the median of five runs is reported.
+    let mut times = Vec::new();
+    let mut h = None;
+    for _ in 0..5 {
+        let t = Instant::now();
+        h = Some(Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    let h = h.context("five runs")?;
+    times.sort_by(f64::total_cmp);
+    println!(
+        "closure ch |M|={m}: {:.3} s (median of 5; min {:.3} s, max {:.3} s)",
+        times[2], times[0], times[4]
+    );
     let t = Instant::now();
     let order: Vec<usize> = (1..=m).collect();
     let walk = h.expand(&order).context("reachable")?;
@@ -120,6 +135,8 @@ fn main() -> anyhow::Result<()> {
         .fold(0.0, f64::max);
     println!("max relative difference ch vs dijkstra: {worst:e}");
     println!("peak memory: {}", peak_mib());
-    let _ = std::fs::remove_file(&cache);
+    if !keep {
+        let _ = std::fs::remove_file(&cache);
+    }
     Ok(())
 }

@@ -23,12 +23,7 @@ use crate::error::{Error, Result};
 use crate::graph::{Graph, NodeId};
 use crate::limits::LimitClock;
 
-/// Witness searches settle at most this many nodes while a node's priority is
-/// estimated, and [`WITNESS_SETTLE_LIMIT`] when it is contracted. A search cut short
-/// only adds a superfluous shortcut, never a wrong distance.
-const SIMULATE_SETTLE_LIMIT: usize = 50;
-/// See [`SIMULATE_SETTLE_LIMIT`].
-const WITNESS_SETTLE_LIMIT: usize = 100;
+mod contract;
 
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
@@ -47,6 +42,9 @@ pub struct ContractionHierarchy {
     up: Arcs,
     /// Downward arcs u → v (rank u > rank v), stored at v with u as `other`.
     down: Arcs,
+    /// Whether `up` and `down` are the same arcs (each arc has its reverse at equal
+    /// cost): then a node's forward search space is its backward one.
+    symmetric: bool,
 }
 
 /// Arcs in CSR form: the arcs of node `x` are `first[x]..first[x + 1]`.
@@ -92,9 +90,6 @@ impl Arcs {
             .min_by(|&a, &b| self.cost[a].total_cmp(&self.cost[b]))
     }
 }
-
-/// An arc of the graph being contracted: (other end, cost, middle node).
-type DynArc = (NodeId, f64, NodeId);
 
 /// Reusable buffers of a local Dijkstra (witness searches, upward searches).
 #[derive(Debug)]
@@ -205,168 +200,36 @@ impl Search {
     }
 }
 
-/// The contraction state: the remaining graph as per-node arc lists.
-struct Contraction {
-    out: Vec<Vec<DynArc>>,
-    inn: Vec<Vec<DynArc>>,
-    contracted: Vec<bool>,
-    deleted_neighbours: Vec<u32>,
-    /// One more than the highest level of a contracted neighbour: keeps the
-    /// hierarchy shallow (uniform contraction across the graph).
-    level: Vec<u32>,
-    search: Search,
-}
-
-impl Contraction {
-    /// The shortcuts contracting `v` needs: (u, x, cost) for each in-arc u → v and
-    /// out-arc v → x whose path u → v → x has no witness at most as cheap that
-    /// avoids `v` (searched within `limit` settled nodes).
-    fn shortcuts(&mut self, v: NodeId, limit: usize, found: &mut Vec<(NodeId, NodeId, f64)>) {
-        found.clear();
-        let vi = v as usize;
-        if self.out[vi].is_empty() || self.inn[vi].is_empty() {
-            return;
-        }
-        let max_out = self.out[vi].iter().map(|a| a.1).fold(0.0, f64::max);
-        for k in 0..self.inn[vi].len() {
-            let (u, w1, _) = self.inn[vi][k];
-            let bound = w1 + max_out;
-            let s = &mut self.search;
-            s.start(u);
-            let mut settled = 0;
-            while let Some((d, y)) = s.pop() {
-                if d > bound || settled >= limit {
-                    break;
-                }
-                settled += 1;
-                for &(z, c, _) in &self.out[y as usize] {
-                    // Paths dearer than the bound can witness nothing.
-                    if z != v && d + c <= bound {
-                        s.relax(z, d + c, y, 0);
-                    }
-                }
-            }
-            for &(x, w2, _) in &self.out[vi] {
-                if x != u && self.search.dist[x as usize] > w1 + w2 {
-                    found.push((u, x, w1 + w2));
-                }
-            }
-        }
-    }
-
-    #[allow(clippy::cast_possible_wrap)]
-    fn priority(&mut self, v: NodeId, scratch: &mut Vec<(NodeId, NodeId, f64)>) -> i64 {
-        self.shortcuts(v, SIMULATE_SETTLE_LIMIT, scratch);
-        let removed = (self.out[v as usize].len() + self.inn[v as usize].len()) as i64;
-        // Edge difference, contracted neighbours and level, equally weighted: the
-        // last two spread the contraction evenly over the graph (measured best of the
-        // weightings tried on generated grids).
-        scratch.len() as i64 - removed
-            + i64::from(self.deleted_neighbours[v as usize])
-            + i64::from(self.level[v as usize])
-    }
-}
-
-/// Adds or lowers the arc `u → x` in a list keyed by the other end.
-fn upsert(list: &mut Vec<DynArc>, other: NodeId, cost: f64, mid: NodeId) {
-    match list.iter_mut().find(|a| a.0 == other) {
-        Some(a) if cost < a.1 => *a = (other, cost, mid),
-        Some(_) => {}
-        None => list.push((other, cost, mid)),
-    }
-}
-
 impl ContractionHierarchy {
-    /// Contracts every node of `g` in order of a lazily updated priority (edge
-    /// difference plus contracted neighbours), adding a shortcut wherever a limited
-    /// witness search finds no path at most as cheap.
+    /// Contracts every node of `g` (see [`contract`] for the ordering and the witness
+    /// searches), in parallel on the rayon pool.
     ///
     /// # Complexity
-    /// Roughly linear in the graph times the witness-search limit on road-like and
-    /// grid graphs (about a minute for a 10⁶-node grid on one core); the
-    /// preprocessing of a hierarchy is meant to be done once and cached
-    /// ([`ContractionHierarchy::load_or_build`]).
+    /// Roughly linear in the graph times the witness-search limits on road-like and
+    /// grid graphs; the preprocessing of a hierarchy is meant to be done once and
+    /// cached ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
-        let n = g.node_count();
-        let mut out: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut inn: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        for u in 0..n as NodeId {
-            for (v, c) in g.arcs(u) {
-                out[u as usize].push((v, c, NO_NODE));
-                inn[v as usize].push((u, c, NO_NODE));
-            }
-        }
-        let mut st = Contraction {
-            out,
-            inn,
-            contracted: vec![false; n],
-            deleted_neighbours: vec![0; n],
-            level: vec![0; n],
-            search: Search::new(n),
+        let c = contract::contract(g);
+        let lists = |l: Vec<Vec<contract::Link>>| {
+            Arcs::from_lists(
+                l.into_iter()
+                    .map(|v| {
+                        let mut v: Vec<_> =
+                            v.into_iter().map(|a| (a.other, a.cost, a.mid)).collect();
+                        // By the other end: a symmetric graph's two sets come out equal.
+                        v.sort_unstable_by_key(|a| a.0);
+                        v
+                    })
+                    .collect(),
+            )
         };
-        let mut scratch = Vec::new();
-        // The priority each node was last pushed with: older heap entries are stale.
-        let mut current: Vec<i64> = (0..n as NodeId)
-            .map(|v| st.priority(v, &mut scratch))
-            .collect();
-        let mut heap: BinaryHeap<Reverse<(i64, NodeId)>> = current
-            .iter()
-            .enumerate()
-            .map(|(v, &p)| Reverse((p, v as NodeId)))
-            .collect();
-        let mut rank = vec![0u32; n];
-        let mut up: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut down: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut next_rank = 0u32;
-        let mut neighbours = Vec::new();
-        while let Some(Reverse((p, v))) = heap.pop() {
-            if st.contracted[v as usize] || current[v as usize] != p {
-                continue;
-            }
-            // Lazy update (neighbours are not re-evaluated eagerly: measured slower
-            // for no better hierarchy): contract v only if its fresh priority is
-            // still the least.
-            let fresh = st.priority(v, &mut scratch);
-            if fresh > p && heap.peek().is_some_and(|Reverse((q, _))| fresh > *q) {
-                current[v as usize] = fresh;
-                heap.push(Reverse((fresh, v)));
-                continue;
-            }
-            st.shortcuts(v, WITNESS_SETTLE_LIMIT, &mut scratch);
-            let vi = v as usize;
-            rank[vi] = next_rank;
-            next_rank += 1;
-            st.contracted[vi] = true;
-            let outs = std::mem::take(&mut st.out[vi]);
-            let ins = std::mem::take(&mut st.inn[vi]);
-            neighbours.clear();
-            for &(x, _, _) in &outs {
-                st.inn[x as usize].retain(|a| a.0 != v);
-                neighbours.push(x);
-            }
-            for &(u, _, _) in &ins {
-                st.out[u as usize].retain(|a| a.0 != v);
-                neighbours.push(u);
-            }
-            for &(u, x, c) in &scratch {
-                upsert(&mut st.out[u as usize], x, c, v);
-                upsert(&mut st.inn[x as usize], u, c, v);
-            }
-            up[vi] = outs;
-            down[vi] = ins;
-            neighbours.sort_unstable();
-            neighbours.dedup();
-            for &x in &neighbours {
-                st.deleted_neighbours[x as usize] += 1;
-                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
-                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
-            }
-        }
+        let (up, down) = (lists(c.up), lists(c.down));
         ContractionHierarchy {
             fingerprint: g.fingerprint(),
-            rank,
-            up: Arcs::from_lists(up),
-            down: Arcs::from_lists(down),
+            rank: c.rank,
+            symmetric: up == down,
+            up,
+            down,
         }
     }
 
@@ -410,23 +273,35 @@ impl ContractionHierarchy {
                 |s, &t| s.upward(&self.down, &self.up, t, clock),
             )
             .collect::<Option<_>>()?;
+        // On a symmetric hierarchy (an undirected graph's, as a rule) a node's forward
+        // search space is its backward one: the closure needs t searches, not 2t.
+        let reuse = self.symmetric && sources == targets;
         // Buckets: (node, target index, distance) sorted by node.
         let mut buckets: Vec<(NodeId, u32, f64)> = spaces
             .iter()
             .enumerate()
             .flat_map(|(j, sp)| sp.iter().map(move |&(x, d)| (x, j as u32, d)))
             .collect();
-        drop(spaces);
+        let forward = if reuse { spaces } else { Vec::new() };
         buckets.sort_unstable_by_key(|b| (b.0, b.1));
         let rows: Vec<(Vec<f64>, Vec<NodeId>)> = sources
             .par_iter()
+            .enumerate()
             .map_init(
-                || Search::new(n),
-                |s, &src| {
-                    let space = s.upward(&self.up, &self.down, src, clock)?;
+                || None,
+                |s, (i, &src)| {
+                    let owned;
+                    let space: &[(NodeId, f64)] = if reuse {
+                        &forward[i]
+                    } else {
+                        owned = s
+                            .get_or_insert_with(|| Search::new(n))
+                            .upward(&self.up, &self.down, src, clock)?;
+                        &owned
+                    };
                     let mut cost = vec![f64::INFINITY; nt];
                     let mut meet = vec![NO_NODE; nt];
-                    for (x, d) in space {
+                    for &(x, d) in space {
                         let lo = buckets.partition_point(|b| b.0 < x);
                         for &(bx, j, dj) in &buckets[lo..] {
                             if bx != x {
@@ -643,6 +518,7 @@ impl ContractionHierarchy {
         Ok(ContractionHierarchy {
             fingerprint,
             rank,
+            symmetric: up == down,
             up,
             down,
         })
@@ -721,6 +597,8 @@ mod tests {
     fn hierarchy_closure_equals_dijkstra_on_a_grid() {
         let g = generate::grid(400, 3);
         let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
+        // An undirected graph's hierarchy is symmetric (its queries are halved).
+        assert!(ch.symmetric);
         let terminals: Vec<NodeId> = vec![0, 17, 133, 250, 399, 17];
         let clock = LimitClock::unlimited();
         let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
@@ -739,6 +617,64 @@ mod tests {
                 assert!((walk - b).abs() <= 1e-9 * b.max(1.0));
             }
         }
+    }
+
+    /// Every entry of a hierarchy closure against Dijkstra's on `g`, costs within a
+    /// few ulps (float costs are summed in another order).
+    fn assert_closure_matches(g: &Graph, terminals: &[NodeId]) {
+        let clock = LimitClock::unlimited();
+        let d = Closure::with_dijkstra(g, terminals, &clock).expect("no limit");
+        let ch = std::sync::Arc::new(ContractionHierarchy::build(g));
+        let h = Closure::with_hierarchy(&ch, terminals, &clock).expect("no limit");
+        for i in 0..terminals.len() {
+            for j in 0..terminals.len() {
+                let (a, b) = (d.cost(i, j), h.cost(i, j));
+                assert!(
+                    a == b || (a - b).abs() <= 1e-12 * a.max(1.0),
+                    "{i}->{j}: {a} vs {b}"
+                );
+            }
+        }
+    }
+
+    /// Graphs large and dense enough that witness searches hit their limits, so
+    /// superfluous shortcuts are added; directed ones with one-way arcs too.
+    #[test]
+    fn hierarchy_closure_equals_dijkstra_where_witness_searches_are_cut() {
+        let mut rng = generate::Rng::new(11);
+        // A road-like graph with a third of its streets one-way, the rest dearer one
+        // way than the other.
+        let road = generate::road_like(4000, 5);
+        let mut b = crate::GraphBuilder::new(4000, true);
+        for u in 0..4000 {
+            for (v, c) in road.arcs(u) {
+                if u < v {
+                    let (u, v) = (u as usize, v as usize);
+                    b.add_edge(u, v, c).expect("valid edge");
+                    if !rng.chance(0.33) {
+                        b.add_edge(v, u, c * rng.range_f64(1.0, 1.3))
+                            .expect("valid edge");
+                    }
+                }
+            }
+        }
+        let g = b.build();
+        let terminals: Vec<NodeId> = (0..30).map(|_| rng.below(4000) as NodeId).collect();
+        assert_closure_matches(&g, &terminals);
+        // A random graph (an expander: a dense top, many cut searches).
+        let n = 400;
+        let mut b = crate::GraphBuilder::new(n, true);
+        for _ in 0..3 * n {
+            let (u, v) = (rng.below(n), rng.below(n));
+            b.add_edge(u, v, rng.range_f64(0.0, 10.0))
+                .expect("valid edge");
+        }
+        let g = b.build();
+        let terminals: Vec<NodeId> = (0..30).map(|_| rng.below(n) as NodeId).collect();
+        assert_closure_matches(&g, &terminals);
+        let g = generate::road_like(5000, 3);
+        let terminals: Vec<NodeId> = (0..30).map(|_| rng.below(5000) as NodeId).collect();
+        assert_closure_matches(&g, &terminals);
     }
 
     use proptest::prelude::*;
