@@ -483,6 +483,84 @@ mod tests {
         assert!(e.contains("x.osm.pbf") && e.contains("OSM PBF"), "{e}");
     }
 
+    /// A PBF written by hand (uncompressed blobs): two nodes and a way between them
+    /// tagged `tag`, so a test controls exactly what the file holds.
+    fn tiny_pbf(tag: (&str, &str)) -> Vec<u8> {
+        fn varint(mut x: u64, out: &mut Vec<u8>) {
+            while x >= 0x80 {
+                out.push((x as u8) | 0x80);
+                x >>= 7;
+            }
+            out.push(x as u8);
+        }
+        fn field(number: u64, bytes: &[u8], out: &mut Vec<u8>) {
+            varint(number << 3 | 2, out);
+            varint(bytes.len() as u64, out);
+            out.extend_from_slice(bytes);
+        }
+        fn number(number: u64, x: u64, out: &mut Vec<u8>) {
+            varint(number << 3, out);
+            varint(x, out);
+        }
+        let zigzag = |x: i64| ((x << 1) ^ (x >> 63)) as u64;
+        let mut file = Vec::new();
+        let mut blob = |kind: &str, data: Vec<u8>, file: &mut Vec<u8>| {
+            let mut b = Vec::new();
+            field(1, &data, &mut b);
+            let mut h = Vec::new();
+            field(1, kind.as_bytes(), &mut h);
+            number(3, b.len() as u64, &mut h);
+            file.extend_from_slice(&(h.len() as u32).to_be_bytes());
+            file.extend_from_slice(&h);
+            file.extend_from_slice(&b);
+        };
+        let mut header = Vec::new();
+        field(4, b"OsmSchema-V0.6", &mut header);
+        blob("OSMHeader", header, &mut file);
+        let mut strings = Vec::new();
+        for s in ["", tag.0, tag.1] {
+            field(1, s.as_bytes(), &mut strings);
+        }
+        let mut group = Vec::new();
+        for (id, lat, lon) in [(1i64, 601_700_000i64, 249_380_000i64), (2, 601_710_000, 249_390_000)] {
+            let mut node = Vec::new();
+            number(1, zigzag(id), &mut node);
+            number(8, zigzag(lat), &mut node);
+            number(9, zigzag(lon), &mut node);
+            field(1, &node, &mut group);
+        }
+        let mut way = Vec::new();
+        number(1, 10, &mut way);
+        field(2, &[1], &mut way);
+        field(3, &[2], &mut way);
+        field(8, &[zigzag(1) as u8, zigzag(1) as u8], &mut way);
+        field(3, &way, &mut group);
+        let mut block = Vec::new();
+        field(1, &strings, &mut block);
+        field(2, &group, &mut block);
+        blob("OSMData", block, &mut file);
+        file
+    }
+
+    #[test]
+    fn a_pbf_without_usable_roads_is_a_clear_error() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let p = dir.path().join("b.osm.pbf");
+        std::fs::write(&p, tiny_pbf(("highway", "residential"))).expect("write");
+        // The hand-made file is read: the road is usable.
+        let g = read(&p, Profile::Car, Metric::Distance).expect("a road");
+        assert_eq!(g.graph.node_count(), 2);
+        std::fs::write(&p, tiny_pbf(("building", "yes"))).expect("write");
+        for profile in [Profile::Car, Profile::Bike, Profile::Foot] {
+            let e = read(&p, profile, Metric::Time).unwrap_err().to_string();
+            assert!(e.contains("b.osm.pbf") && e.contains("no usable roads"), "{e}");
+        }
+        // A motorway is no road for feet.
+        std::fs::write(&p, tiny_pbf(("highway", "motorway"))).expect("write");
+        let e = read(&p, Profile::Foot, Metric::Time).unwrap_err().to_string();
+        assert!(e.contains("no usable roads for profile foot"), "{e}");
+    }
+
     #[test]
     fn maxspeed_and_haversine() {
         assert_eq!(parse_maxspeed("50"), Some(50.0));
