@@ -6,6 +6,7 @@ use std::sync::Arc;
 use crate::constraint::{Constraint, InstanceView};
 use crate::error::{Error, Result, read_text};
 use crate::formats::json::{JsonGraph, JsonInstance, json_error};
+use crate::formats::osm::{self, Metric, Profile};
 use crate::formats::{GraphFormat, read_graph_cached, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
@@ -174,6 +175,27 @@ impl GraphCache {
         Ok(g)
     }
 
+    /// The OpenStreetMap extract `path` read with `profile` and `metric` (once per
+    /// combination).
+    ///
+    /// # Errors
+    /// As [`osm::read`].
+    pub fn read_osm(
+        &mut self,
+        path: &Path,
+        profile: Profile,
+        metric: Metric,
+    ) -> Result<Arc<Graph>> {
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        let key = key.join(format!("#{profile:?}-{metric:?}"));
+        if let Some(g) = self.graphs.get(&key) {
+            return Ok(Arc::clone(g));
+        }
+        let g = Arc::new(osm::read(path, profile, metric)?.graph);
+        self.graphs.insert(key, Arc::clone(&g));
+        Ok(g)
+    }
+
     /// How many graphs were read.
     pub fn len(&self) -> usize {
         self.graphs.len()
@@ -183,6 +205,43 @@ impl GraphCache {
     pub fn is_empty(&self) -> bool {
         self.graphs.is_empty()
     }
+}
+
+/// The instance's `profile` and `metric` for its `graph_file`: `None` when it gives
+/// neither (the file is read as any graph file, an extract with car and time).
+///
+/// # Errors
+/// [`Error::Invalid`] for an unknown value, or either field on a graph that is not an
+/// `.osm.pbf`.
+fn osm_options(raw: &JsonInstance, file: &Path) -> Result<Option<(Profile, Metric)>> {
+    if raw.profile.is_none() && raw.metric.is_none() {
+        return Ok(None);
+    }
+    let field = if raw.profile.is_some() {
+        "profile"
+    } else {
+        "metric"
+    };
+    if GraphFormat::of(file) != GraphFormat::Osm {
+        return Err(Error::invalid(
+            field,
+            format!(
+                "applies to OpenStreetMap extracts (.osm.pbf) only, not {}",
+                file.display()
+            ),
+        ));
+    }
+    let profile = match &raw.profile {
+        Some(p) => p
+            .parse()
+            .map_err(|e: String| Error::invalid("profile", e))?,
+        None => Profile::default(),
+    };
+    let metric = match &raw.metric {
+        Some(m) => m.parse().map_err(|e: String| Error::invalid("metric", e))?,
+        None => Metric::default(),
+    };
+    Ok(Some((profile, metric)))
 }
 
 fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
@@ -354,7 +413,11 @@ impl Instance {
             (Some(g), None) => Arc::new(g.build().map_err(|e| e.in_file(path))?),
             (None, Some(f)) => {
                 let base = path.parent().unwrap_or(Path::new("."));
-                graphs.read(&base.join(f))?
+                let file = base.join(f);
+                match osm_options(&raw, &file).map_err(|e| e.in_file(path))? {
+                    Some((profile, metric)) => graphs.read_osm(&file, profile, metric)?,
+                    None => graphs.read(&file)?,
+                }
             }
             (Some(_), Some(_)) => {
                 return Err(Error::invalid(
@@ -395,6 +458,8 @@ impl Instance {
             name: Some(self.name.clone()),
             graph: Some(JsonGraph::from_graph(&self.graph)),
             graph_file: None,
+            profile: None,
+            metric: None,
             start: u64::from(self.start),
             dest: u64::from(self.dest),
             mandatory: self.direct.iter().map(|&m| u64::from(m)).collect(),

@@ -104,6 +104,48 @@ fn an_osm_extract_is_a_graph_file() {
 }
 
 #[test]
+fn an_instance_names_the_profile_and_metric_of_its_extract() {
+    let dir = tempdir();
+    std::fs::copy(
+        crate::common::data_dir().join("osm/test.osm.pbf"),
+        dir.path().join("t.osm.pbf"),
+    )
+    .unwrap();
+    let solve = |extra: serde_json::Value| {
+        let mut i = serde_json::json!({"graph_file": "t.osm.pbf", "start": 0, "dest": 5,
+            "constraints": [{"type": "mandatory", "nodes": [3]}]});
+        for (k, v) in extra.as_object().unwrap() {
+            i[k] = v.clone();
+        }
+        write_json(dir.path(), "i.json", &i);
+        copath_in(dir.path(), ["solve", "i.json", "--time-limit", "20"])
+    };
+    let car = solve(serde_json::json!({}));
+    car.assert_no_panic().assert_code(exit::SOLVED);
+    let car_time = solve(serde_json::json!({"profile": "car", "metric": "time"}));
+    car_time.assert_no_panic().assert_code(exit::SOLVED);
+    // The defaults are car and time.
+    assert_eq!(car.report()["cost"], car_time.report()["cost"]);
+    let foot = solve(serde_json::json!({"profile": "foot", "metric": "distance"}));
+    foot.assert_no_panic().assert_code(exit::SOLVED);
+    solve(serde_json::json!({"profile": "plane"}))
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["profile", "plane"]);
+    // Only an extract has a profile.
+    write(dir.path(), "e.csv", "from,to,cost\na,b,1\nb,a,1\n");
+    write_json(
+        dir.path(),
+        "i.json",
+        &serde_json::json!({"graph_file": "e.csv", "start": 0, "dest": 1, "profile": "bike"}),
+    );
+    copath_in(dir.path(), ["solve", "i.json", "--time-limit", "10"])
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["profile", ".osm.pbf"]);
+}
+
+#[test]
 fn solve_from_the_command_line_by_coordinates_writes_geojson() {
     let dir = tempdir();
     let pbf = crate::common::data_dir().join("osm/helsinki.osm.pbf");

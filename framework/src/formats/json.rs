@@ -112,6 +112,14 @@ pub struct JsonInstance {
     /// Or: a graph file (JSON, `.tsp` or `.gr`), relative to the instance file.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub graph_file: Option<String>,
+    /// The routing profile (`car`, `bike`, `foot`) when `graph_file` is an
+    /// OpenStreetMap extract `.osm.pbf` (default `car`); refused for other graphs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<String>,
+    /// The arc cost (`time` in seconds, `distance` in metres) when `graph_file` is an
+    /// `.osm.pbf` (default `time`); refused for other graphs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub metric: Option<String>,
     /// Start node id.
     pub start: u64,
     /// Destination node id.

@@ -522,7 +522,10 @@ mod tests {
             field(1, s.as_bytes(), &mut strings);
         }
         let mut group = Vec::new();
-        for (id, lat, lon) in [(1i64, 601_700_000i64, 249_380_000i64), (2, 601_710_000, 249_390_000)] {
+        for (id, lat, lon) in [
+            (1i64, 601_700_000i64, 249_380_000i64),
+            (2, 601_710_000, 249_390_000),
+        ] {
             let mut node = Vec::new();
             number(1, zigzag(id), &mut node);
             number(8, zigzag(lat), &mut node);
@@ -553,11 +556,16 @@ mod tests {
         std::fs::write(&p, tiny_pbf(("building", "yes"))).expect("write");
         for profile in [Profile::Car, Profile::Bike, Profile::Foot] {
             let e = read(&p, profile, Metric::Time).unwrap_err().to_string();
-            assert!(e.contains("b.osm.pbf") && e.contains("no usable roads"), "{e}");
+            assert!(
+                e.contains("b.osm.pbf") && e.contains("no usable roads"),
+                "{e}"
+            );
         }
         // A motorway is no road for feet.
         std::fs::write(&p, tiny_pbf(("highway", "motorway"))).expect("write");
-        let e = read(&p, Profile::Foot, Metric::Time).unwrap_err().to_string();
+        let e = read(&p, Profile::Foot, Metric::Time)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("no usable roads for profile foot"), "{e}");
     }
 
