@@ -504,7 +504,7 @@ mod tests {
         }
         let zigzag = |x: i64| ((x << 1) ^ (x >> 63)) as u64;
         let mut file = Vec::new();
-        let mut blob = |kind: &str, data: Vec<u8>, file: &mut Vec<u8>| {
+        let blob = |kind: &str, data: Vec<u8>, file: &mut Vec<u8>| {
             let mut b = Vec::new();
             field(1, &data, &mut b);
             let mut h = Vec::new();

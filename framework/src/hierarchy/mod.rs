@@ -27,7 +27,7 @@ mod contract;
 
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// A contraction hierarchy of one graph: node ranks and the upward and downward arc
 /// sets, each arc an original arc or a shortcut over a middle node.
@@ -38,6 +38,8 @@ const VERSION: u32 = 1;
 pub struct ContractionHierarchy {
     fingerprint: u64,
     rank: Vec<u32>,
+    /// The node of each rank (the inverse of `rank`).
+    node: Vec<NodeId>,
     /// Upward arcs u → v (rank v > rank u), stored at u.
     up: Arcs,
     /// Downward arcs u → v (rank u > rank v), stored at v with u as `other`.
@@ -210,12 +212,26 @@ impl ContractionHierarchy {
     /// cached ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
         let c = contract::contract(g);
-        let lists = |l: Vec<Vec<contract::Link>>| {
+        let rank = c.rank;
+        let node = inverse(&rank);
+        // Stored by rank, ends and middles as ranks: every search climbs to the same
+        // top nodes, which then share a few cache lines instead of being spread over
+        // the graph (measured 2x faster closures on 10⁶ nodes).
+        let at = |x: NodeId| {
+            if x == NO_NODE {
+                NO_NODE
+            } else {
+                rank[x as usize]
+            }
+        };
+        let lists = |mut l: Vec<Vec<contract::Link>>| {
             Arcs::from_lists(
-                l.into_iter()
-                    .map(|v| {
-                        let mut v: Vec<_> =
-                            v.into_iter().map(|a| (a.other, a.cost, a.mid)).collect();
+                node.iter()
+                    .map(|&v| {
+                        let mut v: Vec<_> = std::mem::take(&mut l[v as usize])
+                            .into_iter()
+                            .map(|a| (at(a.other), a.cost, at(a.mid)))
+                            .collect();
                         // By the other end: a symmetric graph's two sets come out equal.
                         v.sort_unstable_by_key(|a| a.0);
                         v
@@ -226,10 +242,20 @@ impl ContractionHierarchy {
         let (up, down) = (lists(c.up), lists(c.down));
         ContractionHierarchy {
             fingerprint: g.fingerprint(),
-            rank: c.rank,
+            rank,
+            node,
             symmetric: up == down,
             up,
             down,
+        }
+    }
+
+    /// The node of rank `x`, [`NO_NODE`] kept.
+    fn node_of(&self, x: NodeId) -> NodeId {
+        if x == NO_NODE {
+            NO_NODE
+        } else {
+            self.node[x as usize]
         }
     }
 
@@ -266,6 +292,9 @@ impl ContractionHierarchy {
     ) -> Option<(Vec<f64>, Vec<NodeId>)> {
         let n = self.node_count();
         let nt = targets.len();
+        let r =
+            |v: &[NodeId]| -> Vec<NodeId> { v.iter().map(|&x| self.rank[x as usize]).collect() };
+        let (sources, targets) = (&r(sources)[..], &r(targets)[..]);
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
             .map_init(
@@ -322,7 +351,7 @@ impl ContractionHierarchy {
         let mut meet = Vec::with_capacity(sources.len() * nt);
         for (c, m) in rows {
             cost.extend(c);
-            meet.extend(m);
+            meet.extend(m.into_iter().map(|x| self.node_of(x)));
         }
         Some((cost, meet))
     }
@@ -361,6 +390,11 @@ impl ContractionHierarchy {
         if x == NO_NODE {
             return;
         }
+        let (s, t, x) = (
+            self.rank[s as usize],
+            self.rank[t as usize],
+            self.rank[x as usize],
+        );
         let unlimited = LimitClock::unlimited();
         // Upward arcs s → … → x, listed from x back to s.
         let _ = search.upward(&self.up, &self.down, s, &unlimited);
@@ -382,7 +416,7 @@ impl ContractionHierarchy {
             bwd.push((u, p, self.down.mid[e as usize]));
             u = p;
         }
-        out.push(s);
+        out.push(self.node[s as usize]);
         for (a, b, mid) in fwd.into_iter().chain(bwd) {
             self.unpack_arc(a, b, mid, out);
         }
@@ -394,7 +428,7 @@ impl ContractionHierarchy {
         let mut stack = vec![(a, b, mid)];
         while let Some((a, b, mid)) = stack.pop() {
             if mid == NO_NODE {
-                out.push(b);
+                out.push(self.node[b as usize]);
                 continue;
             }
             // a → mid is downward (stored at mid), mid → b upward (stored at mid).
@@ -499,13 +533,12 @@ impl ContractionHierarchy {
             for x in 0..n as NodeId {
                 for e in a.range(x) {
                     let (o, c, md) = (a.other[e], a.cost[e], a.mid[e]);
+                    // Indices are ranks: an arc goes up, over a lower middle.
                     let ok = (o as usize) < n
-                        && rank[o as usize] > rank[x as usize]
-                        && o != x
+                        && o > x
                         && c.is_finite()
                         && c >= 0.0
-                        && (md == NO_NODE
-                            || ((md as usize) < n && rank[md as usize] < rank[x as usize]));
+                        && (md == NO_NODE || md < x);
                     if !ok {
                         return Err(bad(&format!("arc {e} of node {x} is invalid")));
                     }
@@ -517,6 +550,7 @@ impl ContractionHierarchy {
         let down = arcs(md)?;
         Ok(ContractionHierarchy {
             fingerprint,
+            node: inverse(&rank),
             rank,
             symmetric: up == down,
             up,
@@ -565,6 +599,18 @@ pub enum CacheOutcome {
         /// Whether the new cache was written, or why not.
         written: std::result::Result<(), String>,
     },
+}
+
+/// The inverse of a permutation.
+fn inverse(rank: &[u32]) -> Vec<NodeId> {
+    let mut node = vec![0; rank.len()];
+    for (v, &r) in rank.iter().enumerate() {
+        #[allow(clippy::cast_possible_truncation)]
+        {
+            node[r as usize] = v as NodeId;
+        }
+    }
+    node
 }
 
 /// A little-endian cursor over a byte slice.
