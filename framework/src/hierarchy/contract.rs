@@ -1,14 +1,14 @@
 //! Node ordering and contraction: the preprocessing of a [`ContractionHierarchy`].
 //!
-//! Nodes are contracted in rounds. Each round takes every remaining node whose
-//! priority is below that of all its remaining neighbours (an independent set, ties
-//! broken by a hash of the id), finds the shortcuts of those nodes in parallel, applies
-//! them, and re-evaluates the priorities of their neighbours — the only nodes whose
-//! priority terms changed.
+//! Nodes are contracted in rounds. Each round takes the remaining nodes whose
+//! priority is below that of all their remaining neighbours (an independent set, ties
+//! broken by a hash of the id), keeps the cheapest fifth of them, finds their
+//! shortcuts in parallel and applies them. Priorities are updated lazily: a node whose
+//! neighbour was contracted is marked dirty and re-estimated only when it next stands
+//! as a local minimum (re-estimating every neighbour after each round cost five times
+//! the witness searches for no better hierarchy).
 //!
-//! A node's priority adds three terms, each measured best on generated grids and
-//! road-like graphs of 10⁵ nodes among the weightings tried (see
-//! `examples/closure_scale.rs`):
+//! A node's priority adds three terms:
 //! - its *level*, one more than the highest level of a contracted neighbour (the depth
 //!   of the search space below it: keeps the hierarchy shallow and spreads the
 //!   contraction evenly over the graph);
@@ -16,11 +16,26 @@
 //! - the *hop quotient*, original arcs the added shortcuts stand for over those of the
 //!   removed arcs (penalises long shortcuts, so the top stays sparse).
 //!
+//! Measured on a generated 20 000-node grid (`examples/closure_scale.rs`, arcs with
+//! shortcuts; fewer is better): these terms 341 k; with the deleted-neighbours term
+//! added 658 k; edge difference + deleted neighbours + level instead 389 k; without
+//! the hop quotient 394 k; all local minima per round instead of the cheapest fifth
+//! 345 k. A nested-dissection order from the coordinates (median splits, separators
+//! last) gave 589 k, and 4.5 M against 2.4 M on 10⁵ nodes, with slower closures:
+//! dropped.
+//!
 //! Witness searches are Dijkstra searches from each in-neighbour that avoid the node
 //! being contracted and every node of its round (so two nodes of a round never rely on
-//! each other's paths as witnesses); they stop after a number of settled nodes and of
-//! scanned arcs. A search cut short only adds a superfluous shortcut, never a wrong
-//! distance.
+//! each other's paths as witnesses: with equal costs each could otherwise witness the
+//! other and both shortcuts be lost). A search stops as soon as every target is reached
+//! at most as dearly as its shortcut, when the next node is dearer than the dearest
+//! target still open, or after [`CONTRACT`]'s settled nodes or scanned arcs (a cheaper
+//! [`SIMULATE`] while priorities are estimated). A search cut short only adds a
+//! superfluous shortcut, never a wrong distance. Larger limits than [`CONTRACT`]'s
+//! gave no fewer arcs; smaller ones more arcs and slower contraction overall.
+//!
+//! On a graph whose every arc has its reverse at the same cost, each shortcut is added
+//! both ways, so the hierarchy is symmetric and the closure needs half the searches.
 //!
 //! [`ContractionHierarchy`]: super::ContractionHierarchy
 //!
@@ -29,7 +44,7 @@
 //!   Faster and Simpler Hierarchical Routing in Road Networks", WEA 2008 (lazy
 //!   priorities, edge difference, deleted neighbours, limited witness searches).
 //! - C. Vetter, "Parallel Time-Dependent Contraction Hierarchies", 2009 (contraction
-//!   of independent node sets, priorities of neighbours only).
+//!   of independent node sets).
 //! - J. Dibbelt, B. Strasser, D. Wagner, "Customizable Contraction Hierarchies", 2014
 //!   (the level and hop-count terms, as in their `RoutingKit` ordering).
 
@@ -70,12 +85,12 @@ struct Limits {
     scanned: u32,
 }
 
-/// While a priority is estimated.
+/// The limits of a witness search while a priority is estimated.
 const SIMULATE: Limits = Limits {
     settled: 50,
     scanned: 1_000,
 };
-/// While a node is contracted.
+/// The limits of a witness search while a node is contracted.
 const CONTRACT: Limits = Limits {
     settled: 500,
     scanned: 10_000,

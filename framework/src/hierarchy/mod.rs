@@ -1,10 +1,18 @@
 //! Contraction hierarchies: preprocess a graph once, then answer the t × t terminal
 //! closure by many-to-many queries in milliseconds on graphs of millions of nodes.
 //!
-//! Costs stay `f64` throughout (crates such as `fast_paths` take integer weights,
-//! which would round copath's costs), so a closure on a hierarchy equals Dijkstra's
-//! up to floating-point association: exactly for integer costs, within a few ulps
-//! otherwise.
+//! Costs stay `f64` throughout, so a closure on a hierarchy equals Dijkstra's up to
+//! floating-point association: exactly for integer costs, within a few ulps
+//! otherwise. That is why this is copath's own rather than the `fast_paths` crate's:
+//! `fast_paths` 1.0 takes integer weights (rounding copath's costs, so closures would
+//! differ from Dijkstra's), refuses zero-cost arcs (OSM and CSV graphs have them),
+//! and answers one pair per query, where the closure needs t² pairs from 2t upward
+//! searches (its multi-source query still gives one best pair). The contraction
+//! itself is in the private module `contract`; the queries, path unpacking and the
+//! cache file here.
+//!
+//! Arcs are stored by rank (ends and middles as ranks), so the top nodes that every
+//! search reaches lie together in memory.
 //!
 //! ## References
 //! - R. Geisberger, P. Sanders, D. Schultes, D. Delling, "Contraction Hierarchies:
@@ -203,8 +211,8 @@ impl Search {
 }
 
 impl ContractionHierarchy {
-    /// Contracts every node of `g` (see [`contract`] for the ordering and the witness
-    /// searches), in parallel on the rayon pool.
+    /// Contracts every node of `g` in parallel on the rayon pool (the module
+    /// `contract` describes the ordering and the witness searches).
     ///
     /// # Complexity
     /// Roughly linear in the graph times the witness-search limits on road-like and
