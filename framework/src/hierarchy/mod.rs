@@ -224,7 +224,8 @@ impl ContractionHierarchy {
         let node = inverse(&rank);
         // Stored by rank, ends and middles as ranks: every search climbs to the same
         // top nodes, which then share a few cache lines instead of being spread over
-        // the graph (measured 2x faster closures on 10⁶ nodes).
+        // the graph (closures on a 10⁵-node road-like graph 1.2-2.5x faster, runs
+        // alternated on a loaded machine; on 10⁶ nodes within that machine's noise).
         let at = |x: NodeId| {
             if x == NO_NODE {
                 NO_NODE
