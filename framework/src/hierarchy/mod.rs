@@ -215,9 +215,11 @@ impl ContractionHierarchy {
     /// `contract` describes the ordering and the witness searches).
     ///
     /// # Complexity
-    /// Roughly linear in the graph times the witness-search limits on road-like and
-    /// grid graphs; the preprocessing of a hierarchy is meant to be done once and
-    /// cached ([`ContractionHierarchy::load_or_build`]).
+    /// Each witness search is bounded, but the graph being contracted grows denser
+    /// towards the top, the more so on grids: measured about 5 s of CPU for a 10⁵-node
+    /// road-like graph, 160 s for 10⁶, and 64 s for a 10⁵-node grid (the project's
+    /// `docs/hierarchy.md`). Meant to be done once and cached
+    /// ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
         let c = contract::contract(g);
         let rank = c.rank;
