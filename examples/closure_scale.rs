@@ -5,9 +5,11 @@
 //! ```text
 //! cargo run --release --example closure_scale -- [grid|road] NODES M [CACHE_DIR]
 //! cargo run --release --example closure_scale -- load GRAPH.json
+//! cargo run --release --example closure_scale -- snap NODES
 //! ```
 //! Runs once and prints one line per measurement; checks that both closures agree.
-//! `load` times reading a JSON graph file directly and through its binary cache.
+//! `load` times reading a JSON graph file directly and through its binary cache;
+//! `snap` times resolving 100 `@X,Y` references on a road-like graph.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -58,6 +60,28 @@ fn main() -> anyhow::Result<()> {
             h.fingerprint() == g.fingerprint()
         );
         println!("peak memory: {}", peak_mib());
+        return Ok(());
+    }
+    if kind == "snap" {
+        // Snapping @X,Y references by the linear scan of noderef: 100 random points.
+        let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
+        let g = generate::road_like(n, 1);
+        let xy = g.coords().context("road-like graphs have coordinates")?;
+        let mut rng = generate::Rng::new(3);
+        let refs: Vec<String> = (0..100)
+            .map(|_| {
+                let p = xy[rng.below(n)];
+                format!("@{},{}", p[0] + 1.0, p[1] - 1.0)
+            })
+            .collect();
+        let t = Instant::now();
+        for r in &refs {
+            copath::framework::noderef::resolve(&g, r, "--mandatory")?;
+        }
+        println!(
+            "snap 100 coordinates on {n} nodes: {:.3} s",
+            t.elapsed().as_secs_f64()
+        );
         return Ok(());
     }
     let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
