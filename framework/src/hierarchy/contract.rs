@@ -403,12 +403,15 @@ impl State {
                 }
             }
         }
+        // Sorted per node, so a dense graph costs O(m log m), not O(m · degree).
         let symmetric = (0..n).all(|u| {
-            rem.out[u].iter().all(|l| {
-                rem.inn[u]
-                    .iter()
-                    .any(|r| r.other == l.other && r.cost.to_bits() == l.cost.to_bits())
-            })
+            let ends = |l: &[Link]| {
+                let mut e: Vec<(NodeId, u64)> =
+                    l.iter().map(|a| (a.other, a.cost.to_bits())).collect();
+                e.sort_unstable();
+                e
+            };
+            ends(&rem.out[u]) == ends(&rem.inn[u])
         });
         State {
             symmetric,
