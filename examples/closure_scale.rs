@@ -5,9 +5,11 @@
 //! ```text
 //! cargo run --release --example closure_scale -- [grid|road] NODES M [CACHE_DIR]
 //! cargo run --release --example closure_scale -- load GRAPH.json
+//! cargo run --release --example closure_scale -- snap NODES
 //! ```
 //! Runs once and prints one line per measurement; checks that both closures agree.
-//! `load` times reading a JSON graph file directly and through its binary cache.
+//! `load` times reading a JSON graph file directly and through its binary cache;
+//! `snap` times resolving 100 `@X,Y` references on a road-like graph.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -60,6 +62,28 @@ fn main() -> anyhow::Result<()> {
         println!("peak memory: {}", peak_mib());
         return Ok(());
     }
+    if kind == "snap" {
+        // Snapping @X,Y references by the linear scan of noderef: 100 random points.
+        let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
+        let g = generate::road_like(n, 1);
+        let xy = g.coords().context("road-like graphs have coordinates")?;
+        let mut rng = generate::Rng::new(3);
+        let refs: Vec<String> = (0..100)
+            .map(|_| {
+                let p = xy[rng.below(n)];
+                format!("@{},{}", p[0] + 1.0, p[1] - 1.0)
+            })
+            .collect();
+        let t = Instant::now();
+        for r in &refs {
+            copath::framework::noderef::resolve(&g, r, "--mandatory")?;
+        }
+        println!(
+            "snap 100 coordinates on {n} nodes: {:.3} s",
+            t.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
     let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
     let m: usize = args.get(2).map_or(Ok(100), |s| s.parse())?;
     let dir = PathBuf::from(args.get(3).map_or("/tmp", String::as_str));
@@ -86,7 +110,11 @@ fn main() -> anyhow::Result<()> {
     );
 
     let cache = dir.join(format!("closure_scale_{kind}_{n}.ch"));
-    let _ = std::fs::remove_file(&cache);
+    // KEEP_CACHE=1 keeps the hierarchy between runs (to time queries alone).
+    let keep = std::env::var_os("KEEP_CACHE").is_some();
+    if !keep {
+        let _ = std::fs::remove_file(&cache);
+    }
     let t = Instant::now();
     let (ch, _) = ContractionHierarchy::load_or_build(&g, &cache)?;
     println!(
@@ -102,9 +130,20 @@ fn main() -> anyhow::Result<()> {
         t.elapsed().as_secs_f64()
     );
     let ch = Arc::new(ch);
-    let t = Instant::now();
-    let h = Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?;
-    println!("closure ch |M|={m}: {:.3} s", t.elapsed().as_secs_f64());
+    // Repeated: the machine is shared, so the median of five runs is reported.
+    let mut times = Vec::new();
+    let mut h = None;
+    for _ in 0..5 {
+        let t = Instant::now();
+        h = Some(Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?);
+        times.push(t.elapsed().as_secs_f64());
+    }
+    let h = h.context("five runs")?;
+    times.sort_by(f64::total_cmp);
+    println!(
+        "closure ch |M|={m}: {:.3} s (median of 5; min {:.3} s, max {:.3} s)",
+        times[2], times[0], times[4]
+    );
     let t = Instant::now();
     let order: Vec<usize> = (1..=m).collect();
     let walk = h.expand(&order).context("reachable")?;
@@ -120,6 +159,8 @@ fn main() -> anyhow::Result<()> {
         .fold(0.0, f64::max);
     println!("max relative difference ch vs dijkstra: {worst:e}");
     println!("peak memory: {}", peak_mib());
-    let _ = std::fs::remove_file(&cache);
+    if !keep {
+        let _ = std::fs::remove_file(&cache);
+    }
     Ok(())
 }

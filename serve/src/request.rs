@@ -162,12 +162,36 @@ impl SolverSpec {
         for (k, v) in &self.options {
             options.set(k, v.clone());
         }
+        // One set of options for both: each key must be one the strategy or the
+        // bounder declares, and each gets only its own.
+        let unknown = |e: copath::Error| ApiError::from_copath("unknown_plugin", &e);
+        let s_reg = registry.strategy(&self.strategy).map_err(unknown)?;
+        let b_reg = registry.bounder(&self.bounder).map_err(unknown)?;
+        if let Some((key, _)) = options.iter().find(|(k, _)| {
+            !s_reg
+                .options
+                .iter()
+                .chain(b_reg.options)
+                .any(|o| o.name == *k)
+        }) {
+            let takes: Vec<&str> = s_reg
+                .options
+                .iter()
+                .chain(b_reg.options)
+                .map(|o| o.name)
+                .collect();
+            return Err(unknown(copath::Error::BadOption {
+                plugin: format!("strategy {} and bounder {}", self.strategy, self.bounder),
+                option: key.to_string(),
+                message: format!("unknown option (they take: {})", takes.join(", ")),
+            }));
+        }
         let strategy = registry
-            .build_strategy(&self.strategy, &options)
-            .map_err(|e| ApiError::from_copath("unknown_plugin", &e))?;
+            .build_strategy_shared(&self.strategy, &options)
+            .map_err(unknown)?;
         let bounder = registry
-            .build_bounder(&self.bounder, &options)
-            .map_err(|e| ApiError::from_copath("unknown_plugin", &e))?;
+            .build_bounder_shared(&self.bounder, &options)
+            .map_err(unknown)?;
         Ok(Solver {
             spec: self,
             strategy,

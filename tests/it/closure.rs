@@ -122,3 +122,62 @@ fn a_time_limit_of_zero_stops_a_large_closure_as_unknown() {
     assert_eq!(r["status"], "unknown");
     assert_eq!(r["stats"]["stop_reason"], "time-limit");
 }
+
+/// The hierarchy's closure equals Dijkstra's on every pair of `terminals`.
+fn assert_closure_matches(g: &copath::Graph, terminals: &[copath::NodeId]) {
+    let clock = copath::LimitClock::unlimited();
+    let d = copath::Closure::with_dijkstra(g, terminals, &clock).expect("no limit");
+    let ch = std::sync::Arc::new(copath::ContractionHierarchy::build(g));
+    let h = copath::Closure::with_hierarchy(&ch, terminals, &clock).expect("no limit");
+    for i in 0..terminals.len() {
+        for j in 0..terminals.len() {
+            let (a, b) = (d.cost(i, j), h.cost(i, j));
+            assert!(
+                a == b || (a - b).abs() <= 1e-12 * a.max(1.0),
+                "{i}->{j}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+/// Graphs large and dense enough that witness searches hit their limits, so
+/// superfluous shortcuts are added; directed ones with one-way arcs too.
+#[test]
+fn hierarchy_closure_equals_dijkstra_where_witness_searches_are_cut() {
+    let mut rng = copath_generate::Rng::new(11);
+    // A road-like graph with a third of its streets one-way, the rest dearer one
+    // way than the other.
+    let road = copath_generate::road_like(4000, 5);
+    let mut b = copath::GraphBuilder::new(4000, true);
+    for u in 0..4000 {
+        for (v, c) in road.arcs(u) {
+            if u < v {
+                let (u, v) = (u as usize, v as usize);
+                b.add_edge(u, v, c).expect("valid edge");
+                if !rng.chance(0.33) {
+                    b.add_edge(v, u, c * rng.range_f64(1.0, 1.3))
+                        .expect("valid edge");
+                }
+            }
+        }
+    }
+    let g = b.build();
+    let terminals: Vec<copath::NodeId> =
+        (0..30).map(|_| rng.below(4000) as copath::NodeId).collect();
+    assert_closure_matches(&g, &terminals);
+    // A random graph (an expander: a dense top, many cut searches).
+    let n = 400;
+    let mut b = copath::GraphBuilder::new(n, true);
+    for _ in 0..3 * n {
+        let (u, v) = (rng.below(n), rng.below(n));
+        b.add_edge(u, v, rng.range_f64(0.0, 10.0))
+            .expect("valid edge");
+    }
+    let g = b.build();
+    let terminals: Vec<copath::NodeId> = (0..30).map(|_| rng.below(n) as copath::NodeId).collect();
+    assert_closure_matches(&g, &terminals);
+    let g = copath_generate::road_like(5000, 3);
+    let terminals: Vec<copath::NodeId> =
+        (0..30).map(|_| rng.below(5000) as copath::NodeId).collect();
+    assert_closure_matches(&g, &terminals);
+}

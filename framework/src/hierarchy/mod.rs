@@ -1,10 +1,18 @@
 //! Contraction hierarchies: preprocess a graph once, then answer the t × t terminal
 //! closure by many-to-many queries in milliseconds on graphs of millions of nodes.
 //!
-//! Costs stay `f64` throughout (crates such as `fast_paths` take integer weights,
-//! which would round copath's costs), so a closure on a hierarchy equals Dijkstra's
-//! up to floating-point association: exactly for integer costs, within a few ulps
-//! otherwise.
+//! Costs stay `f64` throughout, so a closure on a hierarchy equals Dijkstra's up to
+//! floating-point association: exactly for integer costs, within a few ulps
+//! otherwise. That is why this is copath's own rather than the `fast_paths` crate's:
+//! `fast_paths` 1.0 takes integer weights (rounding copath's costs, so closures would
+//! differ from Dijkstra's), refuses zero-cost arcs (OSM and CSV graphs have them),
+//! and answers one pair per query, where the closure needs t² pairs from 2t upward
+//! searches (its multi-source query still gives one best pair). The contraction
+//! itself is in the private module `contract`; the queries, path unpacking and the
+//! cache file here.
+//!
+//! Arcs are stored by rank (ends and middles as ranks), so the top nodes that every
+//! search reaches lie together in memory.
 //!
 //! ## References
 //! - R. Geisberger, P. Sanders, D. Schultes, D. Delling, "Contraction Hierarchies:
@@ -23,16 +31,11 @@ use crate::error::{Error, Result};
 use crate::graph::{Graph, NodeId};
 use crate::limits::LimitClock;
 
-/// Witness searches settle at most this many nodes while a node's priority is
-/// estimated, and [`WITNESS_SETTLE_LIMIT`] when it is contracted. A search cut short
-/// only adds a superfluous shortcut, never a wrong distance.
-const SIMULATE_SETTLE_LIMIT: usize = 50;
-/// See [`SIMULATE_SETTLE_LIMIT`].
-const WITNESS_SETTLE_LIMIT: usize = 100;
+mod contract;
 
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// A contraction hierarchy of one graph: node ranks and the upward and downward arc
 /// sets, each arc an original arc or a shortcut over a middle node.
@@ -43,10 +46,15 @@ const VERSION: u32 = 1;
 pub struct ContractionHierarchy {
     fingerprint: u64,
     rank: Vec<u32>,
+    /// The node of each rank (the inverse of `rank`).
+    node: Vec<NodeId>,
     /// Upward arcs u → v (rank v > rank u), stored at u.
     up: Arcs,
     /// Downward arcs u → v (rank u > rank v), stored at v with u as `other`.
     down: Arcs,
+    /// Whether `up` and `down` are the same arcs (each arc has its reverse at equal
+    /// cost): then a node's forward search space is its backward one.
+    symmetric: bool,
 }
 
 /// Arcs in CSR form: the arcs of node `x` are `first[x]..first[x + 1]`.
@@ -92,9 +100,6 @@ impl Arcs {
             .min_by(|&a, &b| self.cost[a].total_cmp(&self.cost[b]))
     }
 }
-
-/// An arc of the graph being contracted: (other end, cost, middle node).
-type DynArc = (NodeId, f64, NodeId);
 
 /// Reusable buffers of a local Dijkstra (witness searches, upward searches).
 #[derive(Debug)]
@@ -203,167 +208,63 @@ impl Search {
     }
 }
 
-/// The contraction state: the remaining graph as per-node arc lists.
-struct Contraction {
-    out: Vec<Vec<DynArc>>,
-    inn: Vec<Vec<DynArc>>,
-    contracted: Vec<bool>,
-    deleted_neighbours: Vec<u32>,
-    /// One more than the highest level of a contracted neighbour: keeps the
-    /// hierarchy shallow (uniform contraction across the graph).
-    level: Vec<u32>,
-    search: Search,
-}
-
-impl Contraction {
-    /// The shortcuts contracting `v` needs: (u, x, cost) for each in-arc u → v and
-    /// out-arc v → x whose path u → v → x has no witness at most as cheap that
-    /// avoids `v` (searched within `limit` settled nodes).
-    fn shortcuts(&mut self, v: NodeId, limit: usize, found: &mut Vec<(NodeId, NodeId, f64)>) {
-        found.clear();
-        let vi = v as usize;
-        if self.out[vi].is_empty() || self.inn[vi].is_empty() {
-            return;
-        }
-        let max_out = self.out[vi].iter().map(|a| a.1).fold(0.0, f64::max);
-        for k in 0..self.inn[vi].len() {
-            let (u, w1, _) = self.inn[vi][k];
-            let bound = w1 + max_out;
-            let s = &mut self.search;
-            s.start(u);
-            let mut settled = 0;
-            while let Some((d, y)) = s.pop() {
-                if d > bound || settled >= limit {
-                    break;
-                }
-                settled += 1;
-                for &(z, c, _) in &self.out[y as usize] {
-                    // Paths dearer than the bound can witness nothing.
-                    if z != v && d + c <= bound {
-                        s.relax(z, d + c, y, 0);
-                    }
-                }
-            }
-            for &(x, w2, _) in &self.out[vi] {
-                if x != u && self.search.dist[x as usize] > w1 + w2 {
-                    found.push((u, x, w1 + w2));
-                }
-            }
-        }
-    }
-
-    fn priority(&mut self, v: NodeId, scratch: &mut Vec<(NodeId, NodeId, f64)>) -> i64 {
-        self.shortcuts(v, SIMULATE_SETTLE_LIMIT, scratch);
-        let removed = (self.out[v as usize].len() + self.inn[v as usize].len()) as i64;
-        // Edge difference, contracted neighbours and level, equally weighted: the
-        // last two spread the contraction evenly over the graph (measured best of the
-        // weightings tried on generated grids).
-        scratch.len() as i64 - removed
-            + i64::from(self.deleted_neighbours[v as usize])
-            + i64::from(self.level[v as usize])
-    }
-}
-
-/// Adds or lowers the arc `u → x` in a list keyed by the other end.
-fn upsert(list: &mut Vec<DynArc>, other: NodeId, cost: f64, mid: NodeId) {
-    match list.iter_mut().find(|a| a.0 == other) {
-        Some(a) if cost < a.1 => *a = (other, cost, mid),
-        Some(_) => {}
-        None => list.push((other, cost, mid)),
-    }
-}
-
 impl ContractionHierarchy {
-    /// Contracts every node of `g` in order of a lazily updated priority (edge
-    /// difference plus contracted neighbours), adding a shortcut wherever a limited
-    /// witness search finds no path at most as cheap.
+    /// Contracts every node of `g` in parallel on the rayon pool (the module
+    /// `contract` describes the ordering and the witness searches).
     ///
     /// # Complexity
-    /// Roughly linear in the graph times the witness-search limit on road-like and
-    /// grid graphs (about a minute for a 10⁶-node grid on one core); the
-    /// preprocessing of a hierarchy is meant to be done once and cached
+    /// Each witness search is bounded, but the graph being contracted grows denser
+    /// towards the top, the more so on grids: measured about 5 s of CPU for a 10⁵-node
+    /// road-like graph, 160 s for 10⁶, and 64 s for a 10⁵-node grid (the project's
+    /// `docs/hierarchy.md`). Meant to be done once and cached
     /// ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
-        let n = g.node_count();
-        let mut out: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut inn: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        for u in 0..n as NodeId {
-            for (v, c) in g.arcs(u) {
-                out[u as usize].push((v, c, NO_NODE));
-                inn[v as usize].push((u, c, NO_NODE));
+        let c = contract::contract(g);
+        let rank = c.rank;
+        let node = inverse(&rank);
+        // Stored by rank, ends and middles as ranks: every search climbs to the same
+        // top nodes, which then share a few cache lines instead of being spread over
+        // the graph (closures on a 10⁵-node road-like graph 1.2-2.5x faster, runs
+        // alternated on a loaded machine; on 10⁶ nodes within that machine's noise).
+        let at = |x: NodeId| {
+            if x == NO_NODE {
+                NO_NODE
+            } else {
+                rank[x as usize]
             }
-        }
-        let mut st = Contraction {
-            out,
-            inn,
-            contracted: vec![false; n],
-            deleted_neighbours: vec![0; n],
-            level: vec![0; n],
-            search: Search::new(n),
         };
-        let mut scratch = Vec::new();
-        // The priority each node was last pushed with: older heap entries are stale.
-        let mut current: Vec<i64> = (0..n as NodeId)
-            .map(|v| st.priority(v, &mut scratch))
-            .collect();
-        let mut heap: BinaryHeap<Reverse<(i64, NodeId)>> = current
-            .iter()
-            .enumerate()
-            .map(|(v, &p)| Reverse((p, v as NodeId)))
-            .collect();
-        let mut rank = vec![0u32; n];
-        let mut up: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut down: Vec<Vec<DynArc>> = vec![Vec::new(); n];
-        let mut next_rank = 0u32;
-        let mut neighbours = Vec::new();
-        while let Some(Reverse((p, v))) = heap.pop() {
-            if st.contracted[v as usize] || current[v as usize] != p {
-                continue;
-            }
-            // Lazy update (neighbours are not re-evaluated eagerly: measured slower
-            // for no better hierarchy): contract v only if its fresh priority is
-            // still the least.
-            let fresh = st.priority(v, &mut scratch);
-            if fresh > p && heap.peek().is_some_and(|Reverse((q, _))| fresh > *q) {
-                current[v as usize] = fresh;
-                heap.push(Reverse((fresh, v)));
-                continue;
-            }
-            st.shortcuts(v, WITNESS_SETTLE_LIMIT, &mut scratch);
-            let vi = v as usize;
-            rank[vi] = next_rank;
-            next_rank += 1;
-            st.contracted[vi] = true;
-            let outs = std::mem::take(&mut st.out[vi]);
-            let ins = std::mem::take(&mut st.inn[vi]);
-            neighbours.clear();
-            for &(x, _, _) in &outs {
-                st.inn[x as usize].retain(|a| a.0 != v);
-                neighbours.push(x);
-            }
-            for &(u, _, _) in &ins {
-                st.out[u as usize].retain(|a| a.0 != v);
-                neighbours.push(u);
-            }
-            for &(u, x, c) in &scratch {
-                upsert(&mut st.out[u as usize], x, c, v);
-                upsert(&mut st.inn[x as usize], u, c, v);
-            }
-            up[vi] = outs;
-            down[vi] = ins;
-            neighbours.sort_unstable();
-            neighbours.dedup();
-            for &x in &neighbours {
-                st.deleted_neighbours[x as usize] += 1;
-                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
-                st.level[x as usize] = st.level[x as usize].max(st.level[vi] + 1);
-            }
-        }
+        let lists = |mut l: Vec<Vec<contract::Link>>| {
+            Arcs::from_lists(
+                node.iter()
+                    .map(|&v| {
+                        let mut v: Vec<_> = std::mem::take(&mut l[v as usize])
+                            .into_iter()
+                            .map(|a| (at(a.other), a.cost, at(a.mid)))
+                            .collect();
+                        // By the other end: a symmetric graph's two sets come out equal.
+                        v.sort_unstable_by_key(|a| a.0);
+                        v
+                    })
+                    .collect(),
+            )
+        };
+        let (up, down) = (lists(c.up), lists(c.down));
         ContractionHierarchy {
             fingerprint: g.fingerprint(),
             rank,
-            up: Arcs::from_lists(up),
-            down: Arcs::from_lists(down),
+            node,
+            symmetric: up == down,
+            up,
+            down,
+        }
+    }
+
+    /// The node of rank `x`, [`NO_NODE`] kept.
+    fn node_of(&self, x: NodeId) -> NodeId {
+        if x == NO_NODE {
+            NO_NODE
+        } else {
+            self.node[x as usize]
         }
     }
 
@@ -400,6 +301,9 @@ impl ContractionHierarchy {
     ) -> Option<(Vec<f64>, Vec<NodeId>)> {
         let n = self.node_count();
         let nt = targets.len();
+        let r =
+            |v: &[NodeId]| -> Vec<NodeId> { v.iter().map(|&x| self.rank[x as usize]).collect() };
+        let (sources, targets) = (&r(sources)[..], &r(targets)[..]);
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
             .map_init(
@@ -407,23 +311,35 @@ impl ContractionHierarchy {
                 |s, &t| s.upward(&self.down, &self.up, t, clock),
             )
             .collect::<Option<_>>()?;
+        // On a symmetric hierarchy (an undirected graph's, as a rule) a node's forward
+        // search space is its backward one: the closure needs t searches, not 2t.
+        let reuse = self.symmetric && sources == targets;
         // Buckets: (node, target index, distance) sorted by node.
         let mut buckets: Vec<(NodeId, u32, f64)> = spaces
             .iter()
             .enumerate()
             .flat_map(|(j, sp)| sp.iter().map(move |&(x, d)| (x, j as u32, d)))
             .collect();
-        drop(spaces);
+        let forward = if reuse { spaces } else { Vec::new() };
         buckets.sort_unstable_by_key(|b| (b.0, b.1));
         let rows: Vec<(Vec<f64>, Vec<NodeId>)> = sources
             .par_iter()
+            .enumerate()
             .map_init(
-                || Search::new(n),
-                |s, &src| {
-                    let space = s.upward(&self.up, &self.down, src, clock)?;
+                || None,
+                |s, (i, &src)| {
+                    let owned;
+                    let space: &[(NodeId, f64)] = if reuse {
+                        &forward[i]
+                    } else {
+                        owned = s
+                            .get_or_insert_with(|| Search::new(n))
+                            .upward(&self.up, &self.down, src, clock)?;
+                        &owned
+                    };
                     let mut cost = vec![f64::INFINITY; nt];
                     let mut meet = vec![NO_NODE; nt];
-                    for (x, d) in space {
+                    for &(x, d) in space {
                         let lo = buckets.partition_point(|b| b.0 < x);
                         for &(bx, j, dj) in &buckets[lo..] {
                             if bx != x {
@@ -444,7 +360,7 @@ impl ContractionHierarchy {
         let mut meet = Vec::with_capacity(sources.len() * nt);
         for (c, m) in rows {
             cost.extend(c);
-            meet.extend(m);
+            meet.extend(m.into_iter().map(|x| self.node_of(x)));
         }
         Some((cost, meet))
     }
@@ -483,6 +399,11 @@ impl ContractionHierarchy {
         if x == NO_NODE {
             return;
         }
+        let (s, t, x) = (
+            self.rank[s as usize],
+            self.rank[t as usize],
+            self.rank[x as usize],
+        );
         let unlimited = LimitClock::unlimited();
         // Upward arcs s → … → x, listed from x back to s.
         let _ = search.upward(&self.up, &self.down, s, &unlimited);
@@ -504,7 +425,7 @@ impl ContractionHierarchy {
             bwd.push((u, p, self.down.mid[e as usize]));
             u = p;
         }
-        out.push(s);
+        out.push(self.node[s as usize]);
         for (a, b, mid) in fwd.into_iter().chain(bwd) {
             self.unpack_arc(a, b, mid, out);
         }
@@ -516,7 +437,7 @@ impl ContractionHierarchy {
         let mut stack = vec![(a, b, mid)];
         while let Some((a, b, mid)) = stack.pop() {
             if mid == NO_NODE {
-                out.push(b);
+                out.push(self.node[b as usize]);
                 continue;
             }
             // a → mid is downward (stored at mid), mid → b upward (stored at mid).
@@ -621,13 +542,12 @@ impl ContractionHierarchy {
             for x in 0..n as NodeId {
                 for e in a.range(x) {
                     let (o, c, md) = (a.other[e], a.cost[e], a.mid[e]);
+                    // Indices are ranks: an arc goes up, over a lower middle.
                     let ok = (o as usize) < n
-                        && rank[o as usize] > rank[x as usize]
-                        && o != x
+                        && o > x
                         && c.is_finite()
                         && c >= 0.0
-                        && (md == NO_NODE
-                            || ((md as usize) < n && rank[md as usize] < rank[x as usize]));
+                        && (md == NO_NODE || md < x);
                     if !ok {
                         return Err(bad(&format!("arc {e} of node {x} is invalid")));
                     }
@@ -639,7 +559,9 @@ impl ContractionHierarchy {
         let down = arcs(md)?;
         Ok(ContractionHierarchy {
             fingerprint,
+            node: inverse(&rank),
             rank,
+            symmetric: up == down,
             up,
             down,
         })
@@ -688,6 +610,18 @@ pub enum CacheOutcome {
     },
 }
 
+/// The inverse of a permutation.
+fn inverse(rank: &[u32]) -> Vec<NodeId> {
+    let mut node = vec![0; rank.len()];
+    for (v, &r) in rank.iter().enumerate() {
+        #[allow(clippy::cast_possible_truncation)]
+        {
+            node[r as usize] = v as NodeId;
+        }
+    }
+    node
+}
+
 /// A little-endian cursor over a byte slice.
 struct Reader<'a> {
     bytes: &'a [u8],
@@ -718,6 +652,8 @@ mod tests {
     fn hierarchy_closure_equals_dijkstra_on_a_grid() {
         let g = generate::grid(400, 3);
         let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
+        // An undirected graph's hierarchy is symmetric (its queries are halved).
+        assert!(ch.symmetric);
         let terminals: Vec<NodeId> = vec![0, 17, 133, 250, 399, 17];
         let clock = LimitClock::unlimited();
         let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
