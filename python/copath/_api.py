@@ -100,8 +100,9 @@ class Graph:
     ) -> "Graph":
         """A graph from ``(u, v, cost)`` edges (``(u, v)``: cost 1).
 
-        Node ids are any hashable values; ``nodes`` adds nodes that no edge names
-        (as do the keys of ``coords`` and ``names`` when they are mappings). When the
+        Node ids are any hashable values; ``nodes`` lists nodes first (and adds those
+        no edge names, as do the keys of ``coords`` and ``names`` when they are
+        mappings). When the
         ids are exactly ``0..n-1`` they are copath's own. Parallel edges keep the
         cheapest; self-loops are dropped. ``coords`` and ``names`` map a node to its
         ``(x, y)`` and its name, or list them in node order.
@@ -123,11 +124,14 @@ class Graph:
             except (TypeError, ValueError):
                 raise InputError(f"invalid edges[{i}] cost: {rest[0]!r} is not a number") from None
             triples.append((u, v, cost))
-        extra: List[Node] = list(nodes) if nodes is not None else []
+        # Index order: `nodes` as given, then first appearance in the edges, then the
+        # keys of coords and names (sorted instead when every id is an int).
+        seen: List[Node] = list(nodes) if nodes is not None else []
+        seen.extend(x for (u, v, _) in triples for x in (u, v))
         for m in (coords, names):
             if isinstance(m, Mapping):
-                extra.extend(m.keys())
-        ids, index = _ordered_ids([x for (u, v, _) in triples for x in (u, v)] + extra)
+                seen.extend(m.keys())
+        ids, index = _ordered_ids(seen)
         at = (lambda u: index[u]) if index is not None else (lambda u: u)
         n = len(ids)
 

@@ -69,11 +69,13 @@ const SIGNAL_SLICE: Duration = Duration::from_millis(50);
 /// (or any signal handler that raises) ends the wait at once and other Python threads
 /// run meanwhile. A panic in `job` becomes a [`CopathError`], never a crash.
 ///
-/// When a signal handler raises, `cancel` is called (it stops the search through the
-/// limits' cancel token) and the thread is joined before the exception propagates.
+/// When a signal handler raises, `cancel` (when given) is called, which stops the
+/// search through the limits' cancel token, and the thread is joined before the
+/// exception propagates; without `cancel` the thread runs on to its limits in the
+/// background and its answer is dropped.
 fn run_released<T: Send + 'static>(
     py: Python<'_>,
-    cancel: impl FnOnce(),
+    cancel: Option<Box<dyn FnOnce()>>,
     job: impl FnOnce() -> Result<T, Error> + Send + 'static,
 ) -> PyResult<T> {
     let (tx, rx) = sync_channel(1);
@@ -84,7 +86,7 @@ fn run_released<T: Send + 'static>(
             let _ = tx.send(out);
         })
         .map_err(|e| CopathError::new_err(format!("cannot start a solve thread: {e}")))?;
-    let mut cancel = Some(cancel);
+    let mut cancel = cancel;
     let mut rx = rx;
     loop {
         // The receiver goes into the released section and comes back (it is `Send`,
@@ -110,9 +112,10 @@ fn run_released<T: Send + 'static>(
                 if let Err(signal) = py.check_signals() {
                     if let Some(c) = cancel.take() {
                         c();
+                        // The search stops at its next limit check; its answer is
+                        // dropped.
+                        let _ = py.detach(|| handle.join());
                     }
-                    // The search stops at its next limit check; its answer is dropped.
-                    let _ = py.detach(|| handle.join());
                     return Err(signal);
                 }
             }
@@ -574,11 +577,11 @@ impl RawInstance {
     }
 }
 
-/// Limits that the returned closure cancels.
-fn cancellable(limits: Limits) -> (Limits, impl FnOnce()) {
+/// Limits that the returned closure, when there is one, cancels.
+fn cancellable(limits: Limits) -> (Limits, Option<Box<dyn FnOnce()>>) {
     // Until the limits carry a cancel token, an interrupted search runs on to its
     // limit in the background; its answer is dropped.
-    (limits, || {})
+    (limits, None)
 }
 
 /// One row of `results.jsonl`, in the field order `copath bench` writes.
