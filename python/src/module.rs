@@ -157,21 +157,19 @@ fn plugin_options(pairs: &[(String, String)]) -> PluginOptions {
     o
 }
 
+/// A strategy and its bounder.
+type SolvePair = (Box<dyn SearchStrategy>, Box<dyn UpperBoundProvider>);
+
 /// The strategy and bounder of a solve from one shared option set: each plugin gets
 /// the options it declares, and a key that neither declares is refused.
-fn build_pair(
-    strategy: &str,
-    bounder: &str,
-    options: &PluginOptions,
-) -> Result<(Box<dyn SearchStrategy>, Box<dyn UpperBoundProvider>), Error> {
+fn build_pair(strategy: &str, bounder: &str, options: &PluginOptions) -> Result<SolvePair, Error> {
     let registry = Registry::global()?;
     let s = registry.strategy(strategy)?;
     let b = registry.bounder(bounder)?;
     for (key, _) in options.iter() {
         if !s.options.iter().chain(b.options).any(|o| o.name == key) {
-            let names = |specs: &[copath::OptionSpec]| {
-                copath::framework::options::option_names(specs)
-            };
+            let names =
+                |specs: &[copath::OptionSpec]| copath::framework::options::option_names(specs);
             return Err(Error::UnknownOption {
                 plugin: format!("{} or {}", s.label(), b.label()),
                 option: key.to_string(),
@@ -237,7 +235,8 @@ impl RawGraph {
             let mut b = GraphBuilder::new(n, directed);
             b.reserve(edges.len());
             for (i, &(u, v, c)) in edges.iter().enumerate() {
-                b.add_edge(u, v, c).map_err(|e| e.under_field(&format!("edges[{i}]")))?;
+                b.add_edge(u, v, c)
+                    .map_err(|e| e.under_field(&format!("edges[{i}]")))?;
             }
             for (u, (x, y)) in coords.into_iter().flatten().enumerate() {
                 if !(x.is_finite() && y.is_finite()) {
@@ -544,7 +543,8 @@ impl RawInstance {
         options: Vec<(String, String)>,
     ) -> PyResult<String> {
         let limits = limits(time_limit, node_limit)?;
-        let (s, b) = build_pair(strategy, bounder, &plugin_options(&options)).map_err(|e| to_py(&e))?;
+        let (s, b) =
+            build_pair(strategy, bounder, &plugin_options(&options)).map_err(|e| to_py(&e))?;
         let problem = Arc::clone(&self.problem);
         let (limits, cancel) = cancellable(limits);
         run_released(py, cancel, move || {
@@ -564,7 +564,10 @@ impl RawInstance {
             .chain(order.iter().flatten())
             .find(|&&u| u as usize >= n)
         {
-            return Err(input("path", copath::framework::graph::out_of_range(bad, n)));
+            return Err(input(
+                "path",
+                copath::framework::graph::out_of_range(bad, n),
+            ));
         }
         let order = order.unwrap_or_else(|| {
             let mut m: Vec<NodeId> = self.problem.mandatory().to_vec();
@@ -652,7 +655,11 @@ impl RawSolver {
                 },
                 strategy_name: name.to_string(),
                 lower_bound: lb.map(str::to_string),
-                bounder_name: if uses { bounder.to_string() } else { "none".into() },
+                bounder_name: if uses {
+                    bounder.to_string()
+                } else {
+                    "none".into()
+                },
                 strategy,
                 bounder: uses.then_some(built),
             })
