@@ -2,6 +2,8 @@
 # The whole test suite, as the README's two commands and CI run it:
 #   1. the default, pure-Rust build (microlp is the MILP backend, the GCN runs in pure
 #      Rust, training is off);
+#      then the Python package (scripts/test-python.sh: the wheel built by maturin
+#      into a fresh virtualenv, its pytest suite);
 #   2. the same suite with every feature: `highs` (the HiGHS backend, built from
 #      source) and `gcn` (training through libtorch, assembled from PyPI wheels by
 #      scripts/setup-libtorch.sh into .libtorch/).
@@ -41,6 +43,9 @@ echo "== cargo test --workspace --release"
 cargo test --workspace --release
 echo "== cargo run --release --example custom_constraint"
 cargo run --release --example custom_constraint
+echo "== scripts/test-python.sh"
+# The Python package: its wheel (maturin, reusing this build's dependencies), pytest.
+bash scripts/test-python.sh
 echo "== scripts/setup-libtorch.sh"
 # An assignment, so that a failing setup stops the script (set -e).
 libtorch_env="$(scripts/setup-libtorch.sh --env)"
