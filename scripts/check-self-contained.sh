@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 pattern='\.\./shared'
-hits=$(grep -rlE "$pattern" tests scripts src copath framework plugins solvers models generate examples benches .ci 2>/dev/null \
+hits=$(grep -rlE "$pattern" tests scripts src copath framework plugins solvers models generate examples benches python .ci 2>/dev/null \
     | grep -v '^scripts/check-self-contained.sh$' || true)
 if [ -n "$hits" ]; then
     echo "these files name a path outside the repository (use data/): $hits" >&2
