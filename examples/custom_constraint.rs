@@ -199,14 +199,15 @@ fn main() -> anyhow::Result<()> {
     let limits = Limits {
         time: Some(std::time::Duration::from_secs(60)),
         nodes: None,
+        cancel: None,
     };
     let bnb = registry.build_strategy("bnb", &PluginOptions::new())?;
-    let unconstrained = solve(&free, bnb.as_ref(), Some(ls.as_ref()), limits)?;
+    let unconstrained = solve(&free, bnb.as_ref(), Some(ls.as_ref()), limits.clone())?;
     println!("{}", unconstrained.to_json_line());
     let mut reports = Vec::new();
     for name in ["bnb", "dp", "milp"] {
         let s = registry.build_strategy(name, &PluginOptions::new())?;
-        let r = solve(&instance, s.as_ref(), Some(ls.as_ref()), limits)?;
+        let r = solve(&instance, s.as_ref(), Some(ls.as_ref()), limits.clone())?;
         println!("{}", r.to_json_line());
         reports.push(r);
     }

@@ -68,6 +68,7 @@ fn main() -> anyhow::Result<()> {
     let limits = Limits {
         time: Some(std::time::Duration::from_secs(secs)),
         nodes: None,
+        cancel: None,
     };
     let pairs = far_pairs(&graph, 0.2);
     let mut rng = Rng::new(seed ^ 0x9e37_79b9);
@@ -98,7 +99,7 @@ fn main() -> anyhow::Result<()> {
             let mand = random_mandatory(&graph, s, t, m as usize, seed + 1000 * m + i);
             let inst =
                 copath::mandatory_instance(format!("m{m}-{i}"), Arc::clone(&graph), s, t, mand)?;
-            let check = verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
+            let check = verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits.clone());
             if let Verdict::Disagree(problems) = &check.verdict {
                 disagreements += 1;
                 eprintln!("{}", check.to_table());

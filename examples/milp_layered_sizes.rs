@@ -99,9 +99,10 @@ fn main() -> anyhow::Result<()> {
             let limits = Limits {
                 time: Some(limit),
                 nodes: None,
+                cancel: None,
             };
             let t = Instant::now();
-            let r = match copath::solve(&inst, &milp, None, limits) {
+            let r = match copath::solve(&inst, &milp, None, limits.clone()) {
                 Err(e @ Error::TooLarge { .. }) => {
                     println!("| {n} | {arcs} | {k} | refused: {e} |");
                     break;

@@ -53,10 +53,13 @@ fn main() -> anyhow::Result<()> {
     let limits = Limits {
         time: Some(std::time::Duration::from_secs(120)),
         nodes: None,
+        cancel: None,
     };
     let mut mission = Mission::new(inst)?;
     let t = Instant::now();
-    let first = mission.replan(strategy.as_ref(), None, limits)?.clone();
+    let first = mission
+        .replan(strategy.as_ref(), None, limits.clone())?
+        .clone();
     println!(
         "first plan: {:.0} ms ({:?}, cost {:?}, {} trees)",
         t.elapsed().as_secs_f64() * 1e3,
@@ -91,11 +94,11 @@ fn main() -> anyhow::Result<()> {
         let m = &mut mission;
         m.apply(&[event])?;
         let t = Instant::now();
-        let plan = m.replan(strategy.as_ref(), None, limits)?.clone();
+        let plan = m.replan(strategy.as_ref(), None, limits.clone())?.clone();
         let replan_ms = t.elapsed().as_secs_f64() * 1e3;
         let fresh_inst = m.instance()?;
         let t = Instant::now();
-        let fresh = copath::solve(&fresh_inst, strategy.as_ref(), None, limits)?;
+        let fresh = copath::solve(&fresh_inst, strategy.as_ref(), None, limits.clone())?;
         let fresh_ms = t.elapsed().as_secs_f64() * 1e3;
         let same = match (plan.report.cost, fresh.cost) {
             (Some(a), Some(b)) => costs_agree(a, b),

@@ -112,6 +112,7 @@ fn main() -> anyhow::Result<()> {
     let limits = Limits {
         time: Some(Duration::from_secs_f64(limit)),
         nodes: None,
+        cancel: None,
     };
     let mut graphs: Vec<(String, Arc<Graph>)> = Vec::new();
     for name in ["g1", "g2", "g3", "g4"] {
@@ -153,7 +154,7 @@ fn main() -> anyhow::Result<()> {
                         let s = registry.build_strategy(name, &o)?;
                         let b = registry.build_bounder(bounder, &PluginOptions::new())?;
                         let t0 = Instant::now();
-                        let r = match solve(&inst, s.as_ref(), Some(b.as_ref()), limits) {
+                        let r = match solve(&inst, s.as_ref(), Some(b.as_ref()), limits.clone()) {
                             Ok(r) => r,
                             Err(Error::TooLarge { .. }) => continue,
                             Err(e) => return Err(e.into()),

@@ -17,7 +17,7 @@
 //! let registry = Registry::global()?;
 //! let solvers = lineup(registry, &["dp".into(), "bnb:pi".into()], &["none".into()], &PluginOptions::new())?;
 //! let instances = load_instances("instances/".as_ref())?;
-//! let limits = Limits { time: Some(std::time::Duration::from_secs(300)), nodes: None };
+//! let limits = Limits { time: Some(std::time::Duration::from_secs(300)), nodes: None, cancel: None };
 //! let runs = run_all(&instances, &solvers, RunOptions::new(limits), |_| {});
 //! assert!(cross_check(&runs).is_empty());
 //! print!("{}", Summary::new(&runs, &solvers).table());
@@ -340,7 +340,7 @@ pub fn run_one(
             &instance.problem,
             solver.strategy.as_ref(),
             solver.bounder.as_deref(),
-            limits,
+            limits.clone(),
         );
         times.push(t.elapsed().as_secs_f64() * 1e3);
         let stopped = result
@@ -390,7 +390,7 @@ pub fn run_one(
 }
 
 /// How [`run_all`] runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
     /// Limits of every run.
     pub limits: Limits,
@@ -433,9 +433,10 @@ pub fn run_all(
         let limits = Limits {
             time: Some(options.limits.time.map_or(second, |t| t.min(second))),
             nodes: options.limits.nodes,
+            cancel: None,
         };
         for s in solvers {
-            run_one(first, s, limits, 1);
+            run_one(first, s, limits.clone(), 1);
         }
     }
     let jobs = options.jobs;
@@ -443,7 +444,7 @@ pub fn run_all(
         let r = run_one(
             &instances[i / solvers.len()],
             &solvers[i % solvers.len()],
-            options.limits,
+            options.limits.clone(),
             options.repeat,
         );
         done(&r);

@@ -284,13 +284,14 @@ pub fn verify_instance(
         .iter()
         .map(|c| {
             let t = Instant::now();
-            let outcome = match solve_problem(&problem, c.strategy.as_ref(), bounder, limits) {
-                Ok(report) => Outcome::Solved(Box::new(report)),
-                Err(e @ (Error::Unsupported { .. } | Error::TooLarge { .. })) => {
-                    Outcome::Skipped(e.to_string())
-                }
-                Err(e) => Outcome::Failed(e.to_string()),
-            };
+            let outcome =
+                match solve_problem(&problem, c.strategy.as_ref(), bounder, limits.clone()) {
+                    Ok(report) => Outcome::Solved(Box::new(report)),
+                    Err(e @ (Error::Unsupported { .. } | Error::TooLarge { .. })) => {
+                        Outcome::Skipped(e.to_string())
+                    }
+                    Err(e) => Outcome::Failed(e.to_string()),
+                };
             CheckRow {
                 label: c.label.clone(),
                 outcome,

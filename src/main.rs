@@ -327,6 +327,7 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
     let limits = Limits {
         time: args.time_limit,
         nodes: args.node_limit,
+        cancel: None,
     };
     let mut code = exit::SOLVED;
     let progress = cli::progress::ProgressLines::new(Duration::from_millis(500));
@@ -356,7 +357,7 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                 &problem,
                 strategy.as_ref(),
                 Some(bounder.as_ref()),
-                limits,
+                limits.clone(),
                 observer,
             )?;
             solved = Some(inst);
@@ -419,6 +420,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
     let limits = Limits {
         time: Some(args.time_limit),
         nodes: None,
+        cancel: None,
     };
     if let Some(e) = cli::input::check_stdin_use(&args.files, false) {
         eprintln!("copath: error: {e}");
@@ -437,7 +439,7 @@ fn verify_cmd(args: &VerifyArgs) -> u8 {
             }
         };
         let mut check =
-            copath_tools::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits);
+            copath_tools::verify_instance(&inst, &lineup, Some(bounder.as_ref()), limits.clone());
         if let Some(cost) = args.expect {
             check.rows.push(CheckRow {
                 label: "expected".into(),

@@ -677,6 +677,7 @@ mod tests {
         let spent = crate::Limits {
             time: Some(std::time::Duration::ZERO),
             nodes: None,
+            cancel: None,
         }
         .start();
         assert!(Closure::compute_limited(&g, &terminals, &spent).is_none());

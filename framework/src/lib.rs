@@ -49,7 +49,7 @@ pub use error::{Error, Result};
 pub use graph::{Graph, GraphBuilder, NodeId};
 pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance, InstanceBuilder};
-pub use limits::{LimitClock, Limits, StopReason};
+pub use limits::{Cancel, CancelOnDrop, LimitClock, Limits, StopReason};
 pub use options::{OptionSpec, OptionType, PluginOptions};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};

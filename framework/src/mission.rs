@@ -1133,7 +1133,17 @@ impl Mission {
         stats.seeded = seed.is_some();
         let report = match closure {
             // The trees ran out of time: as a closure that does.
-            Some(None) => crate::solve::closure_timed_out(&problem, strategy, bounder, t0),
+            Some(None) => {
+                let mut r = crate::solve::closure_timed_out(&problem, strategy, bounder, t0);
+                if limits
+                    .cancel
+                    .as_ref()
+                    .is_some_and(crate::Cancel::is_cancelled)
+                {
+                    r.stats.stop_reason = Some(crate::limits::StopReason::Cancelled);
+                }
+                r
+            }
             Some(Some(c)) => solve_warm(
                 &problem,
                 strategy,
@@ -1204,7 +1214,7 @@ impl Mission {
         self.trees_on = Some(Arc::clone(g));
         own_rows.retain(|s, _| terminals.contains(s));
         stats.trees_kept = own_rows.len().saturating_sub(stats.trees_repaired);
-        let clock = limits.start();
+        let clock = limits.clone().start();
         let mut dij = Dijkstra::new(g.node_count());
         for &s in terminals {
             if own_rows.contains_key(&s) {

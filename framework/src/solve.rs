@@ -177,7 +177,13 @@ pub fn solve_warm(
             // `unknown` (no search ran, so there is neither a solution nor a bound).
             match Closure::compute_limited(problem.graph(), &problem.terminals(), &clock) {
                 Some(c) => (Some(c), t0.elapsed().as_secs_f64() * 1e3),
-                None => return Ok(closure_timed_out(problem, strategy, bounder, t0)),
+                None => {
+                    let mut r = closure_timed_out(problem, strategy, bounder, t0);
+                    if clock.cancelled() {
+                        r.stats.stop_reason = Some(crate::limits::StopReason::Cancelled);
+                    }
+                    return Ok(r);
+                }
             }
         }
         None => (None, 0.0),
@@ -230,6 +236,10 @@ pub fn solve_warm(
         observer,
     };
     let mut outcome = strategy.solve(&ctx)?;
+    if outcome.stop_reason.is_some() && clock.cancelled() {
+        // Strategies report a fired token as a time limit (`LimitClock::time_up`).
+        outcome.stop_reason = Some(crate::limits::StopReason::Cancelled);
+    }
     let lower_bound_kind = outcome
         .lower_bound_kind
         .take()

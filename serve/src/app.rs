@@ -78,6 +78,7 @@ impl App {
         Gauges {
             running: self.pool.running(),
             waiting: self.pool.waiting(),
+            cancelled: self.pool.cancelled(),
             missions: lock(&self.missions).len(),
         }
     }

@@ -33,6 +33,8 @@ pub struct Gauges {
     pub waiting: usize,
     /// Missions in memory.
     pub missions: usize,
+    /// Solves cancelled because their client went away, since the start.
+    pub cancelled: u64,
 }
 
 impl Metrics {
@@ -114,6 +116,12 @@ impl Metrics {
             let _ = writeln!(out, "# TYPE {name} gauge");
             let _ = writeln!(out, "{name} {v}");
         }
+        let _ = writeln!(
+            out,
+            "# HELP copath_solves_cancelled_total Solves stopped because their client went away."
+        );
+        let _ = writeln!(out, "# TYPE copath_solves_cancelled_total counter");
+        let _ = writeln!(out, "copath_solves_cancelled_total {}", g.cancelled);
         out
     }
 }

@@ -1,9 +1,12 @@
 //! The bounded solve pool: at most `workers` solves run at once on blocking threads,
-//! at most `queue` more wait; beyond that a request is refused (503).
+//! at most `queue` more wait; beyond that a request is refused (503). A job whose
+//! request goes away (the client disconnected) is cancelled: one still waiting never
+//! runs, a running one is handed a [`Cancel`] token that fires.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
+use copath::{Cancel, CancelOnDrop};
 use tokio::sync::Semaphore;
 
 use crate::error::ApiError;
@@ -16,6 +19,7 @@ pub struct Pool {
     admit: Arc<Semaphore>,
     running: Arc<AtomicUsize>,
     waiting: Arc<AtomicUsize>,
+    cancelled: Arc<AtomicU64>,
 }
 
 /// Keeps a counter raised while alive.
@@ -43,19 +47,22 @@ impl Pool {
             admit: Arc::new(Semaphore::new(workers + queue)),
             running: Arc::new(AtomicUsize::new(0)),
             waiting: Arc::new(AtomicUsize::new(0)),
+            cancelled: Arc::new(AtomicU64::new(0)),
         }
     }
 
-    /// Runs `job` on a blocking thread when a worker is free.
+    /// Runs `job` on a blocking thread when a worker is free, with a token that fires
+    /// when the request goes away: `job` puts it in the limits of its solves.
     ///
     /// A job waits for a worker inside this future: when the client goes away, the
-    /// request's future is dropped and a job that has not started never runs.
+    /// request's future is dropped and a job that has not started never runs; one that
+    /// runs sees its token cancelled, and its solve stops at the next check.
     ///
     /// # Errors
     /// 503 `queue_full` when every worker is busy and the queue is full.
     pub async fn run<T: Send + 'static>(
         &self,
-        job: impl FnOnce() -> T + Send + 'static,
+        job: impl FnOnce(&Cancel) -> T + Send + 'static,
     ) -> Result<T, ApiError> {
         let full = || {
             ApiError::unavailable(
@@ -74,13 +81,28 @@ impl Pool {
             .map_err(|_| full())?;
         drop(waiting);
         let running = Arc::clone(&self.running);
+        let cancelled = Arc::clone(&self.cancelled);
+        let cancel = Cancel::new();
+        // Dropped with this future when the client goes away, and then cancels.
+        let guard = CancelOnDrop::new(cancel.clone());
         let handle = tokio::task::spawn_blocking(move || {
             let _held = (permit, admitted, Raised::new(&running));
-            job()
+            let out = job(&cancel);
+            if cancel.is_cancelled() {
+                cancelled.fetch_add(1, Ordering::Relaxed);
+            }
+            out
         });
-        handle
+        let out = handle
             .await
-            .map_err(|e| ApiError::internal(format!("a solve failed: {e}")))
+            .map_err(|e| ApiError::internal(format!("a solve failed: {e}")));
+        guard.disarm();
+        out
+    }
+
+    /// Jobs cancelled while running, since the start.
+    pub fn cancelled(&self) -> u64 {
+        self.cancelled.load(Ordering::Relaxed)
     }
 
     /// Jobs running now.

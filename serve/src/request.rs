@@ -209,6 +209,7 @@ impl SolverSpec {
         Limits {
             time: Some(asked.min(max)),
             nodes: self.node_limit,
+            cancel: None,
         }
     }
 }

@@ -12,8 +12,8 @@ use axum::http::{HeaderValue, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{MethodRouter, get, post};
-use copath::Registry;
 use copath::framework::mission::Mission;
+use copath::{Cancel, Registry, StopReason};
 use serde_json::{Value, json};
 
 use crate::app::{App, Live, batch_json, lock, new_id};
@@ -165,12 +165,12 @@ async fn solve(State(app): St, b: Result<Bytes, BytesRejection>) -> Result<Respo
     let instance = req.instance;
     let report = app
         .pool
-        .run(move || {
+        .run(move |cancel| {
             copath::solve(
                 &instance,
                 solver.strategy.as_ref(),
                 Some(solver.bounder.as_ref()),
-                limits,
+                limits.with_cancel(cancel.clone()),
             )
         })
         .await?
@@ -178,9 +178,10 @@ async fn solve(State(app): St, b: Result<Bytes, BytesRejection>) -> Result<Respo
     Ok(ok(&serde_json::to_value(&report).unwrap_or_default()))
 }
 
-/// Plans `mission`; the plan's JSON, or the error in the plan's place.
-fn replan(mission: &mut Mission, solver: &Solver, app: &App) -> Value {
-    let limits = solver.spec.limits(app.max_time);
+/// Plans `mission`; the plan's JSON, or the error in the plan's place. A plan that
+/// `cancel` stopped is answered once but not kept: the next reading plans again.
+fn replan(mission: &mut Mission, solver: &Solver, app: &App, cancel: &Cancel) -> Value {
+    let limits = solver.spec.limits(app.max_time).with_cancel(cancel.clone());
     match mission.replan(
         solver.strategy.as_ref(),
         Some(solver.bounder.as_ref()),
@@ -191,6 +192,14 @@ fn replan(mission: &mut Mission, solver: &Solver, app: &App) -> Value {
             json!({"status": "error", "error": e.to_string(), "mission": mission.state_json()})
         }
     }
+}
+
+/// Whether `mission` holds a plan to answer with: none after a restore, and a plan a
+/// cancelled request stopped does not count.
+fn has_plan(mission: &Mission) -> bool {
+    mission
+        .plan()
+        .is_some_and(|p| p.report.stats.stop_reason != Some(StopReason::Cancelled))
 }
 
 fn too_many(max: usize) -> ApiError {
@@ -219,10 +228,13 @@ async fn create_mission(
     let job_app = Arc::clone(&app);
     let (id, live, plan) = app
         .pool
-        .run(move || -> Result<_, ApiError> {
+        .run(move |cancel| -> Result<_, ApiError> {
             let mut mission =
                 Mission::new(instance).map_err(|e| ApiError::from_copath("invalid", &e))?;
-            let limits = solver.spec.limits(job_app.max_time);
+            let limits = solver
+                .spec
+                .limits(job_app.max_time)
+                .with_cancel(cancel.clone());
             mission
                 .replan(
                     solver.strategy.as_ref(),
@@ -230,6 +242,10 @@ async fn create_mission(
                     limits,
                 )
                 .map_err(|e| ApiError::from_copath("unsupported", &e))?;
+            if cancel.is_cancelled() {
+                // Nobody will learn its id: the mission is not kept.
+                return Err(ApiError::internal("the client went away"));
+            }
             let id = new_id();
             lock(&job_app.store)
                 .create(&id, &stored)
@@ -270,7 +286,7 @@ async fn mission_events(
     let job_app = Arc::clone(&app);
     let answer = app
         .pool
-        .run(move || -> Result<Value, ApiError> {
+        .run(move |cancel| -> Result<Value, ApiError> {
             let mut l = lock(&live);
             // Deleted while this request waited.
             job_app.mission(&id)?;
@@ -278,9 +294,9 @@ async fn mission_events(
             let Live {
                 mission, solver, ..
             } = &mut *l;
-            if mission.plan().is_none() {
-                // Restored: `advance` along the plan needs the plan.
-                replan(mission, solver, &job_app);
+            if !has_plan(mission) {
+                // Restored (or cancelled): `advance` along the plan needs the plan.
+                replan(mission, solver, &job_app, cancel);
             }
             let events = request::events(&v, mission.graph())?;
             let before = mission.clone();
@@ -298,7 +314,7 @@ async fn mission_events(
                 *mission = before;
                 return Err(ApiError::internal(e));
             }
-            let plan = replan(mission, solver, &job_app);
+            let plan = replan(mission, solver, &job_app, cancel);
             Ok(json!({"id": id, "batch": seq, "plan": plan}))
         })
         .await??;
@@ -310,7 +326,7 @@ async fn get_mission(State(app): St, Path(id): Path<String>) -> Result<Response,
     let job_app = Arc::clone(&app);
     let answer = app
         .pool
-        .run(move || {
+        .run(move |cancel| {
             let mut l = lock(&live);
             l.used = Instant::now();
             let Live {
@@ -319,10 +335,10 @@ async fn get_mission(State(app): St, Path(id): Path<String>) -> Result<Response,
                 graph,
                 ..
             } = &mut *l;
-            let plan = if mission.plan().is_none() {
-                replan(mission, solver, &job_app)
-            } else {
+            let plan = if has_plan(mission) {
                 mission.plan_json()
+            } else {
+                replan(mission, solver, &job_app, cancel)
             };
             let log: Vec<Value> = mission
                 .log()

@@ -182,6 +182,7 @@ fn every_route_answers() {
         copath::Limits {
             time: Some(Duration::from_secs(5)),
             nodes: None,
+            cancel: None,
         },
     )
     .unwrap();
@@ -546,4 +547,54 @@ fn a_waiting_solve_whose_client_went_away_never_runs() {
         assert!(m.contains("copath_solves_waiting 0"), "{m}");
         std::thread::sleep(Duration::from_millis(100));
     }
+}
+
+/// Waits (at most `within`) until `/metrics` shows `line`.
+fn wait_for_metric(s: &Running, line: &str, within: Duration) {
+    let t = std::time::Instant::now();
+    loop {
+        let m = get(s, "/metrics").text;
+        if m.lines().any(|l| l == line) {
+            return;
+        }
+        assert!(t.elapsed() < within, "no `{line}` after {within:?}:\n{m}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_running_solve_whose_client_went_away_is_cancelled() {
+    use std::io::Write as _;
+    let s = start(Config {
+        workers: 1,
+        max_time: Duration::from_secs(120),
+        ..config()
+    });
+    wait_for_metric(
+        &s,
+        "copath_solves_cancelled_total 0",
+        Duration::from_secs(5),
+    );
+    for (route, body) in [("/v1/solve", slow(120.0)), ("/v1/missions", slow(120.0))] {
+        let body = body.to_string();
+        let mut c = std::net::TcpStream::connect(s.addr).unwrap();
+        write!(
+            c,
+            "POST {route} HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+            body.len()
+        )
+        .unwrap();
+        wait_for_metric(&s, "copath_solves_in_flight 1", Duration::from_secs(10));
+        // The client hangs up; its solve had two minutes to run.
+        drop(c);
+        wait_for_metric(&s, "copath_solves_in_flight 0", Duration::from_secs(10));
+    }
+    wait_for_metric(
+        &s,
+        "copath_solves_cancelled_total 2",
+        Duration::from_secs(5),
+    );
+    // The mission whose creator hung up was not kept, and the worker serves again.
+    assert_eq!(get(&s, "/health").body["missions"], 0);
+    assert_eq!(post(&s, "/v1/solve", &small()).body["status"], "optimal");
 }

@@ -354,6 +354,7 @@ mod tests {
         let stopped = copath_framework::Limits {
             time: Some(std::time::Duration::ZERO),
             nodes: None,
+            cancel: None,
         }
         .start();
         let mut order = given.clone();

@@ -154,6 +154,7 @@ pub fn bench_cmd(args: &BenchArgs) -> u8 {
     let limits = Limits {
         time: Some(args.time_limit),
         nodes: args.node_limit,
+        cancel: None,
     };
 
     // Each finished run is appended to a partial file at once, so a long benchmark that

@@ -120,6 +120,7 @@ pub fn run(args: &ReplanArgs) -> u8 {
     let limits = Limits {
         time: args.time_limit,
         nodes: args.node_limit,
+        cancel: None,
     };
     let mut mission = match Mission::new(instance) {
         Ok(m) => m,
@@ -137,7 +138,7 @@ pub fn run(args: &ReplanArgs) -> u8 {
         crate::emit(&s)
     };
     let plan = |mission: &mut Mission, batch: usize, code: &mut u8| -> bool {
-        match mission.replan(strategy.as_ref(), Some(bounder.as_ref()), limits) {
+        match mission.replan(strategy.as_ref(), Some(bounder.as_ref()), limits.clone()) {
             Ok(p) => {
                 *code = exit::worst(*code, crate::status_code(p.report.status));
                 emit(&line(batch, mission, None))

@@ -17,6 +17,7 @@ pub const TIME_LIMIT: Duration = Duration::from_secs(60);
 pub const LIMITS: Limits = Limits {
     time: Some(TIME_LIMIT),
     nodes: None,
+    cancel: None,
 };
 
 /// [`TIME_LIMIT`] with a node limit.
@@ -24,6 +25,7 @@ pub fn node_limit(nodes: u64) -> Limits {
     Limits {
         time: Some(TIME_LIMIT),
         nodes: Some(nodes),
+        cancel: None,
     }
 }
 

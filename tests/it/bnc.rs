@@ -79,7 +79,8 @@ mod with_highs {
         let s = registry()
             .build_strategy(name, &PluginOptions::new())
             .expect("strategy builds");
-        copath::solve(inst, s.as_ref(), None, limits).unwrap_or_else(|e| panic!("{name}: {e}"))
+        copath::solve(inst, s.as_ref(), None, limits.clone())
+            .unwrap_or_else(|e| panic!("{name}: {e}"))
     }
 
     proptest! {
@@ -91,9 +92,9 @@ mod with_highs {
         #[test]
         fn bnc_agrees_with_dp(c in cases::complete_euclidean(9..=14)) {
             let inst = c.instance();
-            let limits = Limits { time: Some(Duration::from_secs(60)), nodes: None };
-            let dp = solve(&inst, "dp", limits);
-            let bnc = solve(&inst, "bnc", limits);
+            let limits = Limits { time: Some(Duration::from_secs(60)), nodes: None, cancel: None };
+            let dp = solve(&inst, "dp", limits.clone());
+            let bnc = solve(&inst, "bnc", limits.clone());
             prop_assert_eq!(dp.status, Status::Optimal);
             prop_assert_eq!(bnc.status, Status::Optimal, "{:?}", bnc);
             let (a, b) = (dp.cost.unwrap(), bnc.cost.unwrap());

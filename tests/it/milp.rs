@@ -44,7 +44,7 @@ fn case() -> impl Strategy<Value = Case> {
 }
 
 fn run(strategy: &dyn SearchStrategy, inst: &Instance, limits: Limits) -> SolveReport {
-    copath::solve(inst, strategy, None, limits)
+    copath::solve(inst, strategy, None, limits.clone())
         .unwrap_or_else(|e| panic!("{} failed: {e}", strategy.name()))
 }
 
@@ -188,8 +188,9 @@ fn short_time_limit_gives_feasible_or_unknown_never_a_false_proof() {
     let limits = Limits {
         time: Some(Duration::from_millis(300)),
         nodes: None,
+        cancel: None,
     };
-    let r = run(&m, &inst, limits);
+    let r = run(&m, &inst, limits.clone());
     assert!(
         matches!(
             r.status,

@@ -17,6 +17,7 @@ use crate::common::{copath, exit, registry, tempdir, write, write_json};
 const LIMITS: Limits = Limits {
     time: Some(Duration::from_secs(20)),
     nodes: None,
+    cancel: None,
 };
 
 /// A scripted event, by indices resolved against the mission when it is applied (so

@@ -27,6 +27,7 @@ fn bnb_reports_improving_incumbents_and_a_valid_bound() {
     let limits = Limits {
         time: Some(Duration::from_millis(800)),
         nodes: None,
+        cancel: None,
     };
     let r = copath::solve_observed(&problem, bnb.as_ref(), None, limits, Some(&seen)).unwrap();
     let seen = seen.0.into_inner().unwrap();
@@ -60,6 +61,7 @@ fn bnb_reports_improving_incumbents_and_a_valid_bound() {
         Limits {
             time: Some(Duration::from_millis(50)),
             nodes: None,
+            cancel: None,
         },
     )
     .unwrap();

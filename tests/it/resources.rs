@@ -50,8 +50,9 @@ fn run(
     let limits = Limits {
         time: Some(std::time::Duration::from_secs(20)),
         nodes: None,
+        cancel: None,
     };
-    copath::solve(inst, s.as_ref(), Some(b.as_ref()), limits)
+    copath::solve(inst, s.as_ref(), Some(b.as_ref()), limits.clone())
 }
 
 proptest! {

@@ -79,7 +79,7 @@ fn run(
 ) -> SolveReport {
     let s = strategy(name, lower_bound);
     let b = bounder_name.map(bounder);
-    copath::solve(inst, s.as_ref(), b.as_deref(), limits).unwrap_or_else(|e| {
+    copath::solve(inst, s.as_ref(), b.as_deref(), limits.clone()).unwrap_or_else(|e| {
         panic!("{name} (lower bound {lower_bound:?}, bounder {bounder_name:?}) failed: {e}")
     })
 }
@@ -430,22 +430,22 @@ proptest! {
     ) {
         let limits = match kind {
             0 => node_limit(nodes),
-            1 => Limits { time: Some(Duration::ZERO), nodes: None },
-            _ => Limits { time: Some(Duration::ZERO), nodes: Some(nodes) },
+            1 => Limits { time: Some(Duration::ZERO), nodes: None, cancel: None },
+            _ => Limits { time: Some(Duration::ZERO), nodes: Some(nodes), cancel: None },
         };
         let inst = case.instance();
         let optimum = brute_force(&case);
         for &lb in LOWER_BOUNDS {
             for &b in BOUNDERS {
-                let r = run(&inst, "bnb", Some(lb), Some(b), limits);
+                let r = run(&inst, "bnb", Some(lb), Some(b), limits.clone());
                 check_limited(&case, &r, optimum, &format!("{} {limits:?}", label(&r, Some(lb))))?;
             }
         }
-        let r = run(&inst, "astar-mst", None, None, limits);
+        let r = run(&inst, "astar-mst", None, None, limits.clone());
         check_limited(&case, &r, optimum, &format!("astar-mst {limits:?}"))?;
         #[cfg(feature = "highs")]
         for b in ["none", "local-search"] {
-            let r = run(&inst, "bnc", None, Some(b), limits);
+            let r = run(&inst, "bnc", None, Some(b), limits.clone());
             check_limited(&case, &r, optimum, &format!("bnc bounder={b} {limits:?}"))?;
         }
     }
@@ -608,7 +608,7 @@ fn fixed_cases() {
             let limits = node_limit(nodes);
             for &lb in LOWER_BOUNDS {
                 for &b in BOUNDERS {
-                    let r = run(&inst, "bnb", Some(lb), Some(b), limits);
+                    let r = run(&inst, "bnb", Some(lb), Some(b), limits.clone());
                     check_limited(case, &r, optimum, &label(&r, Some(lb))).unwrap_or_else(fail);
                 }
             }
@@ -666,7 +666,7 @@ fn a_node_limit_keeps_the_bounders_incumbent() {
                 "the instance must be non-trivial for bnb({lb}): {unlimited:?}"
             );
         }
-        let r = run(&inst, "bnb", Some(lb), Some("local-search"), limits);
+        let r = run(&inst, "bnb", Some(lb), Some("local-search"), limits.clone());
         assert_eq!(
             r.status,
             Status::Feasible,
@@ -840,5 +840,40 @@ fn cli_limits_report_feasible_or_unknown() {
             .collect();
         let r = solve_gr24_limited(&astar, exit::UNKNOWN);
         assert_eq!(r["status"], "unknown", "{astar:?}: {r}");
+    }
+}
+
+/// A token cancelled from another thread stops a search that would run for hours: it
+/// answers at once with its best solution (checked against the case) and the stop
+/// reason `cancelled`, never a claimed optimum.
+#[test]
+fn a_cancelled_search_stops_with_its_best_answer() {
+    use proptest::strategy::ValueTree as _;
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let case = cases::complete_euclidean(40..=40)
+        .new_tree(&mut runner)
+        .expect("a case")
+        .current();
+    let inst = case.instance();
+    for (name, lower_bound) in [("bnb", Some("none")), ("astar-mst", None)] {
+        let cancel = copath::Cancel::new();
+        let limits = LIMITS.with_cancel(cancel.clone());
+        let r = std::thread::scope(|s| {
+            s.spawn(|| {
+                std::thread::sleep(Duration::from_millis(200));
+                cancel.cancel();
+            });
+            run(&inst, name, lower_bound, None, limits)
+        });
+        assert_eq!(
+            r.stats.stop_reason,
+            Some(copath::StopReason::Cancelled),
+            "{name}: {r:?}"
+        );
+        assert_ne!(r.status, Status::Optimal, "{name}");
+        if r.cost.is_some() {
+            case.check_walk(&r)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
     }
 }
