@@ -10,8 +10,8 @@ use copath::framework::formats::{self, json::JsonGraph};
 use copath::framework::mission::{Event, Mission};
 use copath::framework::noderef;
 use copath::{
-    ContractionHierarchy, Error, Graph, GraphBuilder, Instance, Limits, NodeId, PluginOptions,
-    Problem, Registry, SearchStrategy, SolveReport, StopReason, UpperBoundProvider,
+    Cancel, ContractionHierarchy, Error, Graph, GraphBuilder, Instance, Limits, NodeId,
+    PluginOptions, Problem, Registry, SearchStrategy, SolveReport, StopReason, UpperBoundProvider,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -66,70 +66,66 @@ const SIGNAL_SLICE: Duration = Duration::from_millis(50);
 
 /// Runs `job` on a thread of its own while the calling thread, with the GIL released,
 /// waits in short slices and checks for signals between them, so `KeyboardInterrupt`
-/// (or any signal handler that raises) ends the wait at once and other Python threads
-/// run meanwhile. A panic in `job` becomes a [`CopathError`], never a crash.
-///
-/// When a signal handler raises, `cancel` (when given) is called, which stops the
-/// search through the limits' cancel token, and the thread is joined before the
-/// exception propagates; without `cancel` the thread runs on to its limits in the
-/// background and its answer is dropped.
-fn run_released<T: Send + 'static>(
+/// (or any signal handler that raises) ends the solve and other Python threads run
+/// meanwhile. On a signal, `cancel` (the token of the job's limits) is cancelled, the
+/// search stops at its next limit check, and the thread is joined before the
+/// exception propagates. A panic in `job` becomes a [`CopathError`], never a crash.
+fn run_released<T: Send>(
     py: Python<'_>,
-    cancel: Option<Box<dyn FnOnce()>>,
-    job: impl FnOnce() -> Result<T, Error> + Send + 'static,
+    cancel: &Cancel,
+    job: impl FnOnce() -> Result<T, Error> + Send,
 ) -> PyResult<T> {
-    let (tx, rx) = sync_channel(1);
-    let handle = std::thread::Builder::new()
-        .name("copath-solve".into())
-        .spawn(move || {
-            let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job));
-            let _ = tx.send(out);
-        })
-        .map_err(|e| CopathError::new_err(format!("cannot start a solve thread: {e}")))?;
-    let mut cancel = cancel;
-    let mut rx = rx;
-    loop {
-        // The receiver goes into the released section and comes back (it is `Send`,
-        // not `Sync`).
-        let (back, got) = py.detach(move || {
-            let got = rx.recv_timeout(SIGNAL_SLICE);
-            (rx, got)
-        });
-        rx = back;
-        match got {
-            Ok(out) => {
-                let _ = handle.join();
-                return match out {
-                    Ok(Ok(v)) => Ok(v),
-                    Ok(Err(e)) => Err(to_py(&e)),
-                    Err(p) => Err(CopathError::new_err(format!(
-                        "internal error in copath (a panic): {}",
-                        panic_message(p.as_ref())
-                    ))),
-                };
-            }
-            Err(RecvTimeoutError::Timeout) => {
-                if let Err(signal) = py.check_signals() {
-                    if let Some(c) = cancel.take() {
-                        c();
-                        // The search stops at its next limit check; its answer is
-                        // dropped.
-                        let _ = py.detach(|| handle.join());
+    std::thread::scope(|scope| {
+        let (tx, rx) = sync_channel(1);
+        let handle = std::thread::Builder::new()
+            .name("copath-solve".into())
+            .spawn_scoped(scope, move || {
+                let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job));
+                let _ = tx.send(out);
+            })
+            .map_err(|e| CopathError::new_err(format!("cannot start a solve thread: {e}")))?;
+        let mut rx = rx;
+        loop {
+            // The receiver goes into the released section and comes back (it is
+            // `Send`, not `Sync`).
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(SIGNAL_SLICE);
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(out) => {
+                    let _ = py.detach(move || handle.join());
+                    return match out {
+                        Ok(Ok(v)) => Ok(v),
+                        Ok(Err(e)) => Err(to_py(&e)),
+                        Err(p) => Err(CopathError::new_err(format!(
+                            "internal error in copath (a panic): {}",
+                            panic_message(p.as_ref())
+                        ))),
+                    };
+                }
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(signal) = py.check_signals() {
+                        cancel.cancel();
+                        // The answer of the cancelled search is dropped.
+                        let _ = py.detach(move || handle.join());
+                        return Err(signal);
                     }
-                    return Err(signal);
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    let _ = py.detach(move || handle.join());
+                    return Err(CopathError::new_err(
+                        "the solve thread ended without an answer",
+                    ));
                 }
             }
-            Err(RecvTimeoutError::Disconnected) => {
-                return Err(CopathError::new_err(
-                    "the solve thread ended without an answer",
-                ));
-            }
         }
-    }
+    })
 }
 
-/// Limits from the Python arguments.
-fn limits(time_limit: Option<f64>, node_limit: Option<u64>) -> PyResult<Limits> {
+/// Limits from the Python arguments, with a fresh cancel token.
+fn limits(time_limit: Option<f64>, node_limit: Option<u64>) -> PyResult<(Limits, Cancel)> {
     let time = match time_limit {
         None => None,
         Some(t) if t.is_finite() && t >= 0.0 => Some(
@@ -142,10 +138,14 @@ fn limits(time_limit: Option<f64>, node_limit: Option<u64>) -> PyResult<Limits> 
             ));
         }
     };
-    Ok(Limits {
+    let cancel = Cancel::new();
+    let limits = Limits {
         time,
         nodes: node_limit,
-    })
+        ..Limits::NONE
+    }
+    .with_cancel(cancel.clone());
+    Ok((limits, cancel))
 }
 
 /// Plugin options from `(key, value)` pairs.
@@ -542,13 +542,12 @@ impl RawInstance {
         node_limit: Option<u64>,
         options: Vec<(String, String)>,
     ) -> PyResult<String> {
-        let limits = limits(time_limit, node_limit)?;
+        let (limits, cancel) = limits(time_limit, node_limit)?;
         let (s, b) =
             build_pair(strategy, bounder, &plugin_options(&options)).map_err(|e| to_py(&e))?;
-        let problem = Arc::clone(&self.problem);
-        let (limits, cancel) = cancellable(limits);
-        run_released(py, cancel, move || {
-            copath::solve_problem(&problem, s.as_ref(), Some(b.as_ref()), limits)
+        let problem = &self.problem;
+        run_released(py, &cancel, move || {
+            copath::solve_problem(problem, s.as_ref(), Some(b.as_ref()), limits)
                 .map(|r| r.to_json_line())
         })
     }
@@ -578,13 +577,6 @@ impl RawInstance {
             .map(|v| (v.cost, v.served_at))
             .map_err(|m| InputError::new_err(format!("the solution does not verify: {m}")))
     }
-}
-
-/// Limits that the returned closure, when there is one, cancels.
-fn cancellable(limits: Limits) -> (Limits, Option<Box<dyn FnOnce()>>) {
-    // Until the limits carry a cancel token, an interrupted search runs on to its
-    // limit in the background; its answer is dropped.
-    (limits, None)
 }
 
 /// One row of `results.jsonl`, in the field order `copath bench` writes.
@@ -680,7 +672,8 @@ impl RawSolver {
     }
 
     /// One run on `instance`: the `results.jsonl` row as JSON text. An instance the
-    /// strategy cannot take is a `skipped` row, any other error a `failed` one.
+    /// strategy cannot take is a `skipped` row, any other error a `failed` one. The
+    /// GIL is released and `KeyboardInterrupt` stops the run.
     #[pyo3(signature = (instance, time_limit=None, node_limit=None))]
     fn run(
         &self,
@@ -689,9 +682,10 @@ impl RawSolver {
         time_limit: Option<f64>,
         node_limit: Option<u64>,
     ) -> PyResult<String> {
-        let limits = limits(time_limit, node_limit)?;
+        let (limits, cancel) = limits(time_limit, node_limit)?;
         let problem = &instance.problem;
-        let result = py.detach(|| {
+        // Every outcome is a row: the job itself never fails.
+        let (result, time_ms) = run_released(py, &cancel, || {
             let t = Instant::now();
             let r = copath::solve_problem(
                 problem,
@@ -699,9 +693,8 @@ impl RawSolver {
                 self.bounder.as_deref(),
                 limits,
             );
-            (r, t.elapsed().as_secs_f64() * 1e3)
-        });
-        let (result, time_ms) = result;
+            Ok((r, t.elapsed().as_secs_f64() * 1e3))
+        })?;
         let mut row = RunRow {
             instance: problem.name().to_string(),
             m: problem.mandatory().len(),
@@ -766,7 +759,7 @@ impl RawMission {
         node_limit: Option<u64>,
         options: Vec<(String, String)>,
     ) -> PyResult<RawMission> {
-        let limits = limits(time_limit, node_limit)?;
+        let (limits, _) = limits(time_limit, node_limit)?;
         let (strategy, bounder) =
             build_pair(strategy, bounder, &plugin_options(&options)).map_err(|e| to_py(&e))?;
         let mission = Mission::new(instance.instance.clone()).map_err(|e| to_py(&e))?;
@@ -796,7 +789,8 @@ impl RawMission {
     }
 
     /// Plans the rest of the mission from the vehicle's position (warm: exactly a
-    /// fresh solve of the equivalent instance); returns the plan as JSON text.
+    /// fresh solve of the equivalent instance); returns the plan as JSON text. The GIL
+    /// is released and `KeyboardInterrupt` stops the re-plan.
     fn replan(&mut self, py: Python<'_>) -> PyResult<String> {
         let RawMission {
             mission,
@@ -804,12 +798,14 @@ impl RawMission {
             bounder,
             limits,
         } = self;
-        py.detach(|| {
+        // A token of this re-plan's own (one cancelled before stays cancelled).
+        let cancel = Cancel::new();
+        let limits = limits.clone().with_cancel(cancel.clone());
+        run_released(py, &cancel, || {
             mission
-                .replan(strategy.as_ref(), Some(bounder.as_ref()), *limits)
+                .replan(strategy.as_ref(), Some(bounder.as_ref()), limits)
                 .map(|_| ())
-        })
-        .map_err(|e| to_py(&e))?;
+        })?;
         Ok(self.mission.plan_json().to_string())
     }
 

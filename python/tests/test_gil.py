@@ -3,6 +3,7 @@ solve at once. Counted in work done (loop turns, tree nodes), never asserted on
 timings. And KeyboardInterrupt stops a long solve."""
 
 import _thread
+import os
 import threading
 import time
 
@@ -58,7 +59,22 @@ def test_two_threads_solve_at_once(hard, time_bound):
     assert nodes >= 20 * 100, nodes
 
 
+def solve_threads() -> int:
+    """Threads of this process running a solve (named `copath-solve` by the bindings)."""
+    n = 0
+    for t in os.listdir("/proc/self/task"):
+        try:
+            with open(f"/proc/self/task/{t}/comm") as f:
+                n += f.read().strip() == "copath-solve"
+        except OSError:
+            pass
+    return n
+
+
 def test_keyboard_interrupt_stops_a_long_solve(hard, time_bound):
+    """Ctrl-C cancels the search (the limits' cancel token) and the call returns once
+    its thread has stopped: no solve keeps running in the background."""
+    assert solve_threads() == 0
     timer = threading.Timer(0.3, _thread.interrupt_main)
     started = time.monotonic()
     timer.start()
@@ -66,5 +82,9 @@ def test_keyboard_interrupt_stops_a_long_solve(hard, time_bound):
         hard.solve("bnb", options=BNB_PI, time_limit=20.0)
     elapsed = time.monotonic() - started
     timer.join()
-    # The wait ends at the next 50 ms slice after the signal.
+    assert solve_threads() == 0
+    # The wait ends at the next 50 ms slice after the signal, the search at its next
+    # limit check: far sooner than its 20 s limit.
     assert elapsed < 5.0, elapsed
+    # The same instance solves again afterwards.
+    assert hard.solve("bnb", options=BNB_PI, time_limit=0.2).stats["stop_reason"] == "time-limit"
