@@ -13,6 +13,8 @@ import copy
 import json
 import operator
 import os
+import re
+from contextlib import contextmanager
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Callable, Dict, Hashable, List, NamedTuple, Optional, Tuple, Union
 
@@ -43,6 +45,25 @@ _NODE_KEYS = ("to", "node", "from")
 _NODE_LIST_KEYS = ("nodes", "walk")
 _PAIR_LIST_KEYS = ("pairs", "edges")
 _OBJECT_LIST_KEYS = ("windows", "demands")
+
+
+_NODE_IN_MESSAGE = re.compile(r"\bnode (\d+)\b")
+
+
+@contextmanager
+def _callers_ids(graph: "Graph"):
+    """Re-raises a copath error whose message names nodes by copath's ids with the
+    caller's ids instead, on graphs that map them (``node 12`` -> ``node 'depot'``)."""
+    try:
+        yield
+    except CopathError as e:
+        ids = graph._ids
+        if ids is None:
+            raise
+        msg = _NODE_IN_MESSAGE.sub(
+            lambda m: f"node {ids[int(m.group(1))]!r}" if int(m.group(1)) < len(ids) else m.group(0), str(e)
+        )
+        raise type(e)(msg) from None
 
 
 def _ordered_ids(ids: Iterable[Node]) -> Tuple[List[Node], Optional[Dict[Node, int]]]:
@@ -448,7 +469,8 @@ class Instance:
             raise InputError(f"invalid constraints: not JSON-serialisable ({e})") from None
         self.graph = graph
         self._spec = (s, d, m, text, str(name))
-        self._raw = _raw.RawInstance(graph._raw, s, d, m, text, str(name))
+        with _callers_ids(graph):
+            self._raw = _raw.RawInstance(graph._raw, s, d, m, text, str(name))
 
     @classmethod
     def _wrap(cls, raw: Any, graph: Optional[Graph] = None) -> "Instance":
@@ -503,13 +525,15 @@ class Instance:
         options: Optional[Mapping[str, Any]] = None,
     ) -> "Report":
         """Solves the instance: see :func:`copath.solve`."""
-        text = self._raw.solve(
+        args = (
             _name(strategy, "strategy"),
             "none" if bounder is None else _name(bounder, "bounder"),
             _limit("time_limit", time_limit),
             _node_limit(node_limit),
             _options(options),
         )
+        with _callers_ids(self.graph):
+            text = self._raw.solve(*args)
         return Report._from_json(text, self.graph)
 
     def __reduce__(self) -> Any:
@@ -774,7 +798,8 @@ def verify(
     inst = Instance(graph, start, dest, mandatory, constraints)
     p = [graph.index(u, f"path[{i}]") for i, u in enumerate(path)]
     o = None if order is None else [graph.index(u, f"order[{i}]") for i, u in enumerate(order)]
-    cost, served_at = inst._raw.verify(p, o)
+    with _callers_ids(graph):
+        cost, served_at = inst._raw.verify(p, o)
     return Verified(cost, list(served_at))
 
 
@@ -843,7 +868,8 @@ class Mission:
         """The current plan (made on first use, and after each batch of events): a
         Report with ``mission`` (progress), ``conflicts`` and ``replan`` fields."""
         if self._plan is None:
-            self._plan = Report._from_json(self._raw.replan(), self.graph)
+            with _callers_ids(self.graph):
+                self._plan = Report._from_json(self._raw.replan(), self.graph)
         return self._plan
 
     def event(self, *events: Union[Mapping[str, Any], Sequence[Mapping[str, Any]]]) -> Report:
@@ -858,7 +884,8 @@ class Mission:
             else:
                 raise InputError(f"invalid event: {e!r} is not an event object (dict)")
         mapped = [self.graph._map_obj(e, f"events[{i}]") for i, e in enumerate(flat)]
-        self._raw.apply(json.dumps(mapped))
+        with _callers_ids(self.graph):
+            self._raw.apply(json.dumps(mapped))
         self._plan = None
         return self.plan()
 

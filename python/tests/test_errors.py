@@ -121,6 +121,9 @@ def test_mission_events_are_checked_and_atomic(named):
         m.event({"type": "advance", "to": "nowhere"})
     with pytest.raises(copath.InputError, match="not an event object"):
         m.event(42)
+    # The library's messages name nodes in the caller's ids.
+    with pytest.raises(copath.InputError, match="invalid events\\[0\\].nodes: node 'a' is not a remaining task"):
+        m.event({"type": "remove", "nodes": ["a"]})
 
 
 def test_an_instance_from_json_keeps_its_messages():
