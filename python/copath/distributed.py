@@ -28,7 +28,7 @@ import os
 import time
 from collections import OrderedDict
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 
 from ._api import (
     CopathError,
@@ -194,14 +194,40 @@ def _chunks(n: int, chunk_size: Optional[int]) -> int:
     if chunk_size is None:
         cpus = max(1, int(_ray().cluster_resources().get("CPU", 1)))
         return max(1, min(256, math.ceil(n / (8 * cpus))))
-    if isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
-        raise InputError(f"invalid chunk_size: {chunk_size!r}; give a whole number >= 1")
     return chunk_size
+
+
+class _Prepared(NamedTuple):
+    """A batch checked and in shippable form, before anything runs."""
+
+    specs: List[tuple]
+    meta: List[Tuple[Optional[Graph], str]]
+    graphs: Dict[int, Tuple[int, Graph]]
+
+
+def _prepare(instances: Iterable[Any], chunk_size: Optional[int], max_retries: int) -> _Prepared:
+    if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
+        raise InputError(f"invalid max_retries: {max_retries!r}; give a whole number >= 0")
+    if chunk_size is not None and (isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1):
+        raise InputError(f"invalid chunk_size: {chunk_size!r}; give a whole number >= 1")
+    if isinstance(instances, (str, bytes, Mapping)) or not isinstance(instances, Iterable):
+        raise InputError("invalid instances: give a list (or any iterable) of instances")
+    graphs: Dict[int, Tuple[int, Graph]] = {}
+    specs: List[tuple] = []
+    meta: List[Tuple[Optional[Graph], str]] = []
+    for i, x in enumerate(instances):
+        try:
+            spec, g, name = _spec_of(x, graphs)
+        except InputError as e:
+            raise InputError(f"instances[{i}]: {e}") from None
+        specs.append(spec)
+        meta.append((g, name))
+    return _Prepared(specs, meta, graphs)
 
 
 def _run(
     mode: str,
-    instances: Iterable[Any],
+    prepared: _Prepared,
     settings: Dict[str, Any],
     chunk_size: Optional[int],
     address: Optional[str],
@@ -211,15 +237,7 @@ def _run(
 ) -> Iterator[Tuple[List[tuple], List[Tuple[Optional[Graph], str]]]]:
     """Runs the chunks; yields, in input order, each chunk's rows with the graph and
     name of each of its instances."""
-    if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
-        raise InputError(f"invalid max_retries: {max_retries!r}; give a whole number >= 0")
-    graphs: Dict[int, Tuple[int, Graph]] = {}
-    specs: List[tuple] = []
-    meta: List[Tuple[Optional[Graph], str]] = []
-    for x in instances:
-        spec, g, name = _spec_of(x, graphs)
-        specs.append(spec)
-        meta.append((g, name))
+    specs, meta, graphs = prepared
     started_here = _start_ray(address, num_cpus)
     ray = _ray()
     t0 = time.monotonic()
@@ -314,8 +332,8 @@ def solve_many(
             instances become error reports.
 
     Raises:
-        InputError: an instance that is not one of the accepted forms, or a bad
-            argument (checked before anything runs).
+        InputError: at the call, before anything runs: an instance that is not one
+            of the accepted forms (or a tuple with an unknown node), a bad argument.
     """
     settings = {
         "strategy": _name(strategy, "strategy"),
@@ -324,13 +342,14 @@ def solve_many(
         "node_limit": _node_limit(node_limit),
         "options": _options(options),
     }
+    prepared = _prepare(instances, chunk_size, max_retries)
     summary: Dict[str, Any] = {}
 
     def reports() -> Iterator[Report]:
         status: Dict[str, int] = {}
         summary["status"] = status
         summary["errors"] = 0
-        for rows, meta in _run("solve", instances, settings, chunk_size, address, max_retries, num_cpus, summary):
+        for rows, meta in _run("solve", prepared, settings, chunk_size, address, max_retries, num_cpus, summary):
             for row, (graph, name) in zip(rows, meta):
                 if row[0] == "ok":
                     r = Report._from_json(row[1], graph)
@@ -393,9 +412,10 @@ def bench(
         "time_limit": _limit("time_limit", time_limit),
         "node_limit": _node_limit(node_limit),
     }
+    prepared = _prepare(instances, chunk_size, max_retries)
     summary: Dict[str, Any] = {}
     rows_out: List[Dict[str, Any]] = []
-    for rows, meta in _run("bench", instances, settings, chunk_size, address, max_retries, num_cpus, summary):
+    for rows, meta in _run("bench", prepared, settings, chunk_size, address, max_retries, num_cpus, summary):
         for row, (_, name) in zip(rows, meta):
             if row[0] == "ok":
                 rows_out.extend(json.loads(t) for t in row[1])

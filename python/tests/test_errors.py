@@ -133,3 +133,22 @@ def test_an_instance_from_json_keeps_its_messages():
     with pytest.raises(copath.InputError, match="not JSON-serialisable"):
         copath.solve_instance({"start": object()}, time_limit=5)
     json.dumps(text)
+
+
+def test_batches_check_their_input_before_anything_runs(g1):
+    import copath.distributed as dist
+
+    for bad, message in [
+        (lambda: dist.solve_many([42]), "instances[0]: invalid instance: int"),
+        (lambda: dist.solve_many([(g1, 0, 99, [1])]), "instances[0]: invalid dest: node 99 is out of range"),
+        (lambda: dist.solve_many("a.json"), "give a list"),
+        (lambda: dist.solve_many([], chunk_size=0), "invalid chunk_size"),
+        (lambda: dist.solve_many([], max_retries=-1), "invalid max_retries"),
+        (lambda: dist.solve_many([], strategy=None), "is not a registry name"),
+        (lambda: dist.solve_many([], time_limit="1 h"), "invalid time_limit"),
+        (lambda: dist.bench([], solvers=["dp:pi"]), "dp takes no lower bound"),
+        (lambda: dist.bench([], solvers=["fastest"]), "unknown strategy `fastest`"),
+        (lambda: dist.bench([], solvers="dp"), "give lists of names"),
+    ]:
+        with pytest.raises(copath.InputError, match=message.replace("[", "\\[").replace("]", "\\]")):
+            bad()
