@@ -73,7 +73,7 @@ def _raw_instance(spec: tuple, graph_refs: List[Any]) -> Any:
 
     kind = spec[0]
     if kind == "path":
-        return _copath.RawInstance.load(spec[1])
+        return _copath.RawInstance.load(spec[1], spec[2])
     if kind == "json":
         return _copath.RawInstance.from_json(spec[1], spec[2])
     _, slot, s, d, m, constraints, name = spec
@@ -117,9 +117,14 @@ def _spec_of(x: Any, graphs: Dict[int, Tuple[int, Graph]]) -> Tuple[tuple, Optio
     """The shippable form of one instance, the graph its report's ids refer to, and
     its name."""
     if isinstance(x, (str, os.PathLike)):
+        # Absolute, for workers whose working directory is not the driver's; the
+        # report names the file as given.
         p = os.fspath(x)
-        return ("path", p), None, p
+        return ("path", os.path.abspath(p), p), None, p
     if isinstance(x, Mapping):
+        gf = x.get("graph_file")
+        if isinstance(gf, str) and not os.path.isabs(gf):
+            x = {**x, "graph_file": os.path.abspath(gf)}
         try:
             text = json.dumps(x)
         except (TypeError, ValueError) as e:
@@ -318,7 +323,9 @@ def solve_many(
 
     Args:
         instances: instance file paths (read by the workers: on a cluster, the same
-            path must exist on every node), instance dicts in the JSON format,
+            path must exist on every node; relative paths are taken from the driver's
+            working directory), instance dicts in the JSON format (a relative
+            ``graph_file`` likewise),
             :class:`copath.Instance` objects built from a graph, or ``(graph, start,
             dest, mandatory[, constraints])`` tuples in the graph's ids.
         strategy, bounder, time_limit, node_limit, options: as :func:`copath.solve`,

@@ -472,13 +472,17 @@ impl RawInstance {
             .map_err(|e| to_py(&e))
     }
 
-    /// Loads an instance file (JSON, or TSPLIB `.tsp` as its closed tour), named as
-    /// given.
+    /// Loads an instance file (JSON, or TSPLIB `.tsp` as its closed tour), named
+    /// `name`, else as given.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<RawInstance> {
-        py.detach(|| Instance::load(&path).map(|i| i.renamed(path.display().to_string())))
-            .map(|i| RawInstance::of(&i))
-            .map_err(|e| to_py(&e))
+    #[pyo3(signature = (path, name=None))]
+    fn load(py: Python<'_>, path: PathBuf, name: Option<String>) -> PyResult<RawInstance> {
+        py.detach(|| {
+            Instance::load(&path)
+                .map(|i| i.renamed(name.unwrap_or_else(|| path.display().to_string())))
+        })
+        .map(|i| RawInstance::of(&i))
+        .map_err(|e| to_py(&e))
     }
 
     /// Parses instance JSON text; `name` names it in messages and reports, and a

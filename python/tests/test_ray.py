@@ -20,6 +20,24 @@ import copath.distributed as dist  # noqa: E402
 pytestmark = pytest.mark.bound(240)
 
 
+def test_a_local_ray_is_started_for_the_call_and_relative_paths_work(scenario_instances, monkeypatch, time_bound):
+    """Without a Ray in this process, solve_many starts a local one and stops it at
+    the end; paths relative to the driver's working directory reach the workers."""
+    assert not ray.is_initialized()
+    folder = scenario_instances[4][0].parent
+    monkeypatch.chdir(folder.parent)
+    names = [f"{folder.name}/{f.name}" for f in scenario_instances[4][:30]]
+    inline = json.loads((folder / scenario_instances[4][0].name).read_text())
+    inline["graph_file"] = f"{folder.name}/{inline['graph_file']}"
+    batch = dist.solve_many(names + [inline], num_cpus=1, time_limit=30)
+    reports = list(batch)
+    assert not ray.is_initialized()
+    assert [r.instance for r in reports[:-1]] == names
+    assert all(r.status == "optimal" for r in reports), [r for r in reports if r.status != "optimal"]
+    assert reports[-1].cost == reports[0].cost
+    assert batch.summary["workers"] == 1
+
+
 @pytest.fixture(scope="module")
 def cluster():
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
