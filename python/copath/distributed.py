@@ -47,6 +47,9 @@ __all__ = ["solve_many", "bench", "Batch"]
 #: A worker keeps this many graphs (and their closure engines) between chunks.
 GRAPH_CACHE_SIZE = 8
 
+#: Seconds the driver waits for a chunk before it looks for signals again.
+WAIT_SLICE = 0.5
+
 _WORKER_GRAPHS: "OrderedDict[str, Any]" = OrderedDict()
 
 
@@ -271,7 +274,9 @@ def _run(
         workers = set()
         next_ci = 0
         while next_ci < len(bounds):
-            ready, _ = ray.wait(list(pending), num_returns=1)
+            # A bounded wait, so that signals (Ctrl-C, a test's alarm) are handled
+            # while the cluster works.
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_SLICE)
             for ref in ready:
                 ci, attempt = pending.pop(ref)
                 try:
