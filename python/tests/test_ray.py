@@ -163,3 +163,22 @@ def test_bench_rows_equal_copath_bench(cluster, scenario_instances, tmp_path, ti
         py.pop("time_ms"), c.pop("time_ms")
         assert py == c
     assert len(open(tmp_path / "py.jsonl").read().splitlines()) == len(rows)
+
+
+def test_ctrl_c_stops_a_batch_and_cancels_its_tasks(cluster, time_bound):
+    import _thread
+
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    started = time.monotonic()
+    timer.start()
+    got = []
+    with pytest.raises(KeyboardInterrupt):
+        for r in dist.solve_many(slow_batch() * 4, strategy="bnb", options={"lower-bound": "pi"},
+                                 time_limit=0.5, chunk_size=2):
+            got.append(r)
+    timer.join()
+    # 48 instances of half a second on 2 CPUs would take 12 s; the batch stopped at once.
+    assert time.monotonic() - started < 6.0 and len(got) < 48
+    # The cluster is still usable afterwards.
+    after = list(dist.solve_many(slow_batch()[:2], time_limit=5, chunk_size=1))
+    assert len(after) == 2 and all(r.status in ("optimal", "feasible") for r in after), after
