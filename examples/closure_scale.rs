@@ -9,7 +9,8 @@
 //! ```
 //! Runs once and prints one line per measurement; checks that both closures agree.
 //! `load` times reading a JSON graph file directly and through its binary cache;
-//! `snap` times resolving 100 `@X,Y` references on a road-like graph.
+//! `snap` times resolving 100 `@X,Y` references on a road-like graph (through the
+//! spatial index, and by a linear scan for comparison).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -63,24 +64,55 @@ fn main() -> anyhow::Result<()> {
         return Ok(());
     }
     if kind == "snap" {
-        // Snapping @X,Y references by the linear scan of noderef: 100 random points.
+        // Snapping @X,Y references through the graph's spatial index: 100 random
+        // points, against the linear scan the index replaced.
         let n: usize = args.get(1).map_or(Ok(1_000_000), |s| s.parse())?;
         let g = generate::road_like(n, 1);
         let xy = g.coords().context("road-like graphs have coordinates")?;
         let mut rng = generate::Rng::new(3);
-        let refs: Vec<String> = (0..100)
+        let points: Vec<[f64; 2]> = (0..100)
             .map(|_| {
                 let p = xy[rng.below(n)];
-                format!("@{},{}", p[0] + 1.0, p[1] - 1.0)
+                [p[0] + 1.0, p[1] - 1.0]
             })
             .collect();
+        let refs: Vec<String> = points
+            .iter()
+            .map(|p| format!("@{},{}", p[0], p[1]))
+            .collect();
         let t = Instant::now();
-        for r in &refs {
-            copath::framework::noderef::resolve(&g, r, "--mandatory")?;
+        let first = copath::framework::noderef::resolve(&g, &refs[0], "--mandatory")?;
+        let build = t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let mut got = vec![first];
+        for r in &refs[1..] {
+            got.push(copath::framework::noderef::resolve(&g, r, "--mandatory")?);
         }
+        let rest = t.elapsed().as_secs_f64();
         println!(
-            "snap 100 coordinates on {n} nodes: {:.3} s",
-            t.elapsed().as_secs_f64()
+            "snap 100 coordinates on {n} nodes: {:.3} s (first, with the index build: {build:.3} s; the other 99: {:.3} ms each)",
+            build + rest,
+            1e3 * rest / 99.0
+        );
+        // The linear scan of every node, as before the index: same answers?
+        let t = Instant::now();
+        let scanned: Vec<NodeId> = points
+            .iter()
+            .map(|p| {
+                let mut best = (0, f64::INFINITY);
+                for (u, q) in xy.iter().enumerate() {
+                    let d = (q[0] - p[0]).hypot(q[1] - p[1]);
+                    if d < best.1 {
+                        best = (u as NodeId, d);
+                    }
+                }
+                best.0
+            })
+            .collect();
+        println!(
+            "linear scan of the same 100: {:.3} s; same nodes: {}",
+            t.elapsed().as_secs_f64(),
+            scanned == got
         );
         return Ok(());
     }

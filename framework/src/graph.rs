@@ -7,6 +7,7 @@ use petgraph::csr::Csr;
 
 use crate::error::{Error, Result};
 use crate::hierarchy::ContractionHierarchy;
+use crate::spatial::SpatialIndex;
 
 /// A node of a [`Graph`]: an index in `0..node_count`.
 pub type NodeId = u32;
@@ -39,6 +40,53 @@ pub struct Graph {
     /// A contraction hierarchy of exactly this graph, when one was attached: the
     /// closure then uses it ([`Graph::attach_hierarchy`]).
     hierarchy: OnceLock<Arc<ContractionHierarchy>>,
+    /// The nearest-node index of the coordinates, built on first use
+    /// ([`Graph::spatial_index`]).
+    spatial: OnceLock<Arc<SpatialIndex>>,
+    /// Shape points of arcs (road geometry between junctions), when any arc has them.
+    shapes: Option<Arc<Shapes>>,
+}
+
+/// The shape of an arc: the points strictly between its tail and its head, in order
+/// from tail to head (`[x, y]`, or `[lon, lat]` on maps), and optionally the
+/// OpenStreetMap id of each (an OSM extract read with `simplify`).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ArcShape {
+    /// The shape points, tail to head, without the two end nodes.
+    pub points: Vec<[f64; 2]>,
+    /// The OSM node id of each point, or empty when unknown.
+    pub osm_ids: Vec<i64>,
+}
+
+impl ArcShape {
+    /// A shape of points alone.
+    pub fn new(points: Vec<[f64; 2]>) -> ArcShape {
+        ArcShape {
+            points,
+            osm_ids: Vec::new(),
+        }
+    }
+
+    /// The same shape driven the other way.
+    #[must_use]
+    pub fn reversed(&self) -> ArcShape {
+        let mut r = self.clone();
+        r.points.reverse();
+        r.osm_ids.reverse();
+        r
+    }
+}
+
+/// Every arc's shape points, laid out flat in CSR arc order.
+#[derive(Debug, Clone, PartialEq)]
+struct Shapes {
+    /// Per node, the index of its first arc: n + 1 entries.
+    row: Vec<usize>,
+    /// Per arc, where its points start in `points`: m + 1 entries.
+    start: Vec<usize>,
+    points: Vec<[f64; 2]>,
+    /// Parallel to `points` when any shape carried OSM ids (0 where one did not).
+    osm_ids: Option<Vec<i64>>,
 }
 
 impl Graph {
@@ -95,7 +143,24 @@ impl Graph {
             names,
             osm_ids: None,
             hierarchy: OnceLock::new(),
+            spatial: OnceLock::new(),
+            shapes: None,
         }
+    }
+
+    /// The nearest-node index of the coordinates (`None` without coordinates), built
+    /// once, on first use, and shared by every later call and by clones of this graph
+    /// made after it: on the sphere for maps (graphs with OSM ids, `[lon, lat]`), in
+    /// the plane otherwise (see [`SpatialIndex`]).
+    ///
+    /// # Complexity
+    /// O(n log n) the first time, O(1) after.
+    pub fn spatial_index(&self) -> Option<&SpatialIndex> {
+        let xy = self.coords()?;
+        Some(
+            self.spatial
+                .get_or_init(|| Arc::new(SpatialIndex::new(xy, self.has_osm_ids()))),
+        )
     }
 
     /// The attached contraction hierarchy, if any.
@@ -165,6 +230,122 @@ impl Graph {
         self.osm_ids.is_some()
     }
 
+    /// Whether some arcs carry shape points ([`Graph::arc_geometry`]).
+    pub fn has_geometry(&self) -> bool {
+        self.shapes.is_some()
+    }
+
+    /// The index of arc `u → v` in CSR order, with the shapes' row offsets.
+    fn arc_index(&self, shapes: &Shapes, u: NodeId, v: NodeId) -> Option<usize> {
+        if !self.contains(u) {
+            return None;
+        }
+        let k = self.neighbors(u).binary_search(&v).ok()?;
+        Some(shapes.row[u as usize] + k)
+    }
+
+    /// The shape points of arc `u → v` strictly between `u` and `v`, from `u` to `v`
+    /// (`[x, y]`, `[lon, lat]` on maps): the road's geometry where an OSM extract was
+    /// simplified to its junctions; empty for a straight arc or no arc.
+    ///
+    /// # Complexity
+    /// O(log deg(u)).
+    pub fn arc_geometry(&self, u: NodeId, v: NodeId) -> &[[f64; 2]] {
+        let Some(sh) = self.shapes.as_deref() else {
+            return &[];
+        };
+        match self.arc_index(sh, u, v) {
+            Some(a) => &sh.points[sh.start[a]..sh.start[a + 1]],
+            None => &[],
+        }
+    }
+
+    /// The OSM ids of [`Graph::arc_geometry`]'s points, when the graph was read from
+    /// an extract (empty otherwise).
+    pub fn arc_geometry_osm_ids(&self, u: NodeId, v: NodeId) -> &[i64] {
+        let Some(sh) = self.shapes.as_deref() else {
+            return &[];
+        };
+        match (self.arc_index(sh, u, v), &sh.osm_ids) {
+            (Some(a), Some(ids)) => &ids[sh.start[a]..sh.start[a + 1]],
+            _ => &[],
+        }
+    }
+
+    /// The shape of arc `u → v` ([`Graph::arc_geometry`] with its OSM ids).
+    pub fn arc_shape(&self, u: NodeId, v: NodeId) -> ArcShape {
+        ArcShape {
+            points: self.arc_geometry(u, v).to_vec(),
+            osm_ids: self.arc_geometry_osm_ids(u, v).to_vec(),
+        }
+    }
+
+    /// An arc whose shape passes through the OSM node `osm` (a node that
+    /// simplification turned into a shape point), if any.
+    ///
+    /// # Complexity
+    /// O(V + E + shape points): meant for error messages.
+    pub fn arc_through_shape_point(&self, osm: i64) -> Option<(NodeId, NodeId)> {
+        let sh = self.shapes.as_deref()?;
+        let ids = sh.osm_ids.as_ref()?;
+        let at = ids.iter().position(|&x| x == osm)?;
+        // The arc whose range holds `at`, then its tail by the row offsets.
+        let a = sh.start.partition_point(|&s| s <= at) - 1;
+        let u = sh.row.partition_point(|&r| r <= a) - 1;
+        let v = self.neighbors(u as NodeId)[a - sh.row[u]];
+        Some((u as NodeId, v))
+    }
+
+    /// This graph with shapes taken arc by arc from `shape_of` (none when every
+    /// shape is empty).
+    fn with_shapes(mut self, mut shape_of: impl FnMut(NodeId, NodeId) -> ArcShape) -> Graph {
+        let n = self.node_count();
+        let mut row = Vec::with_capacity(n + 1);
+        let mut start = Vec::with_capacity(self.arc_count() + 1);
+        let mut points = Vec::new();
+        let mut ids: Vec<i64> = Vec::new();
+        let mut any_ids = false;
+        row.push(0);
+        start.push(0);
+        for u in 0..n as NodeId {
+            for &v in self.neighbors(u) {
+                let sh = shape_of(u, v);
+                any_ids |= !sh.osm_ids.is_empty();
+                let with_ids = sh.osm_ids.len() == sh.points.len();
+                for (k, p) in sh.points.iter().enumerate() {
+                    points.push(*p);
+                    ids.push(if with_ids { sh.osm_ids[k] } else { 0 });
+                }
+                start.push(points.len());
+            }
+            row.push(start.len() - 1);
+        }
+        self.shapes = (!points.is_empty()).then(|| {
+            Arc::new(Shapes {
+                row,
+                start,
+                points,
+                osm_ids: any_ids.then_some(ids),
+            })
+        });
+        self
+    }
+
+    /// This graph with the shapes of `like`'s arcs of the same ends (`reverse`: of
+    /// the arc the other way, reversed).
+    fn shapes_like(self, like: &Graph, reverse: bool) -> Graph {
+        if !like.has_geometry() {
+            return self;
+        }
+        self.with_shapes(|u, v| {
+            if reverse {
+                like.arc_shape(v, u).reversed()
+            } else {
+                like.arc_shape(u, v)
+            }
+        })
+    }
+
     /// The name of node `u`, when the input gave one.
     pub fn name(&self, u: NodeId) -> Option<&str> {
         self.names.as_ref()?.get(u as usize)?.as_deref()
@@ -195,7 +376,7 @@ impl Graph {
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
         g.osm_ids.clone_from(&self.osm_ids);
-        g
+        g.shapes_like(self, true)
     }
 
     /// A copy without the given nodes' arcs and without the arcs for which `drop_arc`
@@ -222,11 +403,12 @@ impl Graph {
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
         g.osm_ids.clone_from(&self.osm_ids);
-        g
+        g.shapes_like(self, false)
     }
 
     /// A stable 64-bit fingerprint of the structure and costs (FNV-1a), used to tie a
-    /// learned model to the graph it was trained on.
+    /// learned model to the graph it was trained on. Coordinates, names, ids and arc
+    /// shapes do not enter it: they change no path or cost.
     pub fn fingerprint(&self) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         let mut eat = |x: u64| {
@@ -256,6 +438,8 @@ pub struct GraphBuilder {
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
     osm_ids: Option<Vec<i64>>,
+    /// The cheapest shaped arc per (tail, head): its cost and shape.
+    shapes: std::collections::HashMap<(NodeId, NodeId), (f64, ArcShape)>,
 }
 
 impl GraphBuilder {
@@ -268,6 +452,7 @@ impl GraphBuilder {
             coords: None,
             names: None,
             osm_ids: None,
+            shapes: std::collections::HashMap::new(),
         }
     }
 
@@ -299,6 +484,57 @@ impl GraphBuilder {
         check_cost(cost).map_err(|m| Error::invalid(format!("edge {from}->{to} cost"), m))?;
         self.push_unchecked(from as NodeId, to as NodeId, cost);
         Ok(())
+    }
+
+    /// Adds an edge with the shape points between its ends, from `from` to `to`
+    /// (two arcs when undirected, the way back reversed). Of parallel arcs the
+    /// cheapest is kept, with its shape.
+    ///
+    /// # Errors
+    /// As [`GraphBuilder::add_edge`]; [`Error::Invalid`] for a point that is not
+    /// finite, or OSM ids that are neither absent nor one per point.
+    pub fn add_edge_with_shape(
+        &mut self,
+        from: usize,
+        to: usize,
+        cost: f64,
+        shape: ArcShape,
+    ) -> Result<()> {
+        if shape.points.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(Error::invalid(
+                format!("edge {from}->{to} geometry"),
+                "shape points must be finite [x, y] pairs",
+            ));
+        }
+        if !shape.osm_ids.is_empty() && shape.osm_ids.len() != shape.points.len() {
+            return Err(Error::invalid(
+                format!("edge {from}->{to} geometry"),
+                "one OSM id per shape point, or none",
+            ));
+        }
+        self.add_edge(from, to, cost)?;
+        if shape.points.is_empty() || from == to {
+            return Ok(());
+        }
+        let (u, v) = (from as NodeId, to as NodeId);
+        if !self.directed {
+            self.keep_shape(v, u, cost, shape.reversed());
+        }
+        self.keep_shape(u, v, cost, shape);
+        Ok(())
+    }
+
+    fn keep_shape(&mut self, u: NodeId, v: NodeId, cost: f64, shape: ArcShape) {
+        match self.shapes.entry((u, v)) {
+            std::collections::hash_map::Entry::Occupied(mut e) => {
+                if cost.total_cmp(&e.get().0).is_lt() {
+                    e.insert((cost, shape));
+                }
+            }
+            std::collections::hash_map::Entry::Vacant(e) => {
+                e.insert((cost, shape));
+            }
+        }
     }
 
     pub(crate) fn push_unchecked(&mut self, u: NodeId, v: NodeId, c: f64) {
@@ -346,7 +582,7 @@ impl GraphBuilder {
         g.coords.clone_from(&like.coords);
         g.names.clone_from(&like.names);
         g.osm_ids.clone_from(&like.osm_ids);
-        g
+        g.shapes_like(like, false)
     }
 
     /// Builds the graph: sorts arcs, keeps the cheapest of parallel arcs.
@@ -354,7 +590,28 @@ impl GraphBuilder {
     /// # Complexity
     /// O(V + E log d) for maximum out-degree d: arcs are bucketed by tail in linear
     /// time, then each node's few arcs are sorted.
-    pub fn build(self) -> Graph {
+    pub fn build(mut self) -> Graph {
+        let shapes = std::mem::take(&mut self.shapes);
+        let g = self.build_plain();
+        if shapes.is_empty() {
+            return g;
+        }
+        // An arc keeps the shape given with it: the cheapest shaped arc, unless a
+        // cheaper straight arc won (then the cost differs and the arc is straight).
+        let costs = |u: NodeId, v: NodeId| g.arc_cost(u, v);
+        let pick = |u: NodeId, v: NodeId| match shapes.get(&(u, v)) {
+            Some((c, sh)) if costs(u, v).is_some_and(|k| k.to_bits() == c.to_bits()) => sh.clone(),
+            _ => ArcShape::default(),
+        };
+        let picked: Vec<ArcShape> = (0..g.node_count() as NodeId)
+            .flat_map(|u| g.neighbors(u).iter().map(move |&v| (u, v)))
+            .map(|(u, v)| pick(u, v))
+            .collect();
+        let mut picked = picked.into_iter();
+        g.with_shapes(|_, _| picked.next().unwrap_or_default())
+    }
+
+    fn build_plain(self) -> Graph {
         let mut arcs = sort_arcs(self.arcs, self.n);
         arcs.dedup_by(|later, first| (later.0, later.1) == (first.0, first.1));
         let mut csr =
@@ -370,6 +627,8 @@ impl GraphBuilder {
             names: self.names,
             osm_ids: self.osm_ids,
             hierarchy: OnceLock::new(),
+            spatial: OnceLock::new(),
+            shapes: None,
         }
     }
 }
@@ -512,6 +771,53 @@ mod tests {
                 .to_string()
                 .contains("inf")
         );
+    }
+
+    #[test]
+    fn arc_shapes_follow_the_cheapest_arc_and_its_direction() {
+        let sh = |pts: &[[f64; 2]]| ArcShape::new(pts.to_vec());
+        let mut b = GraphBuilder::new(3, false);
+        b.add_edge_with_shape(0, 1, 5.0, sh(&[[0.5, 1.0]])).unwrap();
+        b.add_edge_with_shape(0, 1, 2.0, sh(&[[0.2, 0.1], [0.8, 0.1]]))
+            .unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        b.add_edge_with_shape(1, 2, 3.0, sh(&[[9.0, 9.0]])).unwrap();
+        let g = b.build();
+        assert!(g.has_geometry());
+        assert_eq!(g.arc_cost(0, 1), Some(2.0));
+        assert_eq!(g.arc_geometry(0, 1), &[[0.2, 0.1], [0.8, 0.1]]);
+        // The way back of an undirected edge, reversed.
+        assert_eq!(g.arc_geometry(1, 0), &[[0.8, 0.1], [0.2, 0.1]]);
+        // The cheaper straight arc won: no shape.
+        assert!(g.arc_geometry(1, 2).is_empty());
+        assert!(g.arc_geometry(0, 2).is_empty() && g.arc_geometry(7, 0).is_empty());
+        assert!(g.arc_through_shape_point(5).is_none());
+        // Derived graphs keep the shapes of their arcs.
+        let r = g.restricted(&[false, false, true], |_, _| false);
+        assert_eq!(r.arc_geometry(1, 0), g.arc_geometry(1, 0));
+        // Shapes do not change the fingerprint (no cost or arc changes).
+        let mut plain = GraphBuilder::new(3, false);
+        plain.add_edge(0, 1, 2.0).unwrap();
+        plain.add_edge(1, 2, 1.0).unwrap();
+        assert_eq!(plain.build().fingerprint(), g.fingerprint());
+
+        let mut b = GraphBuilder::new(4, true);
+        let ids = ArcShape {
+            points: vec![[1.0, 0.0], [2.0, 0.0]],
+            osm_ids: vec![70, 71],
+        };
+        b.add_edge_with_shape(0, 3, 1.0, ids).unwrap();
+        b.add_edge(3, 1, 1.0).unwrap();
+        b.add_edge_with_shape(1, 2, 1.0, sh(&[[5.0, 5.0]])).unwrap();
+        let g = b.build();
+        assert_eq!(g.arc_geometry_osm_ids(0, 3), &[70, 71]);
+        assert_eq!(g.arc_geometry_osm_ids(1, 2), &[0]);
+        assert_eq!(g.arc_through_shape_point(71), Some((0, 3)));
+        let r = g.reversed();
+        assert_eq!(r.arc_geometry(3, 0), &[[2.0, 0.0], [1.0, 0.0]]);
+        assert_eq!(r.arc_through_shape_point(70), Some((3, 0)));
+        let bad = GraphBuilder::new(2, true).add_edge_with_shape(0, 1, 1.0, sh(&[[f64::NAN, 0.0]]));
+        assert!(bad.unwrap_err().to_string().contains("finite"));
     }
 
     #[test]

@@ -34,6 +34,7 @@ pub mod report;
 pub mod resource;
 pub mod rng;
 pub mod solve;
+pub mod spatial;
 pub mod strategy;
 pub mod terminal;
 pub mod verify;
@@ -46,7 +47,7 @@ pub use constraint::{
     Capabilities, Change, Constraint, InstanceView, OrderRules, Restriction, SolutionView, Update,
 };
 pub use error::{Error, Result};
-pub use graph::{Graph, GraphBuilder, NodeId};
+pub use graph::{ArcShape, Graph, GraphBuilder, NodeId};
 pub use hierarchy::{CacheOutcome, ContractionHierarchy};
 pub use instance::{GraphCache, Instance, InstanceBuilder};
 pub use limits::{LimitClock, Limits, StopReason};

@@ -75,58 +75,43 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
 
 /// The nearest node to a point: `(lat, lon)` on maps, `(x, y)` otherwise.
 ///
-/// A linear scan: O(n) per reference, a few milliseconds on 10⁶ nodes, and a
-/// command line names only a few places.
+/// Through the graph's spatial index ([`Graph::spatial_index`], an R*-tree built on
+/// the first snap and kept with the graph): O(log n) a reference after an O(n log n)
+/// build. On maps the index is on the sphere, so the nearest node is the nearest by
+/// haversine, across the antimeridian and near the poles too.
 fn snap(g: &Graph, a: f64, b: f64) -> std::result::Result<NodeId, String> {
     let xy = g
         .coords()
         .ok_or_else(|| "this graph has no coordinates".to_string())?;
-    if xy.is_empty() {
-        return Err("the graph has no nodes".into());
-    }
-    if g.has_osm_ids() {
+    let index = g
+        .spatial_index()
+        .ok_or_else(|| "this graph has no coordinates".to_string())?;
+    if index.is_sphere() {
         let p = [b, a];
-        let (u, d) = nearest(xy, |q| haversine_m(p, q));
+        let u = index.nearest(p).ok_or("the graph has no nodes")?;
+        let d = haversine_m(p, xy[u as usize]);
         if d > MAX_SNAP_METRES {
             return Err(format!(
-                "the nearest node ({u}) is {:.0} m away (more than {MAX_SNAP_METRES} m); is it @LAT,LON inside the map?",
-                d
+                "the nearest node ({u}) is {d:.0} m away (more than {MAX_SNAP_METRES} m); is it @LAT,LON inside the map?"
             ));
         }
         return Ok(u);
     }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for q in xy {
-        for k in 0..2 {
-            lo[k] = lo[k].min(q[k]);
-            hi[k] = hi[k].max(q[k]);
-        }
+    if index.is_empty() {
+        return Err("the graph has no nodes".into());
     }
+    let (lo, hi) = index.bounds();
     // A tenth of the larger side on every side (a line of nodes has a flat box).
     let m = 0.1 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let margin = [m, m];
-    if a < lo[0] - margin[0]
-        || a > hi[0] + margin[0]
-        || b < lo[1] - margin[1]
-        || b > hi[1] + margin[1]
-    {
+    if a < lo[0] - m || a > hi[0] + m || b < lo[1] - m || b > hi[1] + m {
         return Err(format!(
             "({a}, {b}) is outside the graph's extent ({}..{} x {}..{})",
             lo[0], hi[0], lo[1], hi[1]
         ));
     }
-    Ok(nearest(xy, |q| (q[0] - a).hypot(q[1] - b)).0)
-}
-
-fn nearest(xy: &[[f64; 2]], dist: impl Fn([f64; 2]) -> f64) -> (NodeId, f64) {
-    let mut best = (0, f64::INFINITY);
-    for (u, &q) in xy.iter().enumerate() {
-        let d = dist(q);
-        if d < best.1 {
-            best = (u as NodeId, d);
-        }
-    }
-    best
+    index
+        .nearest([a, b])
+        .ok_or_else(|| "the graph has no nodes".into())
 }
 
 #[cfg(test)]
@@ -161,6 +146,26 @@ mod tests {
         assert!(err("osm:5").contains("no OSM ids"));
         assert!(err("@1").contains("@LAT,LON"));
         assert!(err("x").contains("--dest") && err("x").contains("`x`"));
+        // The index is built once and kept with the graph.
+        let index = g.spatial_index().unwrap();
+        assert!(std::ptr::eq(index, g.spatial_index().unwrap()));
+        assert!(!index.is_sphere());
+    }
+
+    #[test]
+    fn snapping_agrees_with_a_scan_of_every_node() {
+        let g = crate::test_graphs::grid(400, 3);
+        let xy = g.coords().unwrap().to_vec();
+        let (lo, hi) = g.spatial_index().unwrap().bounds();
+        let mut rng = crate::rng::Rng::new(4);
+        for _ in 0..200 {
+            let a = lo[0] + (hi[0] - lo[0]) * rng.below(1000) as f64 / 1000.0 + 0.3;
+            let b = lo[1] + (hi[1] - lo[1]) * rng.below(1000) as f64 / 1000.0 - 0.2;
+            let u = resolve(&g, &format!("@{a},{b}"), "start").unwrap();
+            let d = |q: [f64; 2]| (q[0] - a).hypot(q[1] - b);
+            let best = xy.iter().map(|&q| d(q)).fold(f64::INFINITY, f64::min);
+            assert_eq!(d(xy[u as usize]), best, "@{a},{b}");
+        }
     }
 
     #[test]
