@@ -7,7 +7,11 @@
 //! nodes, a circle beyond, then spread so that no two nodes bunch together. The path
 //! is drawn step by step, one `<path class="step">` per arc; each arc the path drives
 //! carries one arrow 60% along it however often it is driven, and an edge driven both
-//! ways is drawn as two lanes side by side, one per direction. The mandatory nodes
+//! ways is drawn as two lanes side by side, one per direction. Arcs with a shape (an
+//! OpenStreetMap extract simplified to its junctions, [`Graph::arc_geometry`]) are
+//! drawn along their shape points, graph edges as `<polyline>` and path steps as
+//! polylines with the arrow on a separate `<path class="arrow">` on their middle
+//! segment. The mandatory nodes
 //! carry their position in the service order; nodes are labelled with their names when
 //! the graph has them. On a complete or nearly complete graph (TSPLIB's, distance
 //! matrices) the graph's own edges would hide everything: only the path is drawn.
@@ -343,7 +347,19 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
     let problem = Problem::new(instance);
     let pos = layout(g);
     let n = g.node_count();
-    let (view, width, height) = View::new(&pos, g.coords().is_some());
+    // Arc shapes (a simplified map's roads) may reach outside the nodes' box.
+    let view_points: std::borrow::Cow<'_, [[f64; 2]]> = if g.has_geometry() {
+        let mut all = pos.clone();
+        for u in 0..n as NodeId {
+            for &v in g.neighbors(u) {
+                all.extend_from_slice(g.arc_geometry(u, v));
+            }
+        }
+        all.into()
+    } else {
+        pos.as_slice().into()
+    };
+    let (view, width, height) = View::new(&view_points, g.coords().is_some());
     let path: &[NodeId] = report.path.as_deref().unwrap_or(&[]);
     let mut order_of = std::collections::HashMap::new();
     for (k, &m) in report.order.iter().flatten().enumerate() {
@@ -387,10 +403,25 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
                 if g.is_directed() || u < v {
                     let (x1, y1) = view.at(pos[u as usize]);
                     let (x2, y2) = view.at(pos[v as usize]);
-                    let _ = writeln!(
-                        s,
-                        "<line data-from=\"{u}\" data-to=\"{v}\" x1=\"{x1}\" y1=\"{y1}\" x2=\"{x2}\" y2=\"{y2}\"/>"
-                    );
+                    let shape = g.arc_geometry(u, v);
+                    if shape.is_empty() {
+                        let _ = writeln!(
+                            s,
+                            "<line data-from=\"{u}\" data-to=\"{v}\" x1=\"{x1}\" y1=\"{y1}\" x2=\"{x2}\" y2=\"{y2}\"/>"
+                        );
+                    } else {
+                        // The road's shape between its two junctions.
+                        let mut points = format!("{x1},{y1}");
+                        for &p in shape {
+                            let (x, y) = view.at(p);
+                            let _ = write!(points, " {x},{y}");
+                        }
+                        let _ = write!(points, " {x2},{y2}");
+                        let _ = writeln!(
+                            s,
+                            "<polyline data-from=\"{u}\" data-to=\"{v}\" points=\"{points}\" fill=\"none\"/>"
+                        );
+                    }
                 }
             }
         }
@@ -421,8 +452,42 @@ pub fn solution_svg(instance: &Instance, report: &SolveReport) -> String {
                 round(y2 + ny),
             );
         }
+        let first = arrowed.insert((u, v));
+        let shape = g.arc_geometry(u, v);
+        if !shape.is_empty() {
+            // A shaped arc (a simplified map's road): the polyline through its shape
+            // points, shifted as its chord is, and the arrow on its middle segment.
+            let (dx, dy) = (
+                x1 - view.at(pos[u as usize]).0,
+                y1 - view.at(pos[u as usize]).1,
+            );
+            let mut pts = vec![(x1, y1)];
+            pts.extend(shape.iter().map(|&p| {
+                let (x, y) = view.at(p);
+                (round(x + dx), round(y + dy))
+            }));
+            pts.push((x2, y2));
+            let mut d = format!("M {x1} {y1}");
+            for &(x, y) in &pts[1..] {
+                let _ = write!(d, " L {x} {y}");
+            }
+            let _ = writeln!(
+                s,
+                "<path class=\"step\" data-step=\"{i}\" data-from=\"{u}\" data-to=\"{v}\" d=\"{d}\"/>"
+            );
+            if first {
+                let k = (pts.len() - 1) / 2;
+                let ((ax, ay), (bx, by)) = (pts[k], pts[k + 1]);
+                let (mx, my) = (round(ax + 0.6 * (bx - ax)), round(ay + 0.6 * (by - ay)));
+                let _ = writeln!(
+                    s,
+                    "<path class=\"arrow\" data-step=\"{i}\" d=\"M {ax} {ay} L {mx} {my} L {bx} {by}\" marker-mid=\"url(#arrow)\"/>"
+                );
+            }
+            continue;
+        }
         let (mx, my) = (round(x1 + 0.6 * (x2 - x1)), round(y1 + 0.6 * (y2 - y1)));
-        let marker = if arrowed.insert((u, v)) {
+        let marker = if first {
             " marker-mid=\"url(#arrow)\""
         } else {
             ""

@@ -442,15 +442,16 @@ proptest! {
     #![proptest_config(ProptestConfig { cases: 48, ..config() })]
 
     #[test]
-    fn osm_mutated_extracts(edits in vec(edit(), 1..4), profile in 0u8..3) {
-        use copath::framework::formats::osm::{Metric, Profile, read};
+    fn osm_mutated_extracts(edits in vec(edit(), 1..4), profile in 0u8..3, simplify: bool) {
+        use copath::framework::formats::osm::{Metric, OsmOptions, Profile, read_with};
         let base = std::fs::read(repo("data/osm/test.osm.pbf")).unwrap();
         let bytes = apply(&base, &edits);
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("m.osm.pbf");
         std::fs::write(&path, &bytes).unwrap();
         let profile = [Profile::Car, Profile::Bike, Profile::Foot][profile as usize];
-        let _ = bounded(|| read(&path, profile, Metric::Time));
+        let options = OsmOptions { profile, metric: Metric::Time, simplify };
+        let _ = bounded(|| read_with(&path, options));
     }
 }
 

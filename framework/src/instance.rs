@@ -6,7 +6,7 @@ use std::sync::Arc;
 use crate::constraint::{Constraint, InstanceView};
 use crate::error::{Error, Result, read_text};
 use crate::formats::json::{JsonGraph, JsonInstance, json_error};
-use crate::formats::osm::{self, Metric, Profile};
+use crate::formats::osm::{self, Metric, OsmOptions, Profile};
 use crate::formats::{GraphFormat, read_graph_cached, tsplib};
 use crate::graph::{Graph, NodeId};
 use crate::registry::Registry;
@@ -175,23 +175,22 @@ impl GraphCache {
         Ok(g)
     }
 
-    /// The OpenStreetMap extract `path` read with `profile` and `metric` (once per
-    /// combination).
+    /// The OpenStreetMap extract `path` read with `options` (once per combination).
     ///
     /// # Errors
-    /// As [`osm::read`].
-    pub fn read_osm(
-        &mut self,
-        path: &Path,
-        profile: Profile,
-        metric: Metric,
-    ) -> Result<Arc<Graph>> {
+    /// As [`osm::read_with`].
+    pub fn read_osm(&mut self, path: &Path, options: OsmOptions) -> Result<Arc<Graph>> {
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-        let key = key.join(format!("#{profile:?}-{metric:?}"));
+        let OsmOptions {
+            profile,
+            metric,
+            simplify,
+        } = options;
+        let key = key.join(format!("#{profile:?}-{metric:?}-{simplify}"));
         if let Some(g) = self.graphs.get(&key) {
             return Ok(Arc::clone(g));
         }
-        let g = Arc::new(osm::read(path, profile, metric)?.graph);
+        let g = Arc::new(osm::read_with(path, options)?.graph);
         self.graphs.insert(key, Arc::clone(&g));
         Ok(g)
     }
@@ -207,20 +206,22 @@ impl GraphCache {
     }
 }
 
-/// The instance's `profile` and `metric` for its `graph_file`: `None` when it gives
-/// neither (the file is read as any graph file, an extract with car and time).
+/// The instance's `profile`, `metric` and `simplify` for its `graph_file`: `None`
+/// when it gives none (the file is read as any graph file, an extract with car and
+/// time, unsimplified).
 ///
 /// # Errors
-/// [`Error::Invalid`] for an unknown value, or either field on a graph that is not an
-/// `.osm.pbf`.
-fn osm_options(raw: &JsonInstance, file: &Path) -> Result<Option<(Profile, Metric)>> {
-    if raw.profile.is_none() && raw.metric.is_none() {
-        return Ok(None);
-    }
+/// [`Error::Invalid`] for an unknown value, or any of the fields on a graph that is
+/// not an `.osm.pbf`.
+fn osm_options(raw: &JsonInstance, file: &Path) -> Result<Option<OsmOptions>> {
     let field = if raw.profile.is_some() {
         "profile"
-    } else {
+    } else if raw.metric.is_some() {
         "metric"
+    } else if raw.simplify.is_some() {
+        "simplify"
+    } else {
+        return Ok(None);
     };
     if GraphFormat::of(file) != GraphFormat::Osm {
         return Err(Error::invalid(
@@ -241,7 +242,11 @@ fn osm_options(raw: &JsonInstance, file: &Path) -> Result<Option<(Profile, Metri
         Some(m) => m.parse().map_err(|e: String| Error::invalid("metric", e))?,
         None => Metric::default(),
     };
-    Ok(Some((profile, metric)))
+    Ok(Some(OsmOptions {
+        profile,
+        metric,
+        simplify: raw.simplify.unwrap_or(false),
+    }))
 }
 
 fn node_field(field: &str, id: u64, g: &Graph) -> Result<NodeId> {
@@ -414,7 +419,7 @@ impl Instance {
                 let base = path.parent().unwrap_or(Path::new("."));
                 let file = base.join(f);
                 match osm_options(&raw, &file).map_err(|e| e.in_file(path))? {
-                    Some((profile, metric)) => graphs.read_osm(&file, profile, metric)?,
+                    Some(options) => graphs.read_osm(&file, options)?,
                     None => graphs.read(&file)?,
                 }
             }
@@ -486,6 +491,7 @@ impl Instance {
             graph_file: None,
             profile: None,
             metric: None,
+            simplify: None,
             start: u64::from(self.start),
             dest: u64::from(self.dest),
             mandatory: self.direct.iter().map(|&m| u64::from(m)).collect(),

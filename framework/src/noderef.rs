@@ -32,9 +32,7 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
         if !g.has_osm_ids() {
             return Err(bad("this graph has no OSM ids".into()));
         }
-        return (0..g.node_count() as NodeId)
-            .find(|&u| g.osm_id(u) == Some(id))
-            .ok_or_else(|| bad(format!("no node has OSM id {id}")));
+        return by_osm_id(g, id).map_err(bad);
     }
     if let Some(name) = r.strip_prefix("name:") {
         let mut hits = (0..g.node_count() as NodeId).filter(|&u| g.name(u) == Some(name));
@@ -71,6 +69,31 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
             g.node_count()
         )))
     }
+}
+
+/// The node whose OSM id is `id`; an error says why there is none, and names the
+/// road when `--simplify` made that OSM node a shape point.
+fn by_osm_id(g: &Graph, id: i64) -> std::result::Result<NodeId, String> {
+    if let Some(u) = (0..g.node_count() as NodeId).find(|&u| g.osm_id(u) == Some(id)) {
+        return Ok(u);
+    }
+    let osm = |u: NodeId| {
+        g.osm_id(u)
+            .map_or_else(|| u.to_string(), |o| format!("osm:{o}"))
+    };
+    if let Some((u, v)) = g.arc_through_shape_point(id) {
+        return Err(format!(
+            "OSM node {id} was simplified away: it is a shape point of the road between junctions {} and {} (nodes {u} and {v}); name one of those, give a coordinate @LAT,LON, or read the map without simplify",
+            osm(u),
+            osm(v)
+        ));
+    }
+    if g.has_geometry() {
+        return Err(format!(
+            "no node has OSM id {id} (this graph was simplified: only junctions and way ends are nodes; a coordinate @LAT,LON snaps to the nearest junction)"
+        ));
+    }
+    Err(format!("no node has OSM id {id}"))
 }
 
 /// The nearest node to a point: `(lat, lon)` on maps, `(x, y)` otherwise.

@@ -1,12 +1,13 @@
-//! `copath import osm FILE --profile car|bike|foot --metric time|distance --out G.json`:
-//! an OpenStreetMap extract converted once into the JSON graph format (nodes keep
-//! `osm_id` and lon/lat as x/y).
+//! `copath import osm FILE --profile car|bike|foot --metric time|distance [--simplify]
+//! --out G.json`: an OpenStreetMap extract converted once into the JSON graph format
+//! (nodes keep `osm_id` and lon/lat as x/y; with `--simplify` only junctions and way
+//! ends are nodes and edges carry the road's shape as `geometry`).
 
 use std::path::PathBuf;
 
 use clap::Subcommand;
 use copath::framework::formats::json::write_graph;
-use copath::framework::formats::osm::{self, Metric, Profile};
+use copath::framework::formats::osm::{self, Metric, OsmOptions, Profile};
 
 use crate::exit;
 
@@ -37,13 +38,22 @@ struct OsmArgs {
     /// The JSON graph file to write (atomically).
     #[arg(long)]
     out: PathBuf,
+    /// Only junctions and way ends become nodes; the way nodes between them are kept
+    /// as each edge's `geometry` (drawn by --geojson and --svg), costs unchanged.
+    #[arg(long)]
+    simplify: bool,
 }
 
 /// Runs `copath import`.
 pub fn run(args: &ImportArgs) -> u8 {
     let ImportCommand::Osm(a) = &args.what;
     let t = std::time::Instant::now();
-    let imported = match osm::read(&a.file, a.profile, a.metric) {
+    let options = OsmOptions {
+        profile: a.profile,
+        metric: a.metric,
+        simplify: a.simplify,
+    };
+    let imported = match osm::read_with(&a.file, options) {
         Ok(g) => g,
         Err(e) => {
             eprintln!("copath: error: {e}");
@@ -57,8 +67,16 @@ pub fn run(args: &ImportArgs) -> u8 {
         return exit::INTERNAL;
     }
     let total = g.node_count() + imported.dropped_nodes;
+    let simplified = if a.simplify {
+        format!(
+            " (junctions and way ends; {} shape points kept as edge geometry)",
+            imported.shape_points
+        )
+    } else {
+        String::new()
+    };
     eprintln!(
-        "copath: imported {} usable ways in {:.2} s: kept {} nodes and {} arcs (the largest strongly connected component); dropped {} of {total} nodes ({:.1}%) and {} arcs; wrote {} (data © OpenStreetMap contributors, ODbL)",
+        "copath: imported {} usable ways in {:.2} s: kept {} nodes{simplified} and {} arcs (the largest strongly connected component); dropped {} of {total} nodes ({:.1}%) and {} arcs; wrote {} (data © OpenStreetMap contributors, ODbL)",
         imported.ways,
         t.elapsed().as_secs_f64(),
         g.node_count(),

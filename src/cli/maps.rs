@@ -73,8 +73,9 @@ fn node_props(g: &copath::Graph, u: NodeId) -> serde_json::Map<String, Value> {
     p
 }
 
-/// The solution as a GeoJSON FeatureCollection: the path as a LineString (with the
-/// report's status, cost, bound and gap), and the start, dest and every served node
+/// The solution as a GeoJSON FeatureCollection: the path as a LineString through
+/// every path node and the shape points of every arc between them (with the
+/// report's status, cost, bound and gap; `nodes` lists the path nodes alone), and the start, dest and every served node
 /// as Points (`role`, service `position` from 1, ids). Coordinates are the graph's:
 /// `[lon, lat]` on OSM graphs, `[x, y]` otherwise.
 ///
@@ -88,7 +89,16 @@ pub fn geojson(instance: &Instance, report: &SolveReport) -> Result<Value, Strin
     let path = report.path.as_ref().ok_or("no path to write")?;
     let at = |u: NodeId| json!([xy[u as usize][0], xy[u as usize][1]]);
     let mut features = Vec::new();
-    let line: Vec<Value> = path.iter().map(|&u| at(u)).collect();
+    // Each step's shape points between its two nodes: the full road where the map
+    // was simplified to its junctions.
+    let mut line: Vec<Value> = Vec::with_capacity(path.len());
+    for (k, &u) in path.iter().enumerate() {
+        if k > 0 {
+            let shape = g.arc_geometry(path[k - 1], u);
+            line.extend(shape.iter().map(|p| json!([p[0], p[1]])));
+        }
+        line.push(at(u));
+    }
     features.push(json!({
         "type": "Feature",
         "geometry": {"type": "LineString", "coordinates": line},

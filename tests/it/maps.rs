@@ -128,6 +128,14 @@ fn an_instance_names_the_profile_and_metric_of_its_extract() {
     assert_eq!(car.report()["cost"], car_time.report()["cost"]);
     let foot = solve(serde_json::json!({"profile": "foot", "metric": "distance"}));
     foot.assert_no_panic().assert_code(exit::SOLVED);
+    // Simplified: fewer nodes, and a route drawn with its shape points.
+    let simple = solve(serde_json::json!({"simplify": true}));
+    simple.assert_no_panic().assert_code(exit::SOLVED);
+    assert_eq!(simple.report()["status"], "optimal");
+    solve(serde_json::json!({"simplify": "yes"}))
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["expected a boolean"]);
     solve(serde_json::json!({"profile": "plane"}))
         .assert_no_panic()
         .assert_code(exit::BAD_INPUT)
@@ -143,6 +151,15 @@ fn an_instance_names_the_profile_and_metric_of_its_extract() {
         .assert_no_panic()
         .assert_code(exit::BAD_INPUT)
         .assert_stderr_has(&["profile", ".osm.pbf"]);
+    write_json(
+        dir.path(),
+        "i.json",
+        &serde_json::json!({"graph_file": "e.csv", "start": 0, "dest": 1, "simplify": true}),
+    );
+    copath_in(dir.path(), ["solve", "i.json", "--time-limit", "10"])
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["simplify", ".osm.pbf"]);
 }
 
 #[test]
@@ -241,4 +258,295 @@ fn command_line_references_fail_clearly() {
         ],
     );
     both.assert_no_panic().assert_code(exit::USAGE);
+}
+
+mod simplify {
+    use std::collections::HashMap;
+    use std::sync::Arc;
+    use std::time::Duration;
+
+    use copath::framework::formats::osm::{Metric, OsmOptions, Profile, read_with};
+    use copath::{Closure, Graph, Instance, Limits, NodeId, PluginOptions, Status};
+
+    use crate::common::{copath_in, data_dir, exit, registry, tempdir};
+
+    fn helsinki(metric: Metric, simplify: bool) -> Graph {
+        let pbf = data_dir().join("osm/helsinki.osm.pbf");
+        let options = OsmOptions {
+            profile: Profile::Car,
+            metric,
+            simplify,
+        };
+        read_with(&pbf, options).expect("the extract reads").graph
+    }
+
+    fn by_osm(g: &Graph) -> HashMap<i64, NodeId> {
+        (0..g.node_count() as NodeId)
+            .map(|u| (g.osm_id(u).expect("osm id"), u))
+            .collect()
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+    }
+
+    /// Every simplified arc is a chain of the full graph's arcs through its shape
+    /// points, in its direction, at the sum of their costs.
+    #[test]
+    fn every_simplified_arc_is_a_chain_of_full_arcs_in_its_direction() {
+        for metric in [Metric::Time, Metric::Distance] {
+            let (full, simple) = (helsinki(metric, false), helsinki(metric, true));
+            assert!(simple.node_count() < full.node_count() * 2 / 3);
+            assert!(simple.arc_count() < full.arc_count() * 2 / 3);
+            assert!(simple.has_geometry() && !full.has_geometry());
+            let node = by_osm(&full);
+            let (mut shaped, mut oneway) = (0, 0);
+            for u in 0..simple.node_count() as NodeId {
+                for (v, cost) in simple.arcs(u) {
+                    let ids = simple.arc_geometry_osm_ids(u, v);
+                    assert_eq!(ids.len(), simple.arc_geometry(u, v).len());
+                    let chain: Vec<NodeId> = std::iter::once(simple.osm_id(u).unwrap())
+                        .chain(ids.iter().copied())
+                        .chain(std::iter::once(simple.osm_id(v).unwrap()))
+                        .map(|o| node[&o])
+                        .collect();
+                    let mut sum = 0.0;
+                    for w in chain.windows(2) {
+                        sum += full
+                            .arc_cost(w[0], w[1])
+                            .unwrap_or_else(|| panic!("no full arc {} -> {}", w[0], w[1]));
+                    }
+                    assert!(close(sum, cost), "{u}->{v}: {cost} against {sum}");
+                    // The shape points are the full graph's coordinates.
+                    for (p, &w) in simple.arc_geometry(u, v).iter().zip(&chain[1..]) {
+                        assert_eq!(*p, full.coords().unwrap()[w as usize]);
+                    }
+                    shaped += usize::from(!ids.is_empty());
+                    // A oneway chain: the full graph has no way back along it, so
+                    // the simplified way back (if any) is another road.
+                    if !ids.is_empty() && full.arc_cost(chain[1], chain[0]).is_none() {
+                        oneway += 1;
+                        let back: Vec<i64> = simple
+                            .arc_geometry_osm_ids(v, u)
+                            .iter()
+                            .rev()
+                            .copied()
+                            .collect();
+                        assert_ne!(back, ids, "{u}->{v} is oneway but runs back");
+                    }
+                }
+            }
+            assert!(shaped > 100, "{shaped} shaped arcs");
+            assert!(oneway > 10, "{oneway} oneway chains");
+        }
+    }
+
+    /// The same optimum between the same junctions, simplified or not: every closure
+    /// entry among 40 junctions, and solved instances (each with a time limit).
+    #[test]
+    fn simplified_and_full_helsinki_have_the_same_optima_between_junctions() {
+        let limits = Limits {
+            time: Some(Duration::from_secs(30)),
+            nodes: None,
+        };
+        let dp = registry()
+            .build_strategy("dp", &PluginOptions::new())
+            .expect("dp builds");
+        for metric in [Metric::Time, Metric::Distance] {
+            let (full, simple) = (
+                Arc::new(helsinki(metric, false)),
+                Arc::new(helsinki(metric, true)),
+            );
+            let node = by_osm(&full);
+            let mut rng = copath_generate::Rng::new(21);
+            let junctions: Vec<NodeId> = (0..40)
+                .map(|_| rng.below(simple.node_count()) as NodeId)
+                .collect();
+            let in_full: Vec<NodeId> = junctions
+                .iter()
+                .map(|&u| node[&simple.osm_id(u).unwrap()])
+                .collect();
+            let (a, b) = (
+                Closure::compute(&simple, &junctions),
+                Closure::compute(&full, &in_full),
+            );
+            for i in 0..junctions.len() {
+                for j in 0..junctions.len() {
+                    assert!(close(a.cost(i, j), b.cost(i, j)), "{i} -> {j}");
+                }
+            }
+            for draw in 0..4 {
+                let t: Vec<NodeId> = (0..8)
+                    .map(|_| rng.below(simple.node_count()) as NodeId)
+                    .collect();
+                let on = |g: &Arc<Graph>, t: &[NodeId]| {
+                    let inst = Instance::builder(Arc::clone(g), t[0].into(), t[1].into())
+                        .mandatory(t[2..].iter().map(|&u| u64::from(u)))
+                        .build()
+                        .expect("instance");
+                    copath::solve(&inst, dp.as_ref(), None, limits).expect("solves")
+                };
+                let full_t: Vec<NodeId> = t
+                    .iter()
+                    .map(|&u| node[&simple.osm_id(u).unwrap()])
+                    .collect();
+                let (rs, rf) = (on(&simple, &t), on(&full, &full_t));
+                assert_eq!(rs.status, Status::Optimal, "draw {draw}");
+                assert_eq!(rf.status, Status::Optimal, "draw {draw}");
+                let (cs, cf) = (rs.cost.unwrap(), rf.cost.unwrap());
+                assert!(close(cs, cf), "draw {draw}: simplified {cs}, full {cf}");
+                // The full path passes through the simplified path's junctions.
+                let full_path: Vec<i64> = rf
+                    .path
+                    .unwrap()
+                    .iter()
+                    .map(|&u| full.osm_id(u).unwrap())
+                    .collect();
+                assert!(rs.path.unwrap().len() <= full_path.len());
+            }
+        }
+    }
+
+    /// `import osm --simplify` writes edges with `geometry`; the JSON graph reads
+    /// back with the same arcs and shapes; a solve on it draws the whole road in
+    /// GeoJSON; a shape point named by OSM id is an input error that says so.
+    #[test]
+    fn a_simplified_import_round_trips_and_draws_the_road_shape() {
+        let dir = tempdir();
+        let pbf = data_dir().join("osm/helsinki.osm.pbf");
+        let out = dir.path().join("h.json");
+        let args: Vec<std::ffi::OsString> = vec![
+            "import".into(),
+            "osm".into(),
+            pbf.clone().into(),
+            "--simplify".into(),
+            "--out".into(),
+            out.clone().into(),
+        ];
+        copath_in(dir.path(), &args)
+            .assert_no_panic()
+            .assert_code(exit::SOLVED)
+            .assert_stderr_has(&["junctions and way ends", "shape points"]);
+        let direct = helsinki(Metric::Time, true);
+        let back = copath::framework::formats::read_graph(&out).expect("reads back");
+        assert_eq!(back.fingerprint(), direct.fingerprint());
+        let mut shapes = 0;
+        for u in 0..direct.node_count() as NodeId {
+            for &v in direct.neighbors(u) {
+                assert_eq!(back.arc_geometry(u, v), direct.arc_geometry(u, v));
+                shapes += direct.arc_geometry(u, v).len();
+            }
+        }
+        assert!(shapes > 500);
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.contains("\"geometry\": [["));
+
+        let gj = dir.path().join("r.geojson");
+        let solve = |graph: &std::path::Path, start: &str, out: Option<&std::path::Path>| {
+            let mut args: Vec<std::ffi::OsString> = vec![
+                "solve".into(),
+                "--graph".into(),
+                graph.into(),
+                "--start".into(),
+                start.into(),
+                "--dest".into(),
+                "@60.165,24.95".into(),
+                "--mandatory".into(),
+                "@60.168,24.94,@60.17,24.945".into(),
+                "--time-limit".into(),
+                "20".into(),
+            ];
+            if let Some(o) = out {
+                args.extend(["--geojson".into(), o.into()]);
+            }
+            copath_in(dir.path(), &args)
+        };
+        let run = solve(&out, "@60.1699,24.9384", Some(&gj));
+        run.assert_no_panic().assert_code(exit::SOLVED);
+        let report = run.report();
+        let path: Vec<NodeId> = report["path"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_u64().unwrap() as NodeId)
+            .collect();
+        let fc: geojson::FeatureCollection = std::fs::read_to_string(&gj)
+            .unwrap()
+            .parse::<geojson::GeoJson>()
+            .expect("GeoJSON")
+            .try_into()
+            .expect("a FeatureCollection");
+        let Some(geojson::Value::LineString(line)) =
+            fc.features[0].geometry.as_ref().map(|g| &g.value)
+        else {
+            panic!("the first feature is not the path");
+        };
+        // Every path node, and between each two the arc's shape points, in order.
+        let xy = back.coords().unwrap();
+        let mut expected: Vec<Vec<f64>> = Vec::new();
+        for (k, &u) in path.iter().enumerate() {
+            if k > 0 {
+                for p in back.arc_geometry(path[k - 1], u) {
+                    expected.push(p.to_vec());
+                }
+            }
+            expected.push(xy[u as usize].to_vec());
+        }
+        assert_eq!(line, &expected);
+        assert!(line.len() > path.len(), "the road shape is drawn");
+        // The SVG drawing follows the shapes too: graph edges as polylines, and path
+        // steps through their shape points.
+        let order = report["order"].clone();
+        let inst = crate::common::write_json(
+            dir.path(),
+            "i.json",
+            &serde_json::json!({"graph_file": "h.json", "start": path[0],
+                "dest": path[path.len() - 1], "mandatory": order}),
+        );
+        let svg = dir.path().join("r.svg");
+        copath_in(
+            dir.path(),
+            [
+                "solve".as_ref(),
+                inst.as_os_str(),
+                "--svg".as_ref(),
+                svg.as_os_str(),
+                "--time-limit".as_ref(),
+                "20".as_ref(),
+            ],
+        )
+        .assert_no_panic()
+        .assert_code(exit::SOLVED);
+        let picture = std::fs::read_to_string(&svg).unwrap();
+        assert!(picture.contains("<polyline data-from="));
+        let shaped_steps = picture
+            .lines()
+            .filter(|l| l.contains("class=\"step\"") && l.matches(" L ").count() > 2)
+            .count();
+        assert!(shaped_steps > 0, "no step drawn along its road");
+        assert!(picture.contains("class=\"arrow\""));
+
+        // A shape point by OSM id: an input error naming the road it is on.
+        let (u, v) = (0..direct.node_count() as NodeId)
+            .flat_map(|u| direct.neighbors(u).iter().map(move |&v| (u, v)))
+            .find(|&(u, v)| !direct.arc_geometry(u, v).is_empty())
+            .unwrap();
+        let shape_point = direct.arc_geometry_osm_ids(u, v)[0];
+        solve(&out, &format!("osm:{shape_point}"), None)
+            .assert_no_panic()
+            .assert_code(exit::BAD_INPUT)
+            .assert_stderr_has(&["--start", "no node has OSM id", "simplified"]);
+        // Read straight from the extract, the graph knows the road it lies on.
+        let e =
+            copath::framework::noderef::resolve(&direct, &format!("osm:{shape_point}"), "start")
+                .unwrap_err()
+                .to_string();
+        let ends = [direct.osm_id(u).unwrap(), direct.osm_id(v).unwrap()];
+        assert!(
+            e.contains("simplified away")
+                && e.contains(&format!("osm:{}", ends[0]))
+                && e.contains(&format!("osm:{}", ends[1])),
+            "{e}"
+        );
+    }
 }

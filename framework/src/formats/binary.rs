@@ -1,7 +1,8 @@
 //! A compact binary graph file: the CSR arrays as they are in memory, so a graph of
 //! 10⁶ nodes loads in a fraction of the time its JSON takes to parse. Used as a cache
 //! of large JSON graph files ([`read_graph`](super::read_graph)); JSON stays the
-//! interchange format.
+//! interchange format. OSM ids and arc shapes are not stored: graphs that have them
+//! are not cached.
 //!
 //! Layout (little endian): magic `COPATHGR`, version u32, directed u8, has-coords u8,
 //! has-names u8, pad u8, source length u64, source modification time in ns u64, n u64,

@@ -7,7 +7,7 @@ use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use crate::error::{Error, Result};
-use crate::graph::{Graph, GraphBuilder, NodeId, out_of_range};
+use crate::graph::{ArcShape, Graph, GraphBuilder, NodeId, out_of_range};
 
 /// Implements `Deserialize` for a struct derived with `#[serde(remote = "Self")]`
 /// through a visitor that takes a JSON object only: serde's derive also accepts an
@@ -73,6 +73,12 @@ pub struct JsonEdge {
     pub to: u64,
     /// Finite cost ≥ 0.
     pub cost: f64,
+    /// Optional shape points strictly between `from` and `to`, in order from `from`
+    /// to `to`, as `[x, y]` pairs (`[lon, lat]` on maps; for an undirected edge the
+    /// way back is the same line reversed): the road's geometry where an OSM extract
+    /// was simplified to its junctions. Drawing only: the cost is `cost`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub geometry: Option<Vec<[f64; 2]>>,
 }
 
 object_only!(
@@ -120,6 +126,11 @@ pub struct JsonInstance {
     /// `.osm.pbf` (default `time`); refused for other graphs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub metric: Option<String>,
+    /// When `graph_file` is an `.osm.pbf`: only junctions and way ends become nodes,
+    /// the way nodes between them arc shapes (default false); refused for other
+    /// graphs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simplify: Option<bool>,
     /// Start node id.
     pub start: u64,
     /// Destination node id.
@@ -291,7 +302,24 @@ impl JsonGraph {
             let to = id_field(|| format!("graph.edges[{i}].to"), e.to, n)?;
             crate::graph::check_cost(e.cost)
                 .map_err(|m| Error::invalid(format!("graph.edges[{i}].cost"), m))?;
-            b.add_edge(from, to, e.cost)?;
+            match &e.geometry {
+                Some(points) if !points.is_empty() => {
+                    if !has_coords {
+                        return Err(Error::invalid(
+                            format!("graph.edges[{i}].geometry"),
+                            "shape points need node coordinates (x, y on every node)",
+                        ));
+                    }
+                    if points.iter().flatten().any(|c| !c.is_finite()) {
+                        return Err(Error::invalid(
+                            format!("graph.edges[{i}].geometry"),
+                            "shape points must be finite [x, y] pairs",
+                        ));
+                    }
+                    b.add_edge_with_shape(from, to, e.cost, ArcShape::new(points.clone()))?;
+                }
+                _ => b.add_edge(from, to, e.cost)?,
+            }
         }
         Ok(b.build())
     }
@@ -312,10 +340,12 @@ impl JsonGraph {
         for u in 0..g.node_count() as NodeId {
             for (v, c) in g.arcs(u) {
                 if g.is_directed() || u < v {
+                    let shape = g.arc_geometry(u, v);
                     edges.push(JsonEdge {
                         from: u64::from(u),
                         to: u64::from(v),
                         cost: c,
+                        geometry: (!shape.is_empty()).then(|| shape.to_vec()),
                     });
                 }
             }
@@ -386,6 +416,11 @@ pub fn write_graph<W: std::io::Write>(g: &Graph, mut out: W) -> std::io::Result<
                 first = false;
                 write!(out, "    {{\"from\": {u}, \"to\": {v}, \"cost\": ")?;
                 json(&mut out, &c)?;
+                let shape = g.arc_geometry(u, v);
+                if !shape.is_empty() {
+                    out.write_all(b", \"geometry\": ")?;
+                    json(&mut out, shape)?;
+                }
                 out.write_all(b"}")?;
             }
         }
@@ -469,6 +504,52 @@ mod tests {
         );
         let e = serde_json::from_str::<JsonInstance>(&deep).unwrap_err();
         assert!(e.to_string().contains("recursion limit"), "{e}");
+    }
+
+    #[test]
+    fn edge_geometry_round_trips_and_is_checked() {
+        for directed in [false, true] {
+            let mut b = GraphBuilder::new(3, directed);
+            for (u, x) in [(0, 0.0), (1, 1.0), (2, 2.0)] {
+                b.set_coords(u, x, 0.0);
+            }
+            let shape = ArcShape::new(vec![[0.25, 0.5], [0.75, 0.5]]);
+            b.add_edge_with_shape(0, 1, 1.5, shape).unwrap();
+            b.add_edge(1, 2, 1.0).unwrap();
+            let g = b.build();
+            let mut out = Vec::new();
+            write_graph(&g, &mut out).unwrap();
+            let text = String::from_utf8(out).unwrap();
+            assert!(
+                text.contains(r#""geometry": [[0.25,0.5],[0.75,0.5]]"#),
+                "{text}"
+            );
+            let back: JsonGraph = serde_json::from_str(&text).unwrap();
+            let back = back.build().unwrap();
+            for (u, v) in [(0, 1), (1, 0), (1, 2)] {
+                assert_eq!(back.arc_geometry(u, v), g.arc_geometry(u, v));
+            }
+            assert_eq!(back.arc_geometry(1, 0).len(), if directed { 0 } else { 2 });
+            let ours: serde_json::Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(
+                ours,
+                serde_json::to_value(JsonGraph::from_graph(&g)).unwrap()
+            );
+        }
+        let no_coords = r#"{"nodes": [{"id": 0}, {"id": 1}],
+            "edges": [{"from": 0, "to": 1, "cost": 1, "geometry": [[0.5, 0.5]]}]}"#;
+        let e = serde_json::from_str::<JsonGraph>(no_coords)
+            .unwrap()
+            .build()
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("edges[0].geometry") && e.contains("coordinates"),
+            "{e}"
+        );
+        let bad = r#"{"nodes": [{"id": 0, "x": 0, "y": 0}, {"id": 1, "x": 1, "y": 1}],
+            "edges": [{"from": 0, "to": 1, "cost": 1, "geometry": [[0.5]]}]}"#;
+        assert!(serde_json::from_str::<JsonGraph>(bad).is_err());
     }
 
     #[test]

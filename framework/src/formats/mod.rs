@@ -104,7 +104,8 @@ pub const BINARY_CACHE_MIN_BYTES: u64 = 8 << 20;
 /// [`BINARY_CACHE_MIN_BYTES`] is read from `.copath-cache/NAME.graph.bin` beside it
 /// when that cache was made from this very file (same length and modification time),
 /// and otherwise parsed and cached (atomically; a cache that cannot be written, or a
-/// damaged one, only costs the parse).
+/// damaged one, only costs the parse). Graphs with OSM ids or arc shapes (`geometry`)
+/// are not cached: the binary format carries neither.
 ///
 /// # Errors
 /// As [`read_graph`].
@@ -130,8 +131,9 @@ pub fn read_graph_cached_from(path: &Path, min_bytes: u64) -> Result<Graph> {
         return Ok(g);
     }
     let g = read_graph(path)?;
-    // The binary format does not carry OSM ids: such graphs are not cached.
-    if g.has_osm_ids() {
+    // The binary format carries neither OSM ids nor arc shapes: such graphs are not
+    // cached (they are maps, small next to the graphs the cache is for).
+    if g.has_osm_ids() || g.has_geometry() {
         return Ok(g);
     }
     if let Some(dir) = cache.parent() {

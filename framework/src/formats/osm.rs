@@ -20,7 +20,7 @@ use std::path::Path;
 use osmpbf::{Element, ElementReader};
 
 use crate::error::{Error, Result};
-use crate::graph::{Graph, GraphBuilder, NodeId};
+use crate::graph::{ArcShape, Graph, GraphBuilder, NodeId};
 
 /// Who travels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -67,6 +67,18 @@ impl std::str::FromStr for Metric {
     }
 }
 
+/// How an extract becomes a graph.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct OsmOptions {
+    /// Who travels (default car).
+    pub profile: Profile,
+    /// What an arc costs (default travel time).
+    pub metric: Metric,
+    /// Only junctions and way ends become nodes ([`read_with`]); the way nodes
+    /// between them are kept as arc shapes ([`Graph::arc_geometry`]).
+    pub simplify: bool,
+}
+
 /// An imported graph and what the import dropped.
 #[derive(Debug, Clone)]
 pub struct OsmGraph {
@@ -74,10 +86,14 @@ pub struct OsmGraph {
     pub graph: Graph,
     /// Usable ways read.
     pub ways: usize,
-    /// Way nodes outside the largest strongly connected component.
+    /// Way nodes outside the largest strongly connected component (with `simplify`:
+    /// junctions and way ends outside it).
     pub dropped_nodes: usize,
     /// Arcs dropped with them.
     pub dropped_arcs: usize,
+    /// With `simplify`: the way nodes between junctions on the kept arcs, now shape
+    /// points of those arcs rather than nodes (0 without).
+    pub shape_points: usize,
 }
 
 /// Default car speed in km/h per highway class, `None` when not for cars.
@@ -236,12 +252,46 @@ fn way_of(profile: Profile, tags: &HashMap<&str, &str>) -> Option<(bool, bool, f
     Some((fwd, bwd, kmh))
 }
 
-/// Reads `path` as a routable graph for `profile`, costs by `metric`.
+/// Reads `path` as a routable graph for `profile`, costs by `metric`, every way node
+/// a graph node.
 ///
 /// # Errors
 /// [`Error::Parse`] naming the file when it is not a readable PBF, and when it holds
 /// no usable road for the profile.
 pub fn read(path: &Path, profile: Profile, metric: Metric) -> Result<OsmGraph> {
+    read_with(
+        path,
+        OsmOptions {
+            profile,
+            metric,
+            simplify: false,
+        },
+    )
+}
+
+/// Reads `path` as a routable graph by `options`.
+///
+/// With `simplify`, only *junctions* become nodes: way ends, nodes that two or more
+/// usable ways share (or one way twice), and the ends of a way's stretch where the
+/// extract cut off a node. (A way's tags, and so its direction and speed, change
+/// only where one way ends and another begins, so every change of attributes falls
+/// on a junction.) The way nodes between two junctions become the shape of the arc
+/// between them ([`Graph::arc_geometry`], OSM ids in
+/// [`Graph::arc_geometry_osm_ids`]); its cost is the sum of the segments' costs in
+/// order along the way, the very terms the unsimplified graph's path adds up, and a
+/// oneway way gives its arcs in its own direction only, as without `simplify`.
+/// Shortest paths between junctions are the same as without `simplify` (up to
+/// floating-point association). A shape point is no longer a node: naming it by OSM
+/// id is an input error that says so ([`crate::noderef`]).
+///
+/// # Errors
+/// As [`read`].
+pub fn read_with(path: &Path, options: OsmOptions) -> Result<OsmGraph> {
+    let OsmOptions {
+        profile,
+        metric,
+        simplify,
+    } = options;
     let pbf = |e: osmpbf::Error| Error::parse(path, format!("not a readable OSM PBF file: {e}"));
     let mut ways: Vec<Way> = Vec::new();
     ElementReader::from_path(path)
@@ -284,25 +334,71 @@ pub fn read(path: &Path, profile: Profile, metric: Metric) -> Result<OsmGraph> {
             }
         })
         .map_err(pbf)?;
-    let mut arcs: Vec<(usize, usize, f64)> = Vec::new();
+    let seg_cost = |w: &Way, a: [f64; 2], b: [f64; 2]| {
+        let metres = haversine_m(a, b);
+        match metric {
+            Metric::Distance => metres,
+            Metric::Time => metres / (w.kmh / 3.6),
+        }
+    };
+    // With `simplify`, a way node is a junction when usable ways pass it more than
+    // once in all; way ends and the stretch ends next to a cut-off node are too.
+    let mut passes = vec![0u32; if simplify { index.len() } else { 0 }];
+    if simplify {
+        for w in &ways {
+            for r in &w.refs {
+                passes[index[r]] += 1;
+            }
+        }
+    }
+    let mut arcs: Vec<(usize, usize, f64, ArcShape)> = Vec::new();
+    let mut ends = vec![false; passes.len()];
     for w in &ways {
-        for pair in w.refs.windows(2) {
-            let (u, v) = (index[&pair[0]], index[&pair[1]]);
-            // A way through a node the extract cut off is cut there.
-            let (Some(a), Some(b)) = (at[u], at[v]) else {
+        let at_of = |k: usize| at[index[&w.refs[k]]];
+        let mut k = 0;
+        while k + 1 < w.refs.len() {
+            // A stretch of way nodes that all have coordinates: k..end.
+            if at_of(k).is_none() {
+                k += 1;
                 continue;
-            };
-            let metres = haversine_m(a, b);
-            let cost = match metric {
-                Metric::Distance => metres,
-                Metric::Time => metres / (w.kmh / 3.6),
-            };
-            if w.forward {
-                arcs.push((u, v, cost));
             }
-            if w.backward {
-                arcs.push((v, u, cost));
+            let mut end = k;
+            while end + 1 < w.refs.len() && at_of(end + 1).is_some() {
+                end += 1;
             }
+            // One arc (or pair) per piece between consecutive breaks.
+            let mut from = k;
+            let mut cost = 0.0;
+            let mut shape = ArcShape::default();
+            for j in k + 1..=end {
+                let (a, b) = (at_of(j - 1), at_of(j));
+                let (Some(a), Some(b)) = (a, b) else {
+                    unreachable!("a stretch has coordinates throughout")
+                };
+                cost += seg_cost(w, a, b);
+                let node = index[&w.refs[j]];
+                let junction = !simplify || j == end || passes[node] > 1;
+                if !junction {
+                    shape.points.push(b);
+                    shape.osm_ids.push(w.refs[j]);
+                    continue;
+                }
+                let (u, v) = (index[&w.refs[from]], node);
+                if simplify {
+                    ends[u] = true;
+                    ends[v] = true;
+                }
+                if w.forward {
+                    arcs.push((u, v, cost, shape.clone()));
+                }
+                if w.backward {
+                    arcs.push((v, u, cost, shape.reversed()));
+                }
+                from = j;
+                cost = 0.0;
+                shape = ArcShape::default();
+            }
+            k = end + 1;
         }
     }
     if arcs.is_empty() {
@@ -314,11 +410,19 @@ pub fn read(path: &Path, profile: Profile, metric: Metric) -> Result<OsmGraph> {
     }
     let n = index.len();
     let mut b = GraphBuilder::new(n, true);
-    for &(u, v, c) in &arcs {
-        b.add_edge(u, v, c).map_err(|e| e.in_file(path))?;
+    for (u, v, c, shape) in arcs {
+        b.add_edge_with_shape(u, v, c, shape)
+            .map_err(|e| e.in_file(path))?;
     }
     let full = b.build();
     let keep = largest_scc(&full);
+    // The nodes that could be graph nodes: every way node, or with `simplify` the
+    // junctions (a shape point is a node of no arc).
+    let candidates = if simplify {
+        ends.iter().filter(|&&e| e).count()
+    } else {
+        n
+    };
     let mut new_id = vec![usize::MAX; n];
     let mut kept = 0;
     for u in 0..n {
@@ -333,11 +437,15 @@ pub fn read(path: &Path, profile: Profile, metric: Metric) -> Result<OsmGraph> {
     }
     let mut b = GraphBuilder::new(kept, true);
     let mut kept_arcs = 0;
+    let mut shape_ids = std::collections::HashSet::new();
     for u in 0..n as NodeId {
         for (v, c) in full.arcs(u) {
             let (nu, nv) = (new_id[u as usize], new_id[v as usize]);
             if nu != usize::MAX && nv != usize::MAX {
-                b.add_edge(nu, nv, c).map_err(|e| e.in_file(path))?;
+                let shape = full.arc_shape(u, v);
+                shape_ids.extend(shape.osm_ids.iter().copied());
+                b.add_edge_with_shape(nu, nv, c, shape)
+                    .map_err(|e| e.in_file(path))?;
                 kept_arcs += 1;
             }
         }
@@ -352,8 +460,9 @@ pub fn read(path: &Path, profile: Profile, metric: Metric) -> Result<OsmGraph> {
     Ok(OsmGraph {
         graph: b.build(),
         ways: ways.len(),
-        dropped_nodes: n - kept,
+        dropped_nodes: candidates - kept,
         dropped_arcs: full.arc_count() - kept_arcs,
+        shape_points: shape_ids.len(),
     })
 }
 
