@@ -37,6 +37,9 @@ pub struct Graph {
     names: Option<Vec<Option<String>>>,
     /// The OpenStreetMap node id of each node, for graphs read from OSM.
     osm_ids: Option<Vec<i64>>,
+    /// Whether the OSM ids are the graph's own node ids (read straight from an
+    /// extract): a bare integer node reference is then an OSM id.
+    osm_native: bool,
     /// A contraction hierarchy of exactly this graph, when one was attached: the
     /// closure then uses it ([`Graph::attach_hierarchy`]).
     hierarchy: OnceLock<Arc<ContractionHierarchy>>,
@@ -142,6 +145,7 @@ impl Graph {
             coords,
             names,
             osm_ids: None,
+            osm_native: false,
             hierarchy: OnceLock::new(),
             spatial: OnceLock::new(),
             shapes: None,
@@ -228,6 +232,15 @@ impl Graph {
     /// Whether the nodes carry OpenStreetMap ids.
     pub fn has_osm_ids(&self) -> bool {
         self.osm_ids.is_some()
+    }
+
+    /// Whether the graph's own node ids are its OSM ids: true for a graph read
+    /// straight from an OpenStreetMap extract (`.osm.pbf`), where a bare integer node
+    /// reference (`--start 292727220`) names the node by OSM id
+    /// ([`crate::noderef`]); false for every other graph, a JSON graph converted from
+    /// an extract included (its ids are `0..n`, its OSM ids addressed as `osm:ID`).
+    pub fn has_native_osm_ids(&self) -> bool {
+        self.osm_native
     }
 
     /// Whether some arcs carry shape points ([`Graph::arc_geometry`]).
@@ -376,6 +389,7 @@ impl Graph {
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
         g.osm_ids.clone_from(&self.osm_ids);
+        g.osm_native = self.osm_native;
         g.shapes_like(self, true)
     }
 
@@ -403,6 +417,7 @@ impl Graph {
         g.coords.clone_from(&self.coords);
         g.names.clone_from(&self.names);
         g.osm_ids.clone_from(&self.osm_ids);
+        g.osm_native = self.osm_native;
         g.shapes_like(self, false)
     }
 
@@ -438,6 +453,7 @@ pub struct GraphBuilder {
     coords: Option<Vec<[f64; 2]>>,
     names: Option<Vec<Option<String>>>,
     osm_ids: Option<Vec<i64>>,
+    osm_native: bool,
     /// The cheapest shaped arc per (tail, head): its cost and shape.
     shapes: std::collections::HashMap<(NodeId, NodeId), (f64, ArcShape)>,
 }
@@ -452,6 +468,7 @@ impl GraphBuilder {
             coords: None,
             names: None,
             osm_ids: None,
+            osm_native: false,
             shapes: std::collections::HashMap::new(),
         }
     }
@@ -565,6 +582,12 @@ impl GraphBuilder {
         }
     }
 
+    /// Makes the OSM ids the graph's own node ids ([`Graph::has_native_osm_ids`]), as
+    /// for a graph read straight from an extract. Without OSM ids it has no effect.
+    pub fn set_native_osm_ids(&mut self) {
+        self.osm_native = true;
+    }
+
     /// Sets the name of node `u`.
     pub fn set_name(&mut self, u: usize, name: String) {
         let n = self.n;
@@ -582,6 +605,7 @@ impl GraphBuilder {
         g.coords.clone_from(&like.coords);
         g.names.clone_from(&like.names);
         g.osm_ids.clone_from(&like.osm_ids);
+        g.osm_native = like.osm_native;
         g.shapes_like(like, false)
     }
 
@@ -625,6 +649,7 @@ impl GraphBuilder {
             csr,
             coords: self.coords,
             names: self.names,
+            osm_native: self.osm_native && self.osm_ids.is_some(),
             osm_ids: self.osm_ids,
             hierarchy: OnceLock::new(),
             spatial: OnceLock::new(),

@@ -1,7 +1,10 @@
 //! Node references: one syntax wherever a user names a node.
 //!
-//! - `17` — the graph's own node id (the JSON `id`, `0..n`);
-//! - `osm:123` — the node whose OpenStreetMap id is 123 (graphs imported from OSM);
+//! - `17` — the graph's own node id: the JSON `id` (`0..n`), or, on a graph read
+//!   straight from an OpenStreetMap extract `.osm.pbf`, the OSM id
+//!   ([`Graph::has_native_osm_ids`]);
+//! - `osm:123` — the node whose OpenStreetMap id is 123 (on every graph with OSM ids:
+//!   an extract, or a JSON graph converted from one);
 //! - `name:Kauppatori` — the node with that name (CSV ids are names too); an error
 //!   when no node or more than one node has it;
 //! - `@LAT,LON` on graphs with OSM ids (lon/lat coordinates), `@X,Y` on planar
@@ -57,6 +60,16 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
         };
         let (a, b) = (num(a)?, num(b)?);
         return snap(g, a, b).map_err(bad);
+    }
+    if g.has_native_osm_ids() {
+        let id: i64 = r
+            .parse()
+            .map_err(|_| bad("not an OSM node id, `osm:ID`, `name:NAME` or `@LAT,LON`".into()))?;
+        return by_osm_id(g, id).map_err(|m| {
+            bad(format!(
+                "{m} (on a graph read from an .osm.pbf a bare integer is an OSM id)"
+            ))
+        });
     }
     let id: u64 = r
         .parse()
@@ -210,5 +223,46 @@ mod tests {
                 .to_string()
                 .contains("no node has OSM id 44")
         );
+        // A converted graph: bare integers are node ids.
+        assert_eq!(resolve(&g, "1", "start").unwrap(), 1);
+    }
+
+    #[test]
+    fn bare_integers_are_osm_ids_on_a_graph_read_from_an_extract() {
+        let mut b = GraphBuilder::new(3, true);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        for (u, osm) in [(0, 5001), (1, 2), (2, -7)] {
+            b.set_coords(u, 24.9 + u as f64 * 1e-3, 60.17);
+            b.set_osm_id(u, osm);
+        }
+        b.set_native_osm_ids();
+        let g = b.build();
+        assert!(g.has_native_osm_ids());
+        assert_eq!(resolve(&g, "5001", "start").unwrap(), 0);
+        assert_eq!(resolve(&g, "2", "start").unwrap(), 1);
+        assert_eq!(resolve(&g, "-7", "start").unwrap(), 2);
+        assert_eq!(resolve(&g, "osm:5001", "start").unwrap(), 0);
+        let e = resolve(&g, "0", "--dest").unwrap_err().to_string();
+        assert!(
+            e.contains("--dest")
+                && e.contains("no node has OSM id 0")
+                && e.contains("bare integer"),
+            "{e}"
+        );
+        assert!(
+            resolve(&g, "x1", "start")
+                .unwrap_err()
+                .to_string()
+                .contains("OSM node id")
+        );
+        // Derived graphs keep the meaning; the JSON form of the graph does not.
+        assert!(g.reversed().has_native_osm_ids());
+        assert!(g.restricted(&[], |_, _| false).has_native_osm_ids());
+        let json = crate::formats::json::JsonGraph::from_graph(&g)
+            .build()
+            .unwrap();
+        assert!(json.has_osm_ids() && !json.has_native_osm_ids());
+        assert_eq!(resolve(&json, "2", "start").unwrap(), 2);
     }
 }

@@ -225,6 +225,9 @@ fn solve_from_the_command_line_by_coordinates_writes_geojson() {
 fn command_line_references_fail_clearly() {
     let dir = tempdir();
     let pbf = crate::common::data_dir().join("osm/test.osm.pbf");
+    // On a graph read from the extract, a bare integer is an OSM id.
+    let g = copath::framework::formats::read_graph(&pbf).expect("reads");
+    let dest = g.osm_id(0).expect("an OSM id").to_string();
     let solve = |start: &str| {
         let args: Vec<std::ffi::OsString> = vec![
             "solve".into(),
@@ -233,7 +236,7 @@ fn command_line_references_fail_clearly() {
             "--start".into(),
             start.into(),
             "--dest".into(),
-            "0".into(),
+            dest.clone().into(),
             "--time-limit".into(),
             "5".into(),
         ];
@@ -250,7 +253,11 @@ fn command_line_references_fail_clearly() {
     solve("99999999")
         .assert_no_panic()
         .assert_code(exit::BAD_INPUT)
-        .assert_stderr_has(&["out of range"]);
+        .assert_stderr_has(&[
+            "--start",
+            "no node has OSM id 99999999",
+            "bare integer is an OSM id",
+        ]);
     let both = copath_in(
         dir.path(),
         [
@@ -258,6 +265,55 @@ fn command_line_references_fail_clearly() {
         ],
     );
     both.assert_no_panic().assert_code(exit::USAGE);
+}
+
+/// A bare integer names a node by OSM id on a graph read straight from a `.osm.pbf`
+/// (as `osm:ID` does everywhere), and by node id on the JSON graph converted from it.
+#[test]
+fn bare_integers_are_osm_ids_on_an_extract_and_node_ids_on_its_json() {
+    let dir = tempdir();
+    let pbf = crate::common::data_dir().join("osm/helsinki.osm.pbf");
+    let g = copath::framework::formats::read_graph(&pbf).expect("reads");
+    assert!(g.has_native_osm_ids());
+    let (s, d, m) = (10u32, 900u32, 500u32);
+    let osm = |u: u32| g.osm_id(u).unwrap();
+    let json = dir.path().join("h.json");
+    let import: Vec<std::ffi::OsString> = vec![
+        "import".into(),
+        "osm".into(),
+        pbf.clone().into(),
+        "--out".into(),
+        json.clone().into(),
+    ];
+    copath_in(dir.path(), &import).assert_code(exit::SOLVED);
+    let solve = |graph: &std::path::Path, refs: [String; 3]| {
+        let [start, dest, mandatory] = refs;
+        let args: Vec<std::ffi::OsString> = vec![
+            "solve".into(),
+            "--graph".into(),
+            graph.into(),
+            "--start".into(),
+            start.into(),
+            "--dest".into(),
+            dest.into(),
+            "--mandatory".into(),
+            mandatory.into(),
+            "--time-limit".into(),
+            "20".into(),
+        ];
+        let run = copath_in(dir.path(), &args);
+        run.assert_no_panic().assert_code(exit::SOLVED);
+        let r = run.report();
+        (r["path"].clone(), r["cost"].clone())
+    };
+    let bare = solve(&pbf, [osm(s), osm(d), osm(m)].map(|o| o.to_string()));
+    let prefixed = solve(&pbf, [osm(s), osm(d), osm(m)].map(|o| format!("osm:{o}")));
+    let by_index = solve(&json, [s, d, m].map(|u| u.to_string()));
+    let json_osm = solve(&json, [osm(s), osm(d), osm(m)].map(|o| format!("osm:{o}")));
+    assert_eq!(bare, prefixed);
+    assert_eq!(bare, by_index);
+    assert_eq!(bare, json_osm);
+    assert_eq!(bare.0[0], serde_json::json!(s));
 }
 
 mod simplify {

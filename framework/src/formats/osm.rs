@@ -8,7 +8,9 @@
 //! may use `oneway:bicycle=no`; pedestrians walk every way both ways. Arc costs are
 //! travel time in seconds (`maxspeed`, else a default per class for car; 15 km/h by
 //! bike, 5 km/h on foot) or distance in metres (haversine). Every way node becomes a
-//! graph node, with its OSM id and `[lon, lat]` coordinates; only the largest
+//! graph node (or, with [`OsmOptions::simplify`], every junction and way end), with
+//! its OSM id — the graph's own node id, [`Graph::has_native_osm_ids`] — and
+//! `[lon, lat]` coordinates; only the largest
 //! strongly connected component is kept ([`OsmGraph::dropped_nodes`] says how much
 //! was not).
 //!
@@ -457,6 +459,8 @@ pub fn read_with(path: &Path, options: OsmOptions) -> Result<OsmGraph> {
             b.set_osm_id(new_id[u], osm_of[u]);
         }
     }
+    // Read straight from the extract: its node ids are the OSM ids.
+    b.set_native_osm_ids();
     Ok(OsmGraph {
         graph: b.build(),
         ways: ways.len(),
