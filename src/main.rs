@@ -130,6 +130,10 @@ struct SolveArgs {
     /// Mandatory nodes, comma separated node references (`@A,B` stays one).
     #[arg(long, value_name = "REFS", requires = "graph")]
     mandatory: Option<String>,
+    /// With a `.osm.pbf` --graph: only junctions and way ends are nodes, the roads
+    /// between them kept as shapes (--geojson draws them).
+    #[arg(long, requires = "graph")]
+    simplify: bool,
     /// Write the solution as GeoJSON into FILE (one instance only): the path as a
     /// LineString, start, dest and served nodes as Points.
     #[arg(long, value_name = "FILE")]
@@ -288,6 +292,18 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
         eprintln!("copath: error: --svg draws an instance file; with --graph use --geojson");
         return exit::USAGE;
     }
+    if args.simplify
+        && args
+            .graph
+            .as_deref()
+            .map(copath::framework::formats::GraphFormat::of)
+            != Some(copath::framework::formats::GraphFormat::Osm)
+    {
+        eprintln!(
+            "copath: error: --simplify applies to an OpenStreetMap extract (.osm.pbf) given as --graph"
+        );
+        return exit::USAGE;
+    }
     if let Some(e) = cli::input::check_stdin_use(&args.files, args.svg.is_some()) {
         eprintln!("copath: error: {e}");
         return exit::USAGE;
@@ -344,7 +360,7 @@ fn solve_cmd(args: &SolveArgs) -> u8 {
                     .as_deref()
                     .map(cli::maps::split_references)
                     .unwrap_or_default();
-                cli::maps::instance_from_flags(g, s, d, &m)
+                cli::maps::instance_from_flags(g, s, d, &m, args.simplify)
             }
             _ => cli::input::load(file),
         };

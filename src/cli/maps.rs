@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use copath::framework::formats::osm::OsmOptions;
 use copath::framework::noderef;
 use copath::{Error, GraphCache, Instance, NodeId, SolveReport};
 use serde_json::{Value, json};
@@ -29,7 +30,8 @@ pub fn split_references(list: &str) -> Vec<String> {
 }
 
 /// The instance the flags describe: the graph file, start, dest and mandatory nodes
-/// by node reference (see [`noderef`]).
+/// by node reference (see [`noderef`]); `simplify` reads an `.osm.pbf` with only its
+/// junctions as nodes.
 ///
 /// # Errors
 /// The graph's read errors, and an unknown or malformed reference, naming the flag.
@@ -38,9 +40,18 @@ pub fn instance_from_flags(
     start: &str,
     dest: &str,
     mandatory: &[String],
+    simplify: bool,
 ) -> Result<Instance, Error> {
     let mut cache = GraphCache::default();
-    let g: Arc<copath::Graph> = cache.read(graph)?;
+    let g: Arc<copath::Graph> = if simplify {
+        let options = OsmOptions {
+            simplify: true,
+            ..OsmOptions::default()
+        };
+        cache.read_osm(graph, options)?
+    } else {
+        cache.read(graph)?
+    };
     let s = noderef::resolve(&g, start, "--start")?;
     let d = noderef::resolve(&g, dest, "--dest")?;
     let m = mandatory
@@ -48,13 +59,17 @@ pub fn instance_from_flags(
         .map(|r| noderef::resolve(&g, r, "--mandatory"))
         .collect::<Result<Vec<NodeId>, Error>>()?;
     let file = std::fs::canonicalize(graph).unwrap_or_else(|_| graph.to_path_buf());
-    let text = json!({
+    let mut text = json!({
         "graph_file": file,
         "start": s,
         "dest": d,
         "constraints": if m.is_empty() { json!([]) } else { json!([{"type": "mandatory", "nodes": m}]) },
-    })
-    .to_string();
+    });
+    if simplify {
+        // The same graph again, from the cache.
+        text["simplify"] = json!(true);
+    }
+    let text = text.to_string();
     let inst = Instance::from_json_str_cached(&text, Path::new("<command line>"), &mut cache)?;
     Ok(inst.renamed(graph.display().to_string()))
 }

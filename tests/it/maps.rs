@@ -463,6 +463,91 @@ mod simplify {
         }
     }
 
+    /// `solve --graph x.osm.pbf --simplify`: the route on the junctions, drawn along
+    /// the roads; a shape point by OSM id (bare or `osm:`) names its road's junctions.
+    #[test]
+    fn solve_simplify_on_the_extract_and_a_shape_point_named() {
+        let dir = tempdir();
+        let pbf = data_dir().join("osm/helsinki.osm.pbf");
+        let g = helsinki(Metric::Time, true);
+        let (u, v) = (0..g.node_count() as NodeId)
+            .flat_map(|u| g.neighbors(u).iter().map(move |&v| (u, v)))
+            .find(|&(u, v)| !g.arc_geometry(u, v).is_empty())
+            .unwrap();
+        let shape_point = g.arc_geometry_osm_ids(u, v)[0];
+        let gj = dir.path().join("r.geojson");
+        let solve = |start: String, extra: &[&str]| {
+            let mut args: Vec<std::ffi::OsString> = vec![
+                "solve".into(),
+                "--graph".into(),
+                pbf.clone().into(),
+                "--start".into(),
+                start.into(),
+                "--dest".into(),
+                g.osm_id(v).unwrap().to_string().into(),
+                "--time-limit".into(),
+                "20".into(),
+            ];
+            args.extend(extra.iter().map(Into::into));
+            copath_in(dir.path(), &args)
+        };
+        let start = g.osm_id(u).unwrap().to_string();
+        let run = solve(
+            start.clone(),
+            &["--simplify", "--geojson", gj.to_str().unwrap()],
+        );
+        run.assert_no_panic().assert_code(exit::SOLVED);
+        let report = run.report();
+        let plain = solve(start.clone(), &[]);
+        plain.assert_no_panic().assert_code(exit::SOLVED);
+        let (a, b) = (
+            report["cost"].as_f64().unwrap(),
+            plain.report()["cost"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() <= 1e-9 * a, "simplified {a}, full {b}");
+        let text = std::fs::read_to_string(&gj).unwrap();
+        let fc: geojson::FeatureCollection = text
+            .parse::<geojson::GeoJson>()
+            .unwrap()
+            .try_into()
+            .unwrap();
+        let Some(geojson::Value::LineString(line)) =
+            fc.features[0].geometry.as_ref().map(|g| &g.value)
+        else {
+            panic!("no path line");
+        };
+        assert!(line.len() > report["path"].as_array().unwrap().len());
+        for r in [shape_point.to_string(), format!("osm:{shape_point}")] {
+            solve(r, &["--simplify"])
+                .assert_no_panic()
+                .assert_code(exit::BAD_INPUT)
+                .assert_stderr_has(&[
+                    "--start",
+                    "simplified away",
+                    &format!("osm:{}", g.osm_id(u).unwrap()),
+                ]);
+        }
+        // Not on other graphs.
+        let csv = dir.path().join("e.csv");
+        std::fs::write(&csv, "from,to,cost\na,b,1\n").unwrap();
+        copath_in(
+            dir.path(),
+            [
+                "solve",
+                "--graph",
+                "e.csv",
+                "--start",
+                "0",
+                "--dest",
+                "1",
+                "--simplify",
+            ],
+        )
+        .assert_no_panic()
+        .assert_code(exit::USAGE)
+        .assert_stderr_has(&["--simplify", ".osm.pbf"]);
+    }
+
     /// `import osm --simplify` writes edges with `geometry`; the JSON graph reads
     /// back with the same arcs and shapes; a solve on it draws the whole road in
     /// GeoJSON; a shape point named by OSM id is an input error that says so.
