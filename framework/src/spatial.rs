@@ -2,7 +2,7 @@
 //! node references to the nearest node ([`crate::noderef`]).
 //!
 //! An R*-tree ([`rstar`]) bulk-loaded once per graph, on first use
-//! ([`Graph::spatial_index`]): O(n log n) to build, O(log n) a query, against the
+//! ([`Graph::spatial_index`](crate::Graph::spatial_index)): O(n log n) to build, O(log n) a query, against the
 //! O(n) scan of every node it replaces.
 //!
 //! On maps (graphs with OSM ids, coordinates `[lon, lat]`) the tree holds each node as
