@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use crate::constraint::{Constraint, InstanceView};
 use crate::error::{Error, Result, read_text};
-use crate::formats::json::{JsonGraph, JsonInstance, json_error};
+use crate::formats::json::{JsonGraph, JsonInstance, JsonNodeRef, json_error};
 use crate::formats::osm::{self, Metric, OsmOptions, Profile};
 use crate::formats::{GraphFormat, read_graph_cached, tsplib};
 use crate::graph::{Graph, NodeId};
@@ -475,9 +475,25 @@ impl Instance {
             .name
             .clone()
             .unwrap_or_else(|| path.display().to_string());
-        Instance::builder(graph, raw.start, raw.dest)
+        let node = |r: &JsonNodeRef, field: &str| -> Result<u64> {
+            match r {
+                JsonNodeRef::Id(id) => Ok(*id),
+                JsonNodeRef::Ref(s) => crate::noderef::resolve(&graph, s, field)
+                    .map(u64::from)
+                    .map_err(|e| e.in_file(path)),
+            }
+        };
+        let start = node(&raw.start, "start")?;
+        let dest = node(&raw.dest, "dest")?;
+        let mandatory = raw
+            .mandatory
+            .iter()
+            .enumerate()
+            .map(|(i, r)| node(r, &format!("mandatory[{i}]")))
+            .collect::<Result<Vec<u64>>>()?;
+        Instance::builder(graph, start, dest)
             .name(name)
-            .mandatory(raw.mandatory.iter().copied())
+            .mandatory(mandatory)
             .constraints(constraints)
             .build()
             .map_err(|e| e.in_file(path))
@@ -492,9 +508,9 @@ impl Instance {
             profile: None,
             metric: None,
             simplify: None,
-            start: u64::from(self.start),
-            dest: u64::from(self.dest),
-            mandatory: self.direct.iter().map(|&m| u64::from(m)).collect(),
+            start: u64::from(self.start).into(),
+            dest: u64::from(self.dest).into(),
+            mandatory: self.direct.iter().map(|&m| u64::from(m).into()).collect(),
             constraints: self.constraints.iter().map(|c| c.to_json()).collect(),
         };
         serde_json::to_value(raw).unwrap_or(serde_json::Value::Null)

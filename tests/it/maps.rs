@@ -316,6 +316,44 @@ fn bare_integers_are_osm_ids_on_an_extract_and_node_ids_on_its_json() {
     assert_eq!(bare.0[0], serde_json::json!(s));
 }
 
+/// Instance JSON: numbers are node ids on every graph; strings are node references,
+/// resolved as on the command line (a bare one is the OSM id on an extract).
+#[test]
+fn instance_json_takes_node_references_as_strings() {
+    let dir = tempdir();
+    let pbf = crate::common::data_dir().join("osm/helsinki.osm.pbf");
+    std::fs::copy(&pbf, dir.path().join("h.osm.pbf")).unwrap();
+    let g = copath::framework::formats::read_graph(&pbf).expect("reads");
+    let osm = |u: u32| g.osm_id(u).unwrap();
+    let xy = g.coords().unwrap()[300];
+    let solve = |i: serde_json::Value| {
+        write_json(dir.path(), "i.json", &i);
+        copath_in(dir.path(), ["solve", "i.json", "--time-limit", "20"])
+    };
+    let by_id = solve(
+        serde_json::json!({"graph_file": "h.osm.pbf", "start": 10, "dest": 900,
+        "mandatory": [500, 300]}),
+    );
+    by_id.assert_no_panic().assert_code(exit::SOLVED);
+    let by_ref = solve(serde_json::json!({"graph_file": "h.osm.pbf",
+        "start": format!("osm:{}", osm(10)), "dest": osm(900).to_string(),
+        "mandatory": [500, format!("@{},{}", xy[1], xy[0])]}));
+    by_ref.assert_no_panic().assert_code(exit::SOLVED);
+    assert_eq!(by_id.report()["path"], by_ref.report()["path"]);
+    assert_eq!(by_id.report()["cost"], by_ref.report()["cost"]);
+    solve(serde_json::json!({"graph_file": "h.osm.pbf", "start": "osm:1", "dest": 900}))
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["i.json", "start", "no node has OSM id 1"]);
+    solve(
+        serde_json::json!({"graph_file": "h.osm.pbf", "start": 10, "dest": 900,
+        "mandatory": [-3]}),
+    )
+    .assert_no_panic()
+    .assert_code(exit::BAD_INPUT)
+    .assert_stderr_has(&["node reference"]);
+}
+
 mod simplify {
     use std::collections::HashMap;
     use std::sync::Arc;

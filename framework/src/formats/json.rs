@@ -131,14 +131,14 @@ pub struct JsonInstance {
     /// graphs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simplify: Option<bool>,
-    /// Start node id.
-    pub start: u64,
-    /// Destination node id.
-    pub dest: u64,
+    /// Start node: a node id, or a node reference string.
+    pub start: JsonNodeRef,
+    /// Destination node: a node id, or a node reference string.
+    pub dest: JsonNodeRef,
     /// Mandatory nodes given directly (served in any order), beside those that
-    /// constraints such as `mandatory` contribute.
+    /// constraints such as `mandatory` contribute: node ids or reference strings.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub mandatory: Vec<u64>,
+    pub mandatory: Vec<JsonNodeRef>,
     /// Constraint objects, each with a `type` field naming a registered constraint.
     /// A key given twice in one of them is an error (serde_json's `Value` would keep
     /// the last silently: `{"type": "budget", "type": "mandatory"}`).
@@ -150,6 +150,53 @@ object_only!(
     JsonInstance,
     "an instance object {\"graph\" or \"graph_file\", \"start\", \"dest\", ...}"
 );
+
+/// A node named in an instance's `start`, `dest` or `mandatory`: a JSON number is the
+/// node id `0..n` (on every graph, as in constraint objects); a JSON string is a node
+/// reference resolved on the graph as the command line resolves it
+/// ([`crate::noderef`]): `"osm:123"`, `"name:Depot"`, `"@60.17,24.94"`, or a bare
+/// id (`"292727220"`: the OSM id on a graph read straight from an `.osm.pbf`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum JsonNodeRef {
+    /// A node id in `0..n`.
+    Id(u64),
+    /// A node reference.
+    Ref(String),
+}
+
+impl From<u64> for JsonNodeRef {
+    fn from(id: u64) -> JsonNodeRef {
+        JsonNodeRef::Id(id)
+    }
+}
+
+impl Serialize for JsonNodeRef {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            JsonNodeRef::Id(id) => s.serialize_u64(*id),
+            JsonNodeRef::Ref(r) => s.serialize_str(r),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for JsonNodeRef {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct RefVisitor;
+        impl Visitor<'_> for RefVisitor {
+            type Value = JsonNodeRef;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a node id (a number >= 0) or a node reference string")
+            }
+            fn visit_u64<E>(self, v: u64) -> std::result::Result<JsonNodeRef, E> {
+                Ok(JsonNodeRef::Id(v))
+            }
+            fn visit_str<E>(self, v: &str) -> std::result::Result<JsonNodeRef, E> {
+                Ok(JsonNodeRef::Ref(v.to_string()))
+            }
+        }
+        d.deserialize_any(RefVisitor)
+    }
+}
 
 /// A JSON value read like `serde_json::Value`, except that an object with a key given
 /// twice is an error rather than the last copy winning.
