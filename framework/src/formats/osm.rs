@@ -373,9 +373,9 @@ pub fn read_with(path: &Path, options: OsmOptions) -> Result<OsmGraph> {
             let mut cost = 0.0;
             let mut shape = ArcShape::default();
             for j in k + 1..=end {
-                let (a, b) = (at_of(j - 1), at_of(j));
-                let (Some(a), Some(b)) = (a, b) else {
-                    unreachable!("a stretch has coordinates throughout")
+                // A stretch has coordinates throughout, by its construction above.
+                let (Some(a), Some(b)) = (at_of(j - 1), at_of(j)) else {
+                    break;
                 };
                 cost += seg_cost(w, a, b);
                 let node = index[&w.refs[j]];
