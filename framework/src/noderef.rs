@@ -1,7 +1,10 @@
 //! Node references: one syntax wherever a user names a node.
 //!
-//! - `17` — the graph's own node id (the JSON `id`, `0..n`);
-//! - `osm:123` — the node whose OpenStreetMap id is 123 (graphs imported from OSM);
+//! - `17` — the graph's own node id: the JSON `id` (`0..n`), or, on a graph read
+//!   straight from an OpenStreetMap extract `.osm.pbf`, the OSM id
+//!   ([`Graph::has_native_osm_ids`]);
+//! - `osm:123` — the node whose OpenStreetMap id is 123 (on every graph with OSM ids:
+//!   an extract, or a JSON graph converted from one);
 //! - `name:Kauppatori` — the node with that name (CSV ids are names too); an error
 //!   when no node or more than one node has it;
 //! - `@LAT,LON` on graphs with OSM ids (lon/lat coordinates), `@X,Y` on planar
@@ -32,9 +35,7 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
         if !g.has_osm_ids() {
             return Err(bad("this graph has no OSM ids".into()));
         }
-        return (0..g.node_count() as NodeId)
-            .find(|&u| g.osm_id(u) == Some(id))
-            .ok_or_else(|| bad(format!("no node has OSM id {id}")));
+        return by_osm_id(g, id).map_err(bad);
     }
     if let Some(name) = r.strip_prefix("name:") {
         let mut hits = (0..g.node_count() as NodeId).filter(|&u| g.name(u) == Some(name));
@@ -60,6 +61,16 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
         let (a, b) = (num(a)?, num(b)?);
         return snap(g, a, b).map_err(bad);
     }
+    if g.has_native_osm_ids() {
+        let id: i64 = r
+            .parse()
+            .map_err(|_| bad("not an OSM node id, `osm:ID`, `name:NAME` or `@LAT,LON`".into()))?;
+        return by_osm_id(g, id).map_err(|m| {
+            bad(format!(
+                "{m} (on a graph read from an .osm.pbf a bare integer is an OSM id)"
+            ))
+        });
+    }
     let id: u64 = r
         .parse()
         .map_err(|_| bad("not a node id, `osm:ID`, `name:NAME`, `@LAT,LON` or `@X,Y`".into()))?;
@@ -73,60 +84,70 @@ pub fn resolve(g: &Graph, reference: &str, field: &str) -> Result<NodeId> {
     }
 }
 
+/// The node whose OSM id is `id`; an error says why there is none, and names the
+/// road when `--simplify` made that OSM node a shape point.
+fn by_osm_id(g: &Graph, id: i64) -> std::result::Result<NodeId, String> {
+    if let Some(u) = (0..g.node_count() as NodeId).find(|&u| g.osm_id(u) == Some(id)) {
+        return Ok(u);
+    }
+    let osm = |u: NodeId| {
+        g.osm_id(u)
+            .map_or_else(|| u.to_string(), |o| format!("osm:{o}"))
+    };
+    if let Some((u, v)) = g.arc_through_shape_point(id) {
+        return Err(format!(
+            "OSM node {id} was simplified away: it is a shape point of the road between junctions {} and {} (nodes {u} and {v}); name one of those, give a coordinate @LAT,LON, or read the map without simplify",
+            osm(u),
+            osm(v)
+        ));
+    }
+    if g.has_geometry() {
+        return Err(format!(
+            "no node has OSM id {id} (this graph was simplified: only junctions and way ends are nodes; a coordinate @LAT,LON snaps to the nearest junction)"
+        ));
+    }
+    Err(format!("no node has OSM id {id}"))
+}
+
 /// The nearest node to a point: `(lat, lon)` on maps, `(x, y)` otherwise.
 ///
-/// A linear scan: O(n) per reference, a few milliseconds on 10⁶ nodes, and a
-/// command line names only a few places.
+/// Through the graph's spatial index ([`Graph::spatial_index`], an R*-tree built on
+/// the first snap and kept with the graph): O(log n) a reference after an O(n log n)
+/// build. On maps the index is on the sphere, so the nearest node is the nearest by
+/// haversine, across the antimeridian and near the poles too.
 fn snap(g: &Graph, a: f64, b: f64) -> std::result::Result<NodeId, String> {
     let xy = g
         .coords()
         .ok_or_else(|| "this graph has no coordinates".to_string())?;
-    if xy.is_empty() {
-        return Err("the graph has no nodes".into());
-    }
-    if g.has_osm_ids() {
+    let index = g
+        .spatial_index()
+        .ok_or_else(|| "this graph has no coordinates".to_string())?;
+    if index.is_sphere() {
         let p = [b, a];
-        let (u, d) = nearest(xy, |q| haversine_m(p, q));
+        let u = index.nearest(p).ok_or("the graph has no nodes")?;
+        let d = haversine_m(p, xy[u as usize]);
         if d > MAX_SNAP_METRES {
             return Err(format!(
-                "the nearest node ({u}) is {:.0} m away (more than {MAX_SNAP_METRES} m); is it @LAT,LON inside the map?",
-                d
+                "the nearest node ({u}) is {d:.0} m away (more than {MAX_SNAP_METRES} m); is it @LAT,LON inside the map?"
             ));
         }
         return Ok(u);
     }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for q in xy {
-        for k in 0..2 {
-            lo[k] = lo[k].min(q[k]);
-            hi[k] = hi[k].max(q[k]);
-        }
+    if index.is_empty() {
+        return Err("the graph has no nodes".into());
     }
+    let (lo, hi) = index.bounds();
     // A tenth of the larger side on every side (a line of nodes has a flat box).
     let m = 0.1 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let margin = [m, m];
-    if a < lo[0] - margin[0]
-        || a > hi[0] + margin[0]
-        || b < lo[1] - margin[1]
-        || b > hi[1] + margin[1]
-    {
+    if a < lo[0] - m || a > hi[0] + m || b < lo[1] - m || b > hi[1] + m {
         return Err(format!(
             "({a}, {b}) is outside the graph's extent ({}..{} x {}..{})",
             lo[0], hi[0], lo[1], hi[1]
         ));
     }
-    Ok(nearest(xy, |q| (q[0] - a).hypot(q[1] - b)).0)
-}
-
-fn nearest(xy: &[[f64; 2]], dist: impl Fn([f64; 2]) -> f64) -> (NodeId, f64) {
-    let mut best = (0, f64::INFINITY);
-    for (u, &q) in xy.iter().enumerate() {
-        let d = dist(q);
-        if d < best.1 {
-            best = (u as NodeId, d);
-        }
-    }
-    best
+    index
+        .nearest([a, b])
+        .ok_or_else(|| "the graph has no nodes".into())
 }
 
 #[cfg(test)]
@@ -161,6 +182,26 @@ mod tests {
         assert!(err("osm:5").contains("no OSM ids"));
         assert!(err("@1").contains("@LAT,LON"));
         assert!(err("x").contains("--dest") && err("x").contains("`x`"));
+        // The index is built once and kept with the graph.
+        let index = g.spatial_index().unwrap();
+        assert!(std::ptr::eq(index, g.spatial_index().unwrap()));
+        assert!(!index.is_sphere());
+    }
+
+    #[test]
+    fn snapping_agrees_with_a_scan_of_every_node() {
+        let g = crate::test_graphs::grid(400, 3);
+        let xy = g.coords().unwrap().to_vec();
+        let (lo, hi) = g.spatial_index().unwrap().bounds();
+        let mut rng = crate::rng::Rng::new(4);
+        for _ in 0..200 {
+            let a = lo[0] + (hi[0] - lo[0]) * rng.below(1000) as f64 / 1000.0 + 0.3;
+            let b = lo[1] + (hi[1] - lo[1]) * rng.below(1000) as f64 / 1000.0 - 0.2;
+            let u = resolve(&g, &format!("@{a},{b}"), "start").unwrap();
+            let d = |q: [f64; 2]| (q[0] - a).hypot(q[1] - b);
+            let best = xy.iter().map(|&q| d(q)).fold(f64::INFINITY, f64::min);
+            assert_eq!(d(xy[u as usize]), best, "@{a},{b}");
+        }
     }
 
     #[test]
@@ -182,5 +223,46 @@ mod tests {
                 .to_string()
                 .contains("no node has OSM id 44")
         );
+        // A converted graph: bare integers are node ids.
+        assert_eq!(resolve(&g, "1", "start").unwrap(), 1);
+    }
+
+    #[test]
+    fn bare_integers_are_osm_ids_on_a_graph_read_from_an_extract() {
+        let mut b = GraphBuilder::new(3, true);
+        b.add_edge(0, 1, 1.0).unwrap();
+        b.add_edge(1, 2, 1.0).unwrap();
+        for (u, osm) in [(0, 5001), (1, 2), (2, -7)] {
+            b.set_coords(u, 24.9 + u as f64 * 1e-3, 60.17);
+            b.set_osm_id(u, osm);
+        }
+        b.set_native_osm_ids();
+        let g = b.build();
+        assert!(g.has_native_osm_ids());
+        assert_eq!(resolve(&g, "5001", "start").unwrap(), 0);
+        assert_eq!(resolve(&g, "2", "start").unwrap(), 1);
+        assert_eq!(resolve(&g, "-7", "start").unwrap(), 2);
+        assert_eq!(resolve(&g, "osm:5001", "start").unwrap(), 0);
+        let e = resolve(&g, "0", "--dest").unwrap_err().to_string();
+        assert!(
+            e.contains("--dest")
+                && e.contains("no node has OSM id 0")
+                && e.contains("bare integer"),
+            "{e}"
+        );
+        assert!(
+            resolve(&g, "x1", "start")
+                .unwrap_err()
+                .to_string()
+                .contains("OSM node id")
+        );
+        // Derived graphs keep the meaning; the JSON form of the graph does not.
+        assert!(g.reversed().has_native_osm_ids());
+        assert!(g.restricted(&[], |_, _| false).has_native_osm_ids());
+        let json = crate::formats::json::JsonGraph::from_graph(&g)
+            .build()
+            .unwrap();
+        assert!(json.has_osm_ids() && !json.has_native_osm_ids());
+        assert_eq!(resolve(&json, "2", "start").unwrap(), 2);
     }
 }

@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use copath::framework::formats::osm::OsmOptions;
 use copath::framework::noderef;
 use copath::{Error, GraphCache, Instance, NodeId, SolveReport};
 use serde_json::{Value, json};
@@ -29,7 +30,8 @@ pub fn split_references(list: &str) -> Vec<String> {
 }
 
 /// The instance the flags describe: the graph file, start, dest and mandatory nodes
-/// by node reference (see [`noderef`]).
+/// by node reference (see [`noderef`]); `simplify` reads an `.osm.pbf` with only its
+/// junctions as nodes.
 ///
 /// # Errors
 /// The graph's read errors, and an unknown or malformed reference, naming the flag.
@@ -38,9 +40,18 @@ pub fn instance_from_flags(
     start: &str,
     dest: &str,
     mandatory: &[String],
+    simplify: bool,
 ) -> Result<Instance, Error> {
     let mut cache = GraphCache::default();
-    let g: Arc<copath::Graph> = cache.read(graph)?;
+    let g: Arc<copath::Graph> = if simplify {
+        let options = OsmOptions {
+            simplify: true,
+            ..OsmOptions::default()
+        };
+        cache.read_osm(graph, options)?
+    } else {
+        cache.read(graph)?
+    };
     let s = noderef::resolve(&g, start, "--start")?;
     let d = noderef::resolve(&g, dest, "--dest")?;
     let m = mandatory
@@ -48,13 +59,17 @@ pub fn instance_from_flags(
         .map(|r| noderef::resolve(&g, r, "--mandatory"))
         .collect::<Result<Vec<NodeId>, Error>>()?;
     let file = std::fs::canonicalize(graph).unwrap_or_else(|_| graph.to_path_buf());
-    let text = json!({
+    let mut text = json!({
         "graph_file": file,
         "start": s,
         "dest": d,
         "constraints": if m.is_empty() { json!([]) } else { json!([{"type": "mandatory", "nodes": m}]) },
-    })
-    .to_string();
+    });
+    if simplify {
+        // The same graph again, from the cache.
+        text["simplify"] = json!(true);
+    }
+    let text = text.to_string();
     let inst = Instance::from_json_str_cached(&text, Path::new("<command line>"), &mut cache)?;
     Ok(inst.renamed(graph.display().to_string()))
 }
@@ -73,8 +88,9 @@ fn node_props(g: &copath::Graph, u: NodeId) -> serde_json::Map<String, Value> {
     p
 }
 
-/// The solution as a GeoJSON FeatureCollection: the path as a LineString (with the
-/// report's status, cost, bound and gap), and the start, dest and every served node
+/// The solution as a GeoJSON FeatureCollection: the path as a LineString through
+/// every path node and the shape points of every arc between them (with the
+/// report's status, cost, bound and gap; `nodes` lists the path nodes alone), and the start, dest and every served node
 /// as Points (`role`, service `position` from 1, ids). Coordinates are the graph's:
 /// `[lon, lat]` on OSM graphs, `[x, y]` otherwise.
 ///
@@ -88,7 +104,16 @@ pub fn geojson(instance: &Instance, report: &SolveReport) -> Result<Value, Strin
     let path = report.path.as_ref().ok_or("no path to write")?;
     let at = |u: NodeId| json!([xy[u as usize][0], xy[u as usize][1]]);
     let mut features = Vec::new();
-    let line: Vec<Value> = path.iter().map(|&u| at(u)).collect();
+    // Each step's shape points between its two nodes: the full road where the map
+    // was simplified to its junctions.
+    let mut line: Vec<Value> = Vec::with_capacity(path.len());
+    for (k, &u) in path.iter().enumerate() {
+        if k > 0 {
+            let shape = g.arc_geometry(path[k - 1], u);
+            line.extend(shape.iter().map(|p| json!([p[0], p[1]])));
+        }
+        line.push(at(u));
+    }
     features.push(json!({
         "type": "Feature",
         "geometry": {"type": "LineString", "coordinates": line},
