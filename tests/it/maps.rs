@@ -441,7 +441,7 @@ mod simplify {
     fn simplified_and_full_helsinki_have_the_same_optima_between_junctions() {
         let limits = Limits {
             time: Some(Duration::from_secs(30)),
-            nodes: None,
+            ..Limits::NONE
         };
         let dp = registry()
             .build_strategy("dp", &PluginOptions::new())
@@ -478,7 +478,7 @@ mod simplify {
                         .mandatory(t[2..].iter().map(|&u| u64::from(u)))
                         .build()
                         .expect("instance");
-                    copath::solve(&inst, dp.as_ref(), None, limits).expect("solves")
+                    copath::solve(&inst, dp.as_ref(), None, limits.clone()).expect("solves")
                 };
                 let full_t: Vec<NodeId> = t
                     .iter()
