@@ -702,18 +702,8 @@ impl Mission {
     pub fn restore(instance: Instance, log: &[Vec<Event>]) -> Result<Mission> {
         let mut m = Mission::new(instance)?;
         for (b, batch) in log.iter().enumerate() {
-            m.apply(batch).map_err(|e| match e {
-                Error::Invalid {
-                    context,
-                    field,
-                    message,
-                } => Error::Invalid {
-                    context,
-                    field: format!("log[{b}].{field}"),
-                    message,
-                },
-                other => other,
-            })?;
+            m.apply(batch)
+                .map_err(|e| e.under_field(&format!("log[{b}]")))?;
         }
         Ok(m)
     }
@@ -728,18 +718,8 @@ impl Mission {
         let mut resolved = Vec::with_capacity(events.len());
         for (i, e) in events.iter().enumerate() {
             resolved.push(next.resolve(e));
-            next.apply_one(e).map_err(|err| match err {
-                Error::Invalid {
-                    context,
-                    field,
-                    message,
-                } => Error::Invalid {
-                    context,
-                    field: format!("events[{i}].{field}"),
-                    message,
-                },
-                other => other,
-            })?;
+            next.apply_one(e)
+                .map_err(|e| e.under_field(&format!("events[{i}]")))?;
         }
         next.log.push(resolved);
         *self = next;

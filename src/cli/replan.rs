@@ -180,18 +180,8 @@ pub fn run(args: &ReplanArgs) -> u8 {
                     .iter()
                     .enumerate()
                     .map(|(i, e)| {
-                        Event::from_json(e, mission.graph()).map_err(|err| match err {
-                            Error::Invalid {
-                                context,
-                                field,
-                                message,
-                            } => Error::Invalid {
-                                context,
-                                field: format!("events[{i}].{field}"),
-                                message,
-                            },
-                            other => other,
-                        })
+                        Event::from_json(e, mission.graph())
+                            .map_err(|e| e.under_field(&format!("events[{i}]")))
                     })
                     .collect::<Result<Vec<_>, _>>()
             })
