@@ -406,17 +406,7 @@ fn a_full_queue_answers_503_with_retry_after() {
         std::thread::spawn(move || post(&s, "/v1/solve", &slow(1.5)).status)
     };
     // Wait until the slow solve holds the only worker.
-    let t = std::time::Instant::now();
-    while !get(&s, "/metrics")
-        .text
-        .contains("copath_solves_in_flight 1")
-    {
-        assert!(
-            t.elapsed() < Duration::from_secs(10),
-            "the slow solve never started"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_metric(&s, "copath_solves_in_flight 1", Duration::from_secs(10));
     let a = post(&s, "/v1/solve", &small());
     assert_eq!((a.status, error_of(&a).0), (503, "queue_full"));
     assert_eq!(a.retry_after.as_deref(), Some("1"));
@@ -520,17 +510,7 @@ fn a_waiting_solve_whose_client_went_away_never_runs() {
         let s = Arc::clone(&s);
         std::thread::spawn(move || post(&s, "/v1/solve", &slow(1.5)).status)
     };
-    let t = std::time::Instant::now();
-    while !get(&s, "/metrics")
-        .text
-        .contains("copath_solves_in_flight 1")
-    {
-        assert!(
-            t.elapsed() < Duration::from_secs(10),
-            "the slow solve never started"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    wait_for_metric(&s, "copath_solves_in_flight 1", Duration::from_secs(10));
     // A client that gives up while its solve waits for the worker.
     let impatient = ureq::AgentBuilder::new()
         .timeout(Duration::from_millis(300))
