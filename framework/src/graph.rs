@@ -412,13 +412,7 @@ impl Graph {
                 }
             }
         }
-        let mut g = b.build();
-        g.directed = self.directed;
-        g.coords.clone_from(&self.coords);
-        g.names.clone_from(&self.names);
-        g.osm_ids.clone_from(&self.osm_ids);
-        g.osm_native = self.osm_native;
-        g.shapes_like(self, false)
+        b.build_like(self)
     }
 
     /// A stable 64-bit fingerprint of the structure and costs (FNV-1a), used to tie a
