@@ -32,6 +32,21 @@ fn peak_mib() -> String {
         .map_or_else(|| "?".into(), |kb| format!("{:.0} MiB", kb / 1024.0))
 }
 
+/// CPU seconds of this process so far, all threads (user + system, from
+/// /proc/self/stat in clock ticks of 10 ms): on a shared machine the wall clock
+/// measures the other users' load as much as the code.
+fn cpu_secs() -> f64 {
+    std::fs::read_to_string("/proc/self/stat")
+        .ok()
+        .and_then(|s| {
+            // Fields after the parenthesised command name; utime and stime are 14, 15.
+            let rest = s.rsplit_once(')')?.1;
+            let f: Vec<&str> = rest.split_whitespace().collect();
+            Some((f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?) / 100.0)
+        })
+        .unwrap_or(f64::NAN)
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let kind = args.first().map_or("grid", String::as_str);
@@ -134,12 +149,18 @@ fn main() -> anyhow::Result<()> {
     let terminals: Vec<NodeId> = (0..m + 2).map(|_| rng.below(n) as NodeId).collect();
     let clock = LimitClock::unlimited();
 
-    let t = Instant::now();
-    let d = Closure::with_dijkstra(&g, &terminals, &clock).context("no limit")?;
-    println!(
-        "closure dijkstra |M|={m}: {:.3} s",
-        t.elapsed().as_secs_f64()
-    );
+    // SKIP_DIJKSTRA=1 times the hierarchy alone (no Dijkstra closure to compare).
+    let d = if std::env::var_os("SKIP_DIJKSTRA").is_some() {
+        None
+    } else {
+        let t = Instant::now();
+        let d = Closure::with_dijkstra(&g, &terminals, &clock).context("no limit")?;
+        println!(
+            "closure dijkstra |M|={m}: {:.3} s",
+            t.elapsed().as_secs_f64()
+        );
+        Some(d)
+    };
 
     let cache = dir.join(format!("closure_scale_{kind}_{n}.ch"));
     // KEEP_CACHE=1 keeps the hierarchy between runs (to time queries alone).
@@ -147,12 +168,24 @@ fn main() -> anyhow::Result<()> {
     if !keep {
         let _ = std::fs::remove_file(&cache);
     }
+    // CORE_DEGREE=D sets the core threshold (default: the library's).
+    let core_degree = match std::env::var("CORE_DEGREE") {
+        Ok(d) => d.parse().context("CORE_DEGREE is a number")?,
+        Err(_) => copath::framework::hierarchy::CORE_DEGREE,
+    };
     let t = Instant::now();
-    let (ch, _) = ContractionHierarchy::load_or_build(&g, &cache)?;
+    let ch = if cache.exists() {
+        ContractionHierarchy::load_or_build(&g, &cache)?.0
+    } else {
+        let ch = ContractionHierarchy::build_with_core_degree(&g, core_degree);
+        copath::framework::formats::write_atomic(&cache, &ch.to_bytes())?;
+        ch
+    };
     println!(
-        "ch preprocessing: {:.2} s, {} arcs with shortcuts, cache {:.1} MB",
+        "ch preprocessing (core degree {core_degree}): {:.2} s, {} arcs with shortcuts, core {} nodes, cache {:.1} MB",
         t.elapsed().as_secs_f64(),
         ch.arc_count(),
+        ch.core_size(),
         std::fs::metadata(&cache).map(|m| m.len()).unwrap_or(0) as f64 / 1e6
     );
     let t = Instant::now();
@@ -165,6 +198,7 @@ fn main() -> anyhow::Result<()> {
     // Repeated: the machine is shared, so the median of five runs is reported.
     let mut times = Vec::new();
     let mut h = None;
+    let cpu = cpu_secs();
     for _ in 0..5 {
         let t = Instant::now();
         h = Some(Closure::with_hierarchy(&ch, &terminals, &clock).context("no limit")?);
@@ -173,8 +207,11 @@ fn main() -> anyhow::Result<()> {
     let h = h.context("five runs")?;
     times.sort_by(f64::total_cmp);
     println!(
-        "closure ch |M|={m}: {:.3} s (median of 5; min {:.3} s, max {:.3} s)",
-        times[2], times[0], times[4]
+        "closure ch |M|={m}: {:.3} s (median of 5; min {:.3} s, max {:.3} s; {:.3} s of CPU each)",
+        times[2],
+        times[0],
+        times[4],
+        (cpu_secs() - cpu) / 5.0
     );
     let t = Instant::now();
     let order: Vec<usize> = (1..=m).collect();
@@ -185,11 +222,13 @@ fn main() -> anyhow::Result<()> {
         t.elapsed().as_secs_f64(),
         walk.len()
     );
-    let worst = (0..terminals.len())
-        .flat_map(|i| (0..terminals.len()).map(move |j| (i, j)))
-        .map(|(i, j)| (d.cost(i, j) - h.cost(i, j)).abs() / d.cost(i, j).max(1.0))
-        .fold(0.0, f64::max);
-    println!("max relative difference ch vs dijkstra: {worst:e}");
+    if let Some(d) = d {
+        let worst = (0..terminals.len())
+            .flat_map(|i| (0..terminals.len()).map(move |j| (i, j)))
+            .map(|(i, j)| (d.cost(i, j) - h.cost(i, j)).abs() / d.cost(i, j).max(1.0))
+            .fold(0.0, f64::max);
+        println!("max relative difference ch vs dijkstra: {worst:e}");
+    }
     println!("peak memory: {}", peak_mib());
     if !keep {
         let _ = std::fs::remove_file(&cache);

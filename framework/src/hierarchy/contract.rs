@@ -100,11 +100,14 @@ const CONTRACT: Limits = Limits {
 const BATCH_SHARE: usize = 5;
 
 /// The outcome of contraction: ranks, and each node's arcs to higher-ranked nodes at
-/// the time it was contracted (`up` out-arcs, `down` in-arcs).
+/// the time it was contracted (`up` out-arcs, `down` in-arcs). The nodes ranked from
+/// `core_start` on were left uncontracted (the core): their `up` and `down` arcs are
+/// all their arcs to and from other core nodes, whatever the ranks.
 pub(super) struct Contracted {
     pub rank: Vec<u32>,
     pub up: Vec<Vec<Link>>,
     pub down: Vec<Vec<Link>>,
+    pub core_start: u32,
 }
 
 /// The remaining graph: per-node out- and in-arcs among uncontracted nodes, at most
@@ -354,11 +357,13 @@ fn tie(v: NodeId) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Contracts every node of `g`.
-pub(super) fn contract(g: &Graph) -> Contracted {
-    let mut st = State::new(g);
+/// Contracts the nodes of `g` until the remaining graph has more than
+/// `core_degree` arcs per node on average; the nodes left form the core.
+pub(super) fn contract(g: &Graph, core_degree: f64) -> Contracted {
+    let mut st = State::new(g, core_degree);
     st.greedy();
     Contracted {
+        core_start: st.core_start,
         rank: st.rank,
         up: st.up,
         down: st.down,
@@ -379,10 +384,14 @@ struct State {
     pos: Vec<u32>,
     /// Whether every arc has its reverse at the same cost.
     symmetric: bool,
+    /// Contraction stops once the remaining graph has more arcs per node.
+    core_degree: f64,
+    /// The rank of the first core node (the node count when there is no core).
+    core_start: u32,
 }
 
 impl State {
-    fn new(g: &Graph) -> State {
+    fn new(g: &Graph, core_degree: f64) -> State {
         let n = g.node_count();
         let mut rem = Remaining {
             out: vec![Vec::new(); n],
@@ -415,6 +424,9 @@ impl State {
         });
         State {
             symmetric,
+            core_degree,
+            #[allow(clippy::cast_possible_truncation)]
+            core_start: n as u32,
             rem,
             pool: Pool {
                 n,
@@ -492,6 +504,19 @@ impl State {
         }
     }
 
+    /// Leaves the `remaining` nodes uncontracted: they take the top ranks, and each
+    /// keeps all its remaining arcs as its `up` (out) and `down` (in) arcs.
+    fn make_core(&mut self, remaining: &[NodeId]) {
+        self.core_start = self.next_rank;
+        for &v in remaining {
+            let vi = v as usize;
+            self.rank[vi] = self.next_rank;
+            self.next_rank += 1;
+            self.up[vi] = std::mem::take(&mut self.rem.out[vi]);
+            self.down[vi] = std::mem::take(&mut self.rem.inn[vi]);
+        }
+    }
+
     /// Whether `v` ranks below each of its remaining neighbours by `key`.
     fn local_min<K: PartialOrd>(&self, v: NodeId, key: impl Fn(NodeId) -> K) -> bool {
         let k = key(v);
@@ -514,6 +539,18 @@ impl State {
         let mut remaining: Vec<NodeId> = (0..n as NodeId).collect();
         let mut candidates: Vec<NodeId> = remaining.clone();
         while !remaining.is_empty() {
+            if remaining.len() > 1 {
+                let arcs: usize = remaining
+                    .par_iter()
+                    .map(|&v| self.rem.out[v as usize].len())
+                    .sum();
+                #[allow(clippy::cast_precision_loss)]
+                let degree = arcs as f64 / remaining.len() as f64;
+                if degree > self.core_degree {
+                    self.make_core(&remaining);
+                    return;
+                }
+            }
             // Lazy updates: only the nodes that may be contracted now are re-estimated.
             let (rem, busy, pool) = (&self.rem, &self.busy, &self.pool);
             let fresh: Vec<f64> = candidates

@@ -33,9 +33,13 @@ use crate::limits::LimitClock;
 
 mod contract;
 
+/// The default core threshold of [`ContractionHierarchy::build`]: arcs per remaining
+/// node (see the module `contract`).
+pub const CORE_DEGREE: f64 = 40.0;
+
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
-const VERSION: u32 = 2;
+const VERSION: u32 = 3;
 
 /// A contraction hierarchy of one graph: node ranks and the upward and downward arc
 /// sets, each arc an original arc or a shortcut over a middle node.
@@ -55,6 +59,10 @@ pub struct ContractionHierarchy {
     /// Whether `up` and `down` are the same arcs (each arc has its reverse at equal
     /// cost): then a node's forward search space is its backward one.
     symmetric: bool,
+    /// The rank of the first core node: the nodes ranked from here on were left
+    /// uncontracted, and their `up` / `down` arcs are all their out- / in-arcs within
+    /// the core (the node count when every node was contracted).
+    core_start: u32,
 }
 
 /// Arcs in CSR form: the arcs of node `x` are `first[x]..first[x + 1]`.
@@ -173,38 +181,72 @@ impl Search {
     }
 
     /// The whole upward search space of `s` in `arcs`: every settled node with its
-    /// distance. `None` when the clock stopped it.
-    ///
-    /// Stall on demand: a node reached more cheaply through a higher node's arc into
-    /// it (`stall`, the opposite arc set) is not on any shortest up-down path, so it
-    /// is neither reported nor expanded.
+    /// distance ([`Search::climb`] with `cross_core`). `None` when the clock stopped
+    /// it.
     fn upward(
         &mut self,
         arcs: &Arcs,
         stall: &Arcs,
         s: NodeId,
+        core_start: NodeId,
+        cross_core: bool,
         clock: &LimitClock,
     ) -> Option<Vec<(NodeId, f64)>> {
-        self.start(s);
         let mut space = Vec::new();
+        self.climb(arcs, stall, s, core_start, cross_core, clock, |u, d| {
+            space.push((u, d));
+            true
+        })?;
+        Some(space)
+    }
+
+    /// The upward search from `s` in `arcs`, calling `visit(node, distance)` on each
+    /// settled node in order of distance until it returns `false`. Core nodes (ranked
+    /// `core_start` or higher) are visited; with `cross_core` the search goes on
+    /// through the core as a plain Dijkstra search, without it the core's nodes are
+    /// not expanded. `None` when the clock stopped it.
+    ///
+    /// Stall on demand: a node below the core reached more cheaply through a higher
+    /// node's arc into it (`stall`, the opposite arc set) is not on any shortest
+    /// up-down path, so it is neither visited nor expanded. (Inside the core the
+    /// search is Dijkstra's: a settled node's distance is final, nothing to stall.)
+    #[allow(clippy::too_many_arguments)]
+    fn climb(
+        &mut self,
+        arcs: &Arcs,
+        stall: &Arcs,
+        s: NodeId,
+        core_start: NodeId,
+        cross_core: bool,
+        clock: &LimitClock,
+        mut visit: impl FnMut(NodeId, f64) -> bool,
+    ) -> Option<()> {
+        self.start(s);
         let mut pops = 0u32;
         while let Some((d, u)) = self.pop() {
             pops = pops.wrapping_add(1);
             if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
                 return None;
             }
-            if stall
-                .range(u)
-                .any(|e| self.dist[stall.other[e] as usize] + stall.cost[e] < d)
+            let core = u >= core_start;
+            if !core
+                && stall
+                    .range(u)
+                    .any(|e| self.dist[stall.other[e] as usize] + stall.cost[e] < d)
             {
                 continue;
             }
-            space.push((u, d));
+            if !visit(u, d) {
+                break;
+            }
+            if core && !cross_core {
+                continue;
+            }
             for e in arcs.range(u) {
                 self.relax(arcs.other[e], d + arcs.cost[e], u, e as u32);
             }
         }
-        Some(space)
+        Some(())
     }
 }
 
@@ -219,7 +261,15 @@ impl ContractionHierarchy {
     /// `docs/hierarchy.md`). Meant to be done once and cached
     /// ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
-        let c = contract::contract(g);
+        ContractionHierarchy::build_with_core_degree(g, CORE_DEGREE)
+    }
+
+    /// [`ContractionHierarchy::build`] with another core threshold: contraction stops
+    /// once the remaining graph has more than `core_degree` arcs per node on average,
+    /// and those nodes stay as the core (`f64::INFINITY` contracts every node).
+    pub fn build_with_core_degree(g: &Graph, core_degree: f64) -> ContractionHierarchy {
+        let c = contract::contract(g, core_degree);
+        let core_start = c.core_start;
         let rank = c.rank;
         let node = inverse(&rank);
         // Stored by rank, ends and middles as ranks: every search climbs to the same
@@ -256,6 +306,7 @@ impl ContractionHierarchy {
             symmetric: up == down,
             up,
             down,
+            core_start,
         }
     }
 
@@ -271,6 +322,11 @@ impl ContractionHierarchy {
     /// Number of nodes.
     pub fn node_count(&self) -> usize {
         self.rank.len()
+    }
+
+    /// Number of nodes left uncontracted (the core), 0 when every node was contracted.
+    pub fn core_size(&self) -> usize {
+        self.node_count() - self.core_start as usize
     }
 
     /// Number of arcs, shortcuts included (upward plus downward).
@@ -292,7 +348,10 @@ impl ContractionHierarchy {
     /// `sources.len() × targets.len()`), and the meeting node of each pair
     /// ([`NO_NODE`] when unreachable), by the bucket algorithm: one backward upward
     /// search per target fills buckets, one forward upward search per source scans
-    /// them. `None` when `clock`'s time ran out.
+    /// them. With a core, the backward searches stop where they enter it and the
+    /// forward ones cross it by Dijkstra's algorithm: a shortest path climbs to the
+    /// core, crosses it, and descends from its last core node, which the target's
+    /// backward search reached. `None` when `clock`'s time ran out.
     pub fn many_to_many(
         &self,
         sources: &[NodeId],
@@ -308,50 +367,84 @@ impl ContractionHierarchy {
             .par_iter()
             .map_init(
                 || Search::new(n),
-                |s, &t| s.upward(&self.down, &self.up, t, clock),
+                |s, &t| s.upward(&self.down, &self.up, t, self.core_start, false, clock),
             )
             .collect::<Option<_>>()?;
         // On a symmetric hierarchy (an undirected graph's, as a rule) a node's forward
         // search space is its backward one: the closure needs t searches, not 2t.
-        let reuse = self.symmetric && sources == targets;
-        // Buckets: (node, target index, distance) sorted by node.
-        let mut buckets: Vec<(NodeId, u32, f64)> = spaces
-            .iter()
-            .enumerate()
-            .flat_map(|(j, sp)| sp.iter().map(move |&(x, d)| (x, j as u32, d)))
-            .collect();
+        // With a core the forward spaces hold the whole core, the backward ones only
+        // where they enter it.
+        let reuse = self.symmetric && sources == targets && self.core_size() == 0;
+        // Buckets: (target index, distance) grouped by node, the group of node x at
+        // `first[x]..first[x + 1]`.
+        let mut first = vec![0u32; n + 1];
+        for sp in &spaces {
+            for &(x, _) in sp {
+                first[x as usize + 1] += 1;
+            }
+        }
+        for x in 0..n {
+            first[x + 1] += first[x];
+        }
+        let mut buckets = vec![(0u32, 0.0f64); first[n] as usize];
+        let mut fill = first.clone();
+        for (j, sp) in spaces.iter().enumerate() {
+            for &(x, d) in sp {
+                let k = &mut fill[x as usize];
+                #[allow(clippy::cast_possible_truncation)]
+                {
+                    buckets[*k as usize] = (j as u32, d);
+                }
+                *k += 1;
+            }
+        }
+        drop(fill);
         let forward = if reuse { spaces } else { Vec::new() };
-        buckets.sort_unstable_by_key(|b| (b.0, b.1));
+        // Meets at `x`, reached at `d` from the source, with every target waiting there.
+        let scan = |x: NodeId, d: f64, cost: &mut [f64], meet: &mut [NodeId]| {
+            let x_ = x as usize;
+            for &(j, dj) in &buckets[first[x_] as usize..first[x_ + 1] as usize] {
+                let c = d + dj;
+                if c < cost[j as usize] {
+                    cost[j as usize] = c;
+                    meet[j as usize] = x;
+                }
+            }
+        };
         let rows: Vec<(Vec<f64>, Vec<NodeId>)> = sources
             .par_iter()
             .enumerate()
             .map_init(
                 || None,
                 |s, (i, &src)| {
-                    let owned;
-                    let space: &[(NodeId, f64)] = if reuse {
-                        &forward[i]
-                    } else {
-                        owned = s
-                            .get_or_insert_with(|| Search::new(n))
-                            .upward(&self.up, &self.down, src, clock)?;
-                        &owned
-                    };
                     let mut cost = vec![f64::INFINITY; nt];
                     let mut meet = vec![NO_NODE; nt];
-                    for &(x, d) in space {
-                        let lo = buckets.partition_point(|b| b.0 < x);
-                        for &(bx, j, dj) in &buckets[lo..] {
-                            if bx != x {
-                                break;
-                            }
-                            let c = d + dj;
-                            if c < cost[j as usize] {
-                                cost[j as usize] = c;
-                                meet[j as usize] = x;
-                            }
+                    if reuse {
+                        for &(x, d) in &forward[i] {
+                            scan(x, d, &mut cost, &mut meet);
                         }
+                        return Some((cost, meet));
                     }
+                    // Nodes are visited by distance: once every target is met at most
+                    // as dearly as the node at hand, no later meet can be cheaper (this
+                    // ends most searches through a core early).
+                    let mut visits = 0u32;
+                    s.get_or_insert_with(|| Search::new(n)).climb(
+                        &self.up,
+                        &self.down,
+                        src,
+                        self.core_start,
+                        true,
+                        clock,
+                        |x, d| {
+                            visits = visits.wrapping_add(1);
+                            if visits.is_multiple_of(64) && cost.iter().all(|&c| c <= d) {
+                                return false;
+                            }
+                            scan(x, d, &mut cost, &mut meet);
+                            true
+                        },
+                    )?;
                     Some((cost, meet))
                 },
             )
@@ -406,7 +499,7 @@ impl ContractionHierarchy {
         );
         let unlimited = LimitClock::unlimited();
         // Upward arcs s → … → x, listed from x back to s.
-        let _ = search.upward(&self.up, &self.down, s, &unlimited);
+        let _ = search.upward(&self.up, &self.down, s, self.core_start, true, &unlimited);
         let mut fwd = Vec::new();
         let mut u = x;
         while u != s {
@@ -416,7 +509,7 @@ impl ContractionHierarchy {
         }
         fwd.reverse();
         // Downward arcs x → … → t: the backward search from t reaches x.
-        let _ = search.upward(&self.down, &self.up, t, &unlimited);
+        let _ = search.upward(&self.down, &self.up, t, self.core_start, false, &unlimited);
         let mut bwd = Vec::new();
         let mut u = x;
         while u != t {
@@ -458,6 +551,7 @@ impl ContractionHierarchy {
         for x in [self.rank.len(), self.up.other.len(), self.down.other.len()] {
             b.extend_from_slice(&(x as u64).to_le_bytes());
         }
+        b.extend_from_slice(&self.core_start.to_le_bytes());
         for &r in &self.rank {
             b.extend_from_slice(&r.to_le_bytes());
         }
@@ -493,12 +587,15 @@ impl ContractionHierarchy {
         if r.u32() != Some(VERSION) {
             return Err(bad("unsupported version"));
         }
-        let header = (r.u64(), r.u64(), r.u64(), r.u64());
-        let (Some(fingerprint), Some(n), Some(mu), Some(md)) = header else {
+        let header = (r.u64(), r.u64(), r.u64(), r.u64(), r.u32());
+        let (Some(fingerprint), Some(n), Some(mu), Some(md), Some(core_start)) = header else {
             return Err(bad("truncated header"));
         };
         let size = |x: u64| usize::try_from(x).map_err(|_| bad("size out of range"));
         let (n, mu, md) = (size(n)?, size(mu)?, size(md)?);
+        if core_start as usize > n {
+            return Err(bad("the core starts beyond the last rank"));
+        }
         // The exact file size, before anything is allocated.
         let expected = [(n, 4), (n + 1, 16), (mu, 16), (md, 16)]
             .iter()
@@ -542,12 +639,13 @@ impl ContractionHierarchy {
             for x in 0..n as NodeId {
                 for e in a.range(x) {
                     let (o, c, md) = (a.other[e], a.cost[e], a.mid[e]);
-                    // Indices are ranks: an arc goes up, over a lower middle.
+                    // Indices are ranks: an arc goes up (or joins two core nodes),
+                    // over a lower middle that was contracted.
                     let ok = (o as usize) < n
-                        && o > x
+                        && (o > x || (x >= core_start && o >= core_start && o != x))
                         && c.is_finite()
                         && c >= 0.0
-                        && (md == NO_NODE || md < x);
+                        && (md == NO_NODE || (md < x && md < core_start));
                     if !ok {
                         return Err(bad(&format!("arc {e} of node {x} is invalid")));
                     }
@@ -564,6 +662,7 @@ impl ContractionHierarchy {
             symmetric: up == down,
             up,
             down,
+            core_start,
         })
     }
 
@@ -651,12 +750,28 @@ mod tests {
     #[test]
     fn hierarchy_closure_equals_dijkstra_on_a_grid() {
         let g = generate::grid(400, 3);
-        let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
-        // An undirected graph's hierarchy is symmetric (its queries are halved).
-        assert!(ch.symmetric);
+        // No core, cores of several sizes, and all of the graph as the core.
+        let mut cores = Vec::new();
+        for core_degree in [f64::INFINITY, 4.2, 3.9, 0.0] {
+            let ch = ContractionHierarchy::build_with_core_degree(&g, core_degree);
+            // An undirected graph's hierarchy is symmetric.
+            assert!(ch.symmetric);
+            cores.push(ch.core_size());
+            let bytes = ch.to_bytes();
+            let back = ContractionHierarchy::from_bytes(&bytes, Path::new("g.ch"));
+            assert_eq!(back.expect("its own bytes"), ch);
+            closure_equals_dijkstra(&g, ch);
+        }
+        assert_eq!(cores[0], 0);
+        assert!(cores[1] > 0 && cores[1] < cores[2], "{cores:?}");
+        assert_eq!(cores[3], 400);
+    }
+
+    fn closure_equals_dijkstra(g: &Graph, ch: ContractionHierarchy) {
+        let ch = std::sync::Arc::new(ch);
         let terminals: Vec<NodeId> = vec![0, 17, 133, 250, 399, 17];
         let clock = LimitClock::unlimited();
-        let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+        let d = Closure::with_dijkstra(g, &terminals, &clock).expect("no limit");
         let h = Closure::with_hierarchy(&ch, &terminals, &clock).expect("no limit");
         for i in 0..terminals.len() {
             for j in 0..terminals.len() {
@@ -692,14 +807,21 @@ mod tests {
 
     proptest! {
         /// Every closure entry on the hierarchy equals Dijkstra's, and every leg is a
-        /// real walk of that cost.
+        /// real walk of that cost, with or without a core of any size.
         #[test]
-        fn hierarchy_closure_equals_dijkstra(g in random_graph(), picks in proptest::collection::vec(0usize..1000, 2..8)) {
+        fn hierarchy_closure_equals_dijkstra(
+            g in random_graph(),
+            picks in proptest::collection::vec(0usize..1000, 2..8),
+            core_degree in prop_oneof![Just(f64::INFINITY), 0.0f64..5.0],
+        ) {
             let n = g.node_count();
             let terminals: Vec<NodeId> = picks.iter().map(|&p| (p % n) as NodeId).collect();
             let clock = LimitClock::unlimited();
             let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
-            let ch = std::sync::Arc::new(ContractionHierarchy::build(&g));
+            let ch = ContractionHierarchy::build_with_core_degree(&g, core_degree);
+            let bytes = ch.to_bytes();
+            prop_assert_eq!(&ContractionHierarchy::from_bytes(&bytes, Path::new("g.ch")).expect("its own bytes"), &ch);
+            let ch = std::sync::Arc::new(ch);
             let h = Closure::with_hierarchy(&ch, &terminals, &clock).expect("no limit");
             for i in 0..terminals.len() {
                 for j in 0..terminals.len() {
