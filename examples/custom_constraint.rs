@@ -171,6 +171,7 @@ copath::inventory::submit! {
         "node `node` is served by time `by` (time = cost walked)",
         Deadline::from_json,
     )
+    .with_node_fields(&["node"])
 }
 
 fn main() -> anyhow::Result<()> {

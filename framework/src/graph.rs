@@ -7,6 +7,7 @@ use petgraph::csr::Csr;
 
 use crate::error::{Error, Result};
 use crate::hierarchy::ContractionHierarchy;
+use crate::noderef::Lookup;
 use crate::spatial::SpatialIndex;
 
 /// A node of a [`Graph`]: an index in `0..node_count`.
@@ -40,6 +41,12 @@ pub struct Graph {
     /// Whether the OSM ids are the graph's own node ids (read straight from an
     /// extract): a bare integer node reference is then an OSM id.
     osm_native: bool,
+    /// The node ids of the CSV edge list the graph was read from (any strings): the
+    /// graph's own node ids, which a bare node reference names ([`Graph::csv_id`]).
+    csv_ids: Option<Arc<[String]>>,
+    /// Hash maps from OSM ids, CSV ids and names to nodes, each built on its first
+    /// lookup ([`crate::noderef`]).
+    lookup: Lookup,
     /// A contraction hierarchy of exactly this graph, when one was attached: the
     /// closure then uses it ([`Graph::attach_hierarchy`]).
     hierarchy: OnceLock<Arc<ContractionHierarchy>>,
@@ -146,6 +153,8 @@ impl Graph {
             names,
             osm_ids: None,
             osm_native: false,
+            csv_ids: None,
+            lookup: Lookup::default(),
             hierarchy: OnceLock::new(),
             spatial: OnceLock::new(),
             shapes: None,
@@ -241,6 +250,40 @@ impl Graph {
     /// an extract included (its ids are `0..n`, its OSM ids addressed as `osm:ID`).
     pub fn has_native_osm_ids(&self) -> bool {
         self.osm_native
+    }
+
+    /// The node with OpenStreetMap id `id` (the first, should two share it).
+    ///
+    /// # Complexity
+    /// O(1), after an O(n) hash map built on the first lookup and kept with the graph.
+    pub fn node_with_osm_id(&self, id: i64) -> Option<NodeId> {
+        self.lookup.osm(self, id)
+    }
+
+    /// The CSV id of node `u`, for a graph read from a CSV edge list: the graph's own
+    /// node id, which a bare node reference names (`--start depot`, `"start": 100`;
+    /// [`crate::noderef`]). `None` for every other graph, a JSON graph converted from
+    /// a CSV included.
+    pub fn csv_id(&self, u: NodeId) -> Option<&str> {
+        self.csv_ids.as_deref()?.get(u as usize).map(String::as_str)
+    }
+
+    /// Whether the nodes carry CSV ids ([`Graph::csv_id`]).
+    pub fn has_csv_ids(&self) -> bool {
+        self.csv_ids.is_some()
+    }
+
+    /// The node whose CSV id is `id`.
+    ///
+    /// # Complexity
+    /// O(1) on average, after an O(n) hash map built on the first lookup.
+    pub fn node_with_csv_id(&self, id: &str) -> Option<NodeId> {
+        self.lookup.csv(self, id)
+    }
+
+    /// The lookup maps, for [`crate::noderef`].
+    pub(crate) fn lookup(&self) -> &Lookup {
+        &self.lookup
     }
 
     /// Whether some arcs carry shape points ([`Graph::arc_geometry`]).
@@ -390,6 +433,8 @@ impl Graph {
         g.names.clone_from(&self.names);
         g.osm_ids.clone_from(&self.osm_ids);
         g.osm_native = self.osm_native;
+        g.csv_ids.clone_from(&self.csv_ids);
+        g.lookup = self.lookup.clone();
         g.shapes_like(self, true)
     }
 
@@ -448,6 +493,7 @@ pub struct GraphBuilder {
     names: Option<Vec<Option<String>>>,
     osm_ids: Option<Vec<i64>>,
     osm_native: bool,
+    csv_ids: Option<Vec<String>>,
     /// The cheapest shaped arc per (tail, head): its cost and shape.
     shapes: std::collections::HashMap<(NodeId, NodeId), (f64, ArcShape)>,
 }
@@ -463,6 +509,7 @@ impl GraphBuilder {
             names: None,
             osm_ids: None,
             osm_native: false,
+            csv_ids: None,
             shapes: std::collections::HashMap::new(),
         }
     }
@@ -582,6 +629,16 @@ impl GraphBuilder {
         self.osm_native = true;
     }
 
+    /// Sets the CSV id of node `u` ([`Graph::csv_id`]); a graph with CSV ids has one
+    /// for every node (empty where none was set).
+    pub fn set_csv_id(&mut self, u: usize, id: String) {
+        let n = self.n;
+        let ids = self.csv_ids.get_or_insert_with(|| vec![String::new(); n]);
+        if let Some(slot) = ids.get_mut(u) {
+            *slot = id;
+        }
+    }
+
     /// Sets the name of node `u`.
     pub fn set_name(&mut self, u: usize, name: String) {
         let n = self.n;
@@ -591,7 +648,7 @@ impl GraphBuilder {
         }
     }
 
-    /// Builds the graph with `like`'s direction, coordinates, names and OSM ids (for a
+    /// Builds the graph with `like`'s direction, coordinates, names, OSM and CSV ids (for a
     /// copy of `like` with other arcs, pushed arc by arc).
     pub(crate) fn build_like(self, like: &Graph) -> Graph {
         let mut g = self.build();
@@ -600,6 +657,9 @@ impl GraphBuilder {
         g.names.clone_from(&like.names);
         g.osm_ids.clone_from(&like.osm_ids);
         g.osm_native = like.osm_native;
+        g.csv_ids.clone_from(&like.csv_ids);
+        // The same nodes under the same ids: the maps are shared.
+        g.lookup = like.lookup.clone();
         g.shapes_like(like, false)
     }
 
@@ -645,6 +705,8 @@ impl GraphBuilder {
             names: self.names,
             osm_native: self.osm_native && self.osm_ids.is_some(),
             osm_ids: self.osm_ids,
+            csv_ids: self.csv_ids.map(Arc::from),
+            lookup: Lookup::default(),
             hierarchy: OnceLock::new(),
             spatial: OnceLock::new(),
             shapes: None,

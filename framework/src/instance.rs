@@ -467,7 +467,7 @@ impl Instance {
         let mut constraints = Vec::with_capacity(raw.constraints.len());
         for (i, c) in raw.constraints.iter().enumerate() {
             let built = registry
-                .build_constraint(c)
+                .build_constraint_on(c, &graph)
                 .map_err(|e| e.under_field(&format!("constraints[{i}]")).in_file(path))?;
             constraints.push(built);
         }
@@ -476,12 +476,9 @@ impl Instance {
             .clone()
             .unwrap_or_else(|| path.display().to_string());
         let node = |r: &JsonNodeRef, field: &str| -> Result<u64> {
-            match r {
-                JsonNodeRef::Id(id) => Ok(*id),
-                JsonNodeRef::Ref(s) => crate::noderef::resolve(&graph, s, field)
-                    .map(u64::from)
-                    .map_err(|e| e.in_file(path)),
-            }
+            r.resolve(&graph, field)
+                .map(u64::from)
+                .map_err(|e| e.in_file(path))
         };
         let start = node(&raw.start, "start")?;
         let dest = node(&raw.dest, "dest")?;
@@ -508,9 +505,10 @@ impl Instance {
             profile: None,
             metric: None,
             simplify: None,
-            start: u64::from(self.start).into(),
-            dest: u64::from(self.dest).into(),
-            mandatory: self.direct.iter().map(|&m| u64::from(m).into()).collect(),
+            // The graph goes inline, in the JSON format: its ids are the node ids.
+            start: self.start.into(),
+            dest: self.dest.into(),
+            mandatory: self.direct.iter().map(|&m| m.into()).collect(),
             constraints: self.constraints.iter().map(|c| c.to_json()).collect(),
         };
         serde_json::to_value(raw).unwrap_or(serde_json::Value::Null)

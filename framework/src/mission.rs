@@ -51,6 +51,7 @@ use crate::error::{Error, Result};
 use crate::graph::{Graph, GraphBuilder, NodeId};
 use crate::instance::Instance;
 use crate::limits::Limits;
+use crate::noderef;
 use crate::problem::Problem;
 use crate::report::{SolveReport, Status};
 use crate::solve::{Warm, solve_warm};
@@ -150,7 +151,7 @@ impl Event {
                 ),
             ));
         }
-        let node = |v: &Value, field: &str| node_ref(graph, v, field);
+        let node = |v: &Value, field: &str| noderef::resolve_json(graph, v, field);
         let nodes = |field: &str, required: bool| -> Result<Vec<NodeId>> {
             match obj.get(field) {
                 None if required => Err(Error::invalid(field, "missing")),
@@ -271,6 +272,15 @@ impl Event {
                 let mut fields = obj.clone();
                 fields.remove("type");
                 fields.remove("nodes");
+                // The constraints read node ids: the references in their fields
+                // (`windows[0].node`) are resolved here, as the `nodes` are.
+                let paths = add_node_fields(&fields);
+                let mut v = Value::Object(fields);
+                noderef::resolve_node_fields(graph, &mut v, &paths)?;
+                let fields = match v {
+                    Value::Object(o) => o,
+                    _ => serde_json::Map::new(),
+                };
                 Event::Add { nodes, fields }
             }
             "remove" => Event::Remove(nodes("nodes", true)?),
@@ -300,36 +310,63 @@ impl Event {
 }
 
 impl Event {
-    /// The event as JSON with node ids (the form [`Event::from_json`] reads back).
-    pub fn to_json(&self) -> Value {
+    /// The event as JSON, its nodes named by their [`noderef::reference`] on `graph`
+    /// (the graph's own ids: node ids, OSM ids on a graph read from an `.osm.pbf`,
+    /// CSV ids on a CSV graph), the form [`Event::from_json`] reads back on `graph`.
+    pub fn to_json(&self, graph: &Graph) -> Value {
         use serde_json::json;
-        let pairs =
-            |e: &[(NodeId, NodeId)]| e.iter().map(|&(a, b)| json!([a, b])).collect::<Vec<_>>();
+        let r = |u: &NodeId| noderef::reference(graph, *u);
+        let rs = |us: &[NodeId]| us.iter().map(r).collect::<Vec<_>>();
+        let pairs = |e: &[(NodeId, NodeId)]| {
+            e.iter()
+                .map(|(a, b)| json!([r(a), r(b)]))
+                .collect::<Vec<_>>()
+        };
         match self {
-            Event::Advance(Advance::To(x)) => json!({"type": "advance", "to": x}),
+            Event::Advance(Advance::To(x)) => json!({"type": "advance", "to": r(x)}),
             Event::Advance(Advance::Walk { walk, served_at }) => match served_at {
-                Some(at) => json!({"type": "advance", "walk": walk, "served_at": at}),
-                None => json!({"type": "advance", "walk": walk}),
+                Some(at) => json!({"type": "advance", "walk": rs(walk), "served_at": at}),
+                None => json!({"type": "advance", "walk": rs(walk)}),
             },
             Event::Block { edges, nodes } => {
-                json!({"type": "block", "edges": pairs(edges), "nodes": nodes})
+                json!({"type": "block", "edges": pairs(edges), "nodes": rs(nodes)})
             }
             Event::Unblock { edges, nodes } => {
-                json!({"type": "unblock", "edges": pairs(edges), "nodes": nodes})
+                json!({"type": "unblock", "edges": pairs(edges), "nodes": rs(nodes)})
             }
             Event::Cost(edges) => {
-                json!({"type": "cost", "edges": edges.iter().map(|&(a, b, c)| json!({"from": a, "to": b, "cost": c})).collect::<Vec<_>>()})
+                json!({"type": "cost", "edges": edges.iter().map(|(a, b, c)| json!({"from": r(a), "to": r(b), "cost": c})).collect::<Vec<_>>()})
             }
             Event::Add { nodes, fields } => {
-                let mut o = fields.clone();
-                o.insert("type".into(), json!("add"));
-                o.insert("nodes".into(), json!(nodes));
-                Value::Object(o)
+                let mut o = Value::Object(fields.clone());
+                noderef::reference_node_fields(graph, &mut o, &add_node_fields(fields));
+                o["type"] = json!("add");
+                o["nodes"] = json!(rs(nodes));
+                o
             }
-            Event::Remove(nodes) => json!({"type": "remove", "nodes": nodes}),
+            Event::Remove(nodes) => json!({"type": "remove", "nodes": rs(nodes)}),
             Event::Budget(max) => json!({"type": "budget", "max": max}),
         }
     }
+}
+
+/// The node fields ([`noderef::NodeFields`]) of an `add` event's other fields: those
+/// that the registered constraint types declare under the same keys (`windows[].node`
+/// for `windows`, `demands[].node` for `demands`), each path once.
+fn add_node_fields(fields: &serde_json::Map<String, Value>) -> Vec<&'static str> {
+    let mut paths: Vec<&'static str> = Vec::new();
+    let Ok(registry) = crate::Registry::global() else {
+        return paths;
+    };
+    for reg in registry.constraints() {
+        for &p in reg.node_fields {
+            let key = p.split(['.', '[']).next().unwrap_or(p);
+            if fields.contains_key(key) && !paths.contains(&p) {
+                paths.push(p);
+            }
+        }
+    }
+    paths
 }
 
 fn list<'a>(v: &'a Value, field: &str) -> Result<&'a Vec<Value>> {
@@ -337,14 +374,6 @@ fn list<'a>(v: &'a Value, field: &str) -> Result<&'a Vec<Value>> {
         .ok_or_else(|| Error::invalid(field, "must be a list"))
 }
 
-/// A node named in an event: an id (number or string), or a node reference.
-fn node_ref(graph: &Graph, v: &Value, field: &str) -> Result<NodeId> {
-    match v {
-        Value::Number(n) => crate::noderef::resolve(graph, &n.to_string(), field),
-        Value::String(s) => crate::noderef::resolve(graph, s, field),
-        _ => Err(Error::invalid(field, "must be a node id or reference")),
-    }
-}
 
 /// A terminal's full shortest-path tree on the mission's current graph.
 #[derive(Debug, Clone)]

@@ -15,6 +15,8 @@ use std::sync::OnceLock;
 
 use crate::constraint::Constraint;
 use crate::error::{Error, Result};
+use crate::graph::Graph;
+use crate::noderef::NodeFields;
 use crate::options::{OptionSpec, PluginOptions};
 use crate::strategy::{SearchStrategy, UpperBoundProvider};
 
@@ -25,8 +27,15 @@ pub struct ConstraintRegistration {
     pub name: &'static str,
     /// One-line description.
     pub about: &'static str,
-    /// Builds the constraint from its JSON object (`type` field included).
+    /// Builds the constraint from its JSON object (`type` field included), whose
+    /// node fields hold node ids `0..n`.
     pub build: fn(&serde_json::Value) -> Result<Box<dyn Constraint>>,
+    /// Where the object names nodes ([`NodeFields`] paths such as `nodes[]` or
+    /// `windows[].node`): [`Registry::build_constraint_on`] resolves the node
+    /// references there on the instance's graph before `build` runs, so a constraint
+    /// takes every form a `start` takes (`"osm:123"`, `"name:Depot"`, a CSV id, an OSM
+    /// id on a graph read from an `.osm.pbf`).
+    pub node_fields: NodeFields,
 }
 
 /// Registration of an upper-bound provider.
@@ -62,7 +71,19 @@ impl ConstraintRegistration {
         about: &'static str,
         build: fn(&serde_json::Value) -> Result<Box<dyn Constraint>>,
     ) -> Self {
-        Self { name, about, build }
+        Self {
+            name,
+            about,
+            build,
+            node_fields: &[],
+        }
+    }
+
+    /// The same registration, naming nodes at `paths` ([`NodeFields`]).
+    #[must_use]
+    pub const fn with_node_fields(mut self, paths: NodeFields) -> Self {
+        self.node_fields = paths;
+        self
     }
 }
 
@@ -216,24 +237,52 @@ impl Registry {
     }
 
     /// Builds a constraint from its JSON object, dispatching on its `type` field.
+    /// Its node fields hold node ids `0..n`; [`Registry::build_constraint_on`] takes
+    /// node references.
     ///
     /// # Errors
     /// [`Error::UnknownConstraint`] for an unregistered type, or the plugin's own error.
     pub fn build_constraint(&self, value: &serde_json::Value) -> Result<Box<dyn Constraint>> {
+        (self.constraint_of(value)?.build)(value)
+    }
+
+    /// Builds a constraint of an instance on `graph` from its JSON object: the node
+    /// references in its node fields ([`ConstraintRegistration::node_fields`]) are
+    /// resolved on `graph` first ([`crate::noderef::resolve_json`]: a number is the
+    /// graph's own id, a string any node reference).
+    ///
+    /// # Errors
+    /// As [`Registry::build_constraint`]; [`Error::Invalid`] naming the field of an
+    /// unknown or malformed node reference (`windows[2].node`).
+    pub fn build_constraint_on(
+        &self,
+        value: &serde_json::Value,
+        graph: &Graph,
+    ) -> Result<Box<dyn Constraint>> {
+        let reg = self.constraint_of(value)?;
+        if reg.node_fields.is_empty() {
+            return (reg.build)(value);
+        }
+        let mut resolved = value.clone();
+        crate::noderef::resolve_node_fields(graph, &mut resolved, reg.node_fields)?;
+        (reg.build)(&resolved)
+    }
+
+    /// The registration of the constraint type `value` names.
+    fn constraint_of(&self, value: &serde_json::Value) -> Result<&'static ConstraintRegistration> {
         let Some(kind) = value.get("type").and_then(|t| t.as_str()) else {
             return Err(Error::invalid(
                 "type",
                 "every constraint needs a string field `type`",
             ));
         };
-        let reg = self
-            .constraints
+        self.constraints
             .get(kind)
+            .copied()
             .ok_or_else(|| Error::UnknownConstraint {
                 name: kind.to_string(),
                 known: known(&self.constraints),
-            })?;
-        (reg.build)(value)
+            })
     }
 
     /// The registration of a strategy.

@@ -325,4 +325,5 @@ copath_framework::inventory::submit! {
         "serving a node adds its load (pickup > 0, delivery < 0); the load stays within [0, capacity]",
         Capacity::from_json,
     )
+    .with_node_fields(&["demands[].node"])
 }

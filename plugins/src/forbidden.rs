@@ -181,6 +181,7 @@ copath_framework::inventory::submit! {
         "the path never passes through the listed nodes",
         ForbiddenNodes::from_json,
     )
+    .with_node_fields(&["nodes[]"])
 }
 copath_framework::inventory::submit! {
     ConstraintRegistration::new(
@@ -188,4 +189,5 @@ copath_framework::inventory::submit! {
         "the path never uses the listed edges ([from, to] pairs; both ways when undirected)",
         ForbiddenEdges::from_json,
     )
+    .with_node_fields(&["edges[][]"])
 }

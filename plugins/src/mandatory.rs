@@ -84,4 +84,5 @@ copath_framework::inventory::submit! {
         "the path passes through every listed node, in any order",
         MandatoryNodes::from_json,
     )
+    .with_node_fields(&["nodes[]"])
 }

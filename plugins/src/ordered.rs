@@ -123,4 +123,5 @@ copath_framework::inventory::submit! {
         "the listed nodes are served in this order (others may come in between)",
         Ordered::from_json,
     )
+    .with_node_fields(&["nodes[]"])
 }

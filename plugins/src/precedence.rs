@@ -131,4 +131,5 @@ copath_framework::inventory::submit! {
         "pairs [a, b]: a is served before b (both mandatory)",
         Precedence::from_json,
     )
+    .with_node_fields(&["pairs[][]"])
 }

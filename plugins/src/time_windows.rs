@@ -439,4 +439,5 @@ copath_framework::inventory::submit! {
         "service at each listed node begins within [open, close] (time runs with cost; waiting is free)",
         TimeWindows::from_json,
     )
+    .with_node_fields(&["windows[].node"])
 }

@@ -162,7 +162,8 @@ fn restore_one(graphs: &Graphs, request: &str, batches: &[String]) -> Result<Liv
     })
 }
 
-/// A batch as stored: the resolved events as a JSON list.
-pub fn batch_json(batch: &[Event]) -> String {
-    Value::Array(batch.iter().map(Event::to_json).collect()).to_string()
+/// A batch as stored: the resolved events as a JSON list, their nodes named by the
+/// graph's own ids (so that they read back on `graph` as they were).
+pub fn batch_json(graph: &copath::Graph, batch: &[Event]) -> String {
+    Value::Array(batch.iter().map(|e| e.to_json(graph)).collect()).to_string()
 }

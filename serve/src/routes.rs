@@ -308,7 +308,10 @@ async fn mission_events(
                 a
             })?;
             let seq = mission.log().len() - 1;
-            let text = batch_json(mission.log().last().map_or(&[], Vec::as_slice));
+            let text = batch_json(
+                mission.graph(),
+                mission.log().last().map_or(&[], Vec::as_slice),
+            );
             // Written before the answer: an acknowledged batch is on disk.
             if let Err(e) = lock(&job_app.store).append(&id, seq, &text) {
                 *mission = before;
@@ -340,10 +343,11 @@ async fn get_mission(State(app): St, Path(id): Path<String>) -> Result<Response,
             } else {
                 replan(mission, solver, &job_app, cancel)
             };
+            let g = mission.graph();
             let log: Vec<Value> = mission
                 .log()
                 .iter()
-                .map(|b| Value::Array(b.iter().map(|e| e.to_json()).collect()))
+                .map(|b| Value::Array(b.iter().map(|e| e.to_json(g)).collect()))
                 .collect();
             json!({
                 "id": id,

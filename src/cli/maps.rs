@@ -59,10 +59,13 @@ pub fn instance_from_flags(
         .map(|r| noderef::resolve(&g, r, "--mandatory"))
         .collect::<Result<Vec<NodeId>, Error>>()?;
     let file = std::fs::canonicalize(graph).unwrap_or_else(|_| graph.to_path_buf());
+    // The nodes as the graph's own ids, which the instance JSON reads back as these.
+    let r = |u: NodeId| noderef::reference(&g, u);
+    let m: Vec<Value> = m.into_iter().map(r).collect();
     let mut text = json!({
         "graph_file": file,
-        "start": s,
-        "dest": d,
+        "start": r(s),
+        "dest": r(d),
         "constraints": if m.is_empty() { json!([]) } else { json!([{"type": "mandatory", "nodes": m}]) },
     });
     if simplify {

@@ -11,9 +11,16 @@
 //!   reverse arc (a negative `cost` likewise means no forward arc).
 //!
 //! An optional node file (`NAME.nodes.csv` beside `NAME.csv`) has `id` and either
-//! `x`, `y` or `lon`, `lat`, and optionally `name`. Node ids follow the order of the
-//! node file, then of first appearance in the edge file; each node's CSV id becomes
-//! its name when the node file gives none. Every error names the file and line.
+//! `x`, `y` or `lon`, `lat`, and optionally `name`. Every error names the file and
+//! line.
+//!
+//! The CSV ids are the graph's own node ids ([`Graph::csv_id`]): a bare node
+//! reference on the command line, in an instance (`"start": "depot"`, `"start": 100`
+//! for the id `100`) or in a constraint names a node by its CSV id
+//! ([`crate::noderef`]), and reports list the CSV id of each path node (`ids`).
+//! Internally nodes are numbered `0..n` in the order of the node file, then of first
+//! appearance in the edge file. Each node's CSV id is also its name when the node file
+//! gives none, so `name:depot` names it too.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -228,7 +235,8 @@ pub fn parse(edges: &str, edges_path: &Path, nodes: Option<(&str, &Path)>) -> Re
         b.set_coords(u, *x, *y);
     }
     for (u, (id, name)) in ids.into_iter().zip(names).enumerate() {
-        b.set_name(u, name.unwrap_or(id));
+        b.set_name(u, name.unwrap_or_else(|| id.clone()));
+        b.set_csv_id(u, id);
     }
     Ok(b.build())
 }
@@ -248,6 +256,8 @@ mod tests {
         assert!(g.is_directed());
         assert_eq!(g.node_count(), 3);
         assert_eq!(g.name(0), Some("a"));
+        assert_eq!(g.csv_id(2), Some("c"));
+        assert_eq!(g.node_with_csv_id("b"), Some(1));
         assert_eq!(g.arc_cost(0, 1), Some(2.5));
         assert_eq!(g.arc_cost(1, 0), None);
         assert_eq!(g.arc_cost(2, 1), Some(3.0));
@@ -264,6 +274,8 @@ mod tests {
         assert_eq!(g.arc_cost(1, 0), Some(120.0));
         assert_eq!(g.name(0), Some("Kauppatori"));
         assert_eq!(g.name(1), Some("r"));
+        // The CSV id stays the node's id when the node file names it.
+        assert_eq!(g.csv_id(0), Some("k"));
         assert_eq!(g.coords().unwrap()[0], [24.95, 60.17]);
     }
 

@@ -151,29 +151,44 @@ object_only!(
     "an instance object {\"graph\" or \"graph_file\", \"start\", \"dest\", ...}"
 );
 
-/// A node named in an instance's `start`, `dest` or `mandatory`: a JSON number is the
-/// node id `0..n` (on every graph, as in constraint objects); a JSON string is a node
-/// reference resolved on the graph as the command line resolves it
-/// ([`crate::noderef`]): `"osm:123"`, `"name:Depot"`, `"@60.17,24.94"`, or a bare
-/// id (`"292727220"`: the OSM id on a graph read straight from an `.osm.pbf`).
+/// A node named in an instance's `start`, `dest` or `mandatory` (and, as a
+/// `serde_json::Value`, in a constraint's node fields): a JSON number is the graph's
+/// own node id — the JSON `id` `0..n`, the OSM id on a graph read straight from an
+/// `.osm.pbf`, the CSV id on a CSV edge list; a JSON string is a node reference
+/// resolved as the command line resolves it ([`crate::noderef`]): `"osm:123"`,
+/// `"name:Depot"`, `"@60.17,24.94"`, or a bare id (`"292727220"`, `"depot"`). Both go
+/// through one rule, [`crate::noderef::resolve_json`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum JsonNodeRef {
-    /// A node id in `0..n`.
-    Id(u64),
+    /// A JSON number: the graph's own node id.
+    Id(i64),
     /// A node reference.
     Ref(String),
 }
 
-impl From<u64> for JsonNodeRef {
-    fn from(id: u64) -> JsonNodeRef {
-        JsonNodeRef::Id(id)
+impl From<NodeId> for JsonNodeRef {
+    fn from(id: NodeId) -> JsonNodeRef {
+        JsonNodeRef::Id(i64::from(id))
+    }
+}
+
+impl JsonNodeRef {
+    /// The node this names on `g`; `field` names it in errors.
+    ///
+    /// # Errors
+    /// As [`crate::noderef::resolve`].
+    pub fn resolve(&self, g: &Graph, field: &str) -> Result<NodeId> {
+        match self {
+            JsonNodeRef::Id(id) => crate::noderef::resolve_json(g, &(*id).into(), field),
+            JsonNodeRef::Ref(r) => crate::noderef::resolve(g, r, field),
+        }
     }
 }
 
 impl Serialize for JsonNodeRef {
     fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         match self {
-            JsonNodeRef::Id(id) => s.serialize_u64(*id),
+            JsonNodeRef::Id(id) => s.serialize_i64(*id),
             JsonNodeRef::Ref(r) => s.serialize_str(r),
         }
     }
@@ -185,9 +200,14 @@ impl<'de> Deserialize<'de> for JsonNodeRef {
         impl Visitor<'_> for RefVisitor {
             type Value = JsonNodeRef;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a node id (a number >= 0) or a node reference string")
+                f.write_str("a node id (an integer) or a node reference string")
             }
-            fn visit_u64<E>(self, v: u64) -> std::result::Result<JsonNodeRef, E> {
+            fn visit_u64<E: de::Error>(self, v: u64) -> std::result::Result<JsonNodeRef, E> {
+                i64::try_from(v)
+                    .map(JsonNodeRef::Id)
+                    .map_err(|_| E::custom(format_args!("node id {v} is too large")))
+            }
+            fn visit_i64<E>(self, v: i64) -> std::result::Result<JsonNodeRef, E> {
                 Ok(JsonNodeRef::Id(v))
             }
             fn visit_str<E>(self, v: &str) -> std::result::Result<JsonNodeRef, E> {
