@@ -305,6 +305,7 @@ impl RunRecord {
                 wall_ms: 0.0,
                 names: None,
                 osm_ids: None,
+                ids: None,
                 stats: Stats::default(),
             })),
             None if self.status == "skipped" => {

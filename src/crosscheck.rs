@@ -441,6 +441,7 @@ mod tests {
             wall_ms: 0.0,
             names: None,
             osm_ids: None,
+            ids: None,
             stats: Stats::default(),
         }))
     }

@@ -62,7 +62,9 @@ pub struct Stats {
 ///
 /// `cost`, `lower_bound` and `gap` are `null` when unknown; `order` and `path` are
 /// `null` when there is no solution. `gap` is `(cost − lower_bound) / cost` (0 when
-/// both are 0). `names` and `osm_ids` appear only when the graph has them.
+/// both are 0). `order` and `path` hold node ids `0..n`; `names`, `osm_ids` and `ids`
+/// (the CSV ids of a CSV graph) say which nodes those are and appear only when the
+/// graph has them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolveReport {
     /// The version of this layout ([`SolveReport::SCHEMA`]): it changes when a field
@@ -103,6 +105,10 @@ pub struct SolveReport {
     /// The OpenStreetMap id of each node of `path`, in order, for imported maps.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub osm_ids: Option<Vec<Option<i64>>>,
+    /// The CSV id of each node of `path`, in order, for a graph read from a CSV edge
+    /// list (its own node ids, as the instance and the command line name them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ids: Option<Vec<String>>,
     /// Work statistics.
     pub stats: Stats,
 }
@@ -153,9 +159,18 @@ impl SolveReport {
     pub fn to_text(&self) -> String {
         use std::fmt::Write as _;
         let num = |x: Option<f64>| x.map_or_else(|| "-".to_string(), round_cost);
-        let node = |u: NodeId| match self.names.as_ref().and_then(|n| n.get(&u)) {
-            Some(name) => format!("{u} ({name})"),
-            None => u.to_string(),
+        // The CSV id of each path node, by node id.
+        let ids: BTreeMap<NodeId, &str> = match (&self.path, &self.ids) {
+            (Some(p), Some(ids)) => p.iter().copied().zip(ids.iter().map(String::as_str)).collect(),
+            _ => BTreeMap::new(),
+        };
+        let node = |u: NodeId| {
+            let name = self.names.as_ref().and_then(|n| n.get(&u)).map(String::as_str);
+            match (ids.get(&u).copied(), name) {
+                (Some(id), Some(name)) if id != name => format!("{u} ({id}: {name})"),
+                (Some(label), _) | (None, Some(label)) => format!("{u} ({label})"),
+                (None, None) => u.to_string(),
+            }
         };
         let list = |v: &Option<Vec<NodeId>>| {
             v.as_ref().map_or_else(
@@ -285,6 +300,7 @@ mod tests {
             wall_ms: 0.4,
             names: None,
             osm_ids: None,
+            ids: None,
             stats: Stats {
                 nodes: 1423,
                 closure_ms: 0.02,
@@ -319,6 +335,7 @@ mod tests {
         // Absent unless the graph has them.
         assert!(!keys.contains(&"names".to_string()));
         assert!(!keys.contains(&"osm_ids".to_string()));
+        assert!(!keys.contains(&"ids".to_string()));
         let stats: Vec<_> = v["stats"].as_object().unwrap().keys().cloned().collect();
         assert_eq!(stats, ["closure_ms", "nodes", "search_ms", "upper_bound"]);
         let back: SolveReport = serde_json::from_value(v).unwrap();
@@ -360,6 +377,11 @@ mod tests {
             "{t}"
         );
         assert!(t.contains("path         0 1 3 (school) 2 1 4"), "{t}");
+        // A CSV graph: the CSV ids, and the name where it differs.
+        r.ids = Some(["a", "b", "s", "c", "b", "e"].map(String::from).to_vec());
+        let t = r.to_text();
+        assert!(t.contains("path         0 (a) 1 (b) 3 (s: school) 2 (c) 1 (b) 4 (e)"), "{t}");
+        assert!(t.contains("order        3 (s: school) 1 (b)"), "{t}");
         r.path = None;
         assert_eq!(r.served_at(), None);
     }

@@ -352,6 +352,11 @@ pub fn solve_warm(
         .as_ref()
         .filter(|_| graph.has_osm_ids())
         .map(|p| p.iter().map(|&u| graph.osm_id(u)).collect());
+    let ids = path.as_ref().filter(|_| graph.has_csv_ids()).map(|p| {
+        p.iter()
+            .map(|&u| graph.csv_id(u).unwrap_or_default().to_string())
+            .collect()
+    });
     Ok(SolveReport {
         schema: SolveReport::SCHEMA,
         instance: problem.name().to_string(),
@@ -368,6 +373,7 @@ pub fn solve_warm(
         wall_ms: started.elapsed().as_secs_f64() * 1e3,
         names,
         osm_ids,
+        ids,
         stats: Stats {
             nodes: outcome.nodes,
             closure_ms,
@@ -402,6 +408,7 @@ pub(crate) fn closure_timed_out(
         wall_ms: t0.elapsed().as_secs_f64() * 1e3,
         names: None,
         osm_ids: None,
+        ids: None,
         stats: Stats {
             nodes: 0,
             closure_ms: t0.elapsed().as_secs_f64() * 1e3,
