@@ -36,6 +36,8 @@ mod memory;
 mod milp;
 #[path = "it/mission.rs"]
 mod mission;
+#[path = "it/noderef.rs"]
+mod noderef;
 #[path = "it/precedence.rs"]
 mod precedence;
 #[path = "it/progress.rs"]

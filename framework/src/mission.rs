@@ -374,7 +374,6 @@ fn list<'a>(v: &'a Value, field: &str) -> Result<&'a Vec<Value>> {
         .ok_or_else(|| Error::invalid(field, "must be a list"))
 }
 
-
 /// A terminal's full shortest-path tree on the mission's current graph.
 #[derive(Debug, Clone)]
 struct Row {

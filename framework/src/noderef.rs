@@ -542,7 +542,10 @@ mod tests {
         b.set_native_osm_ids();
         let pbf = b.build();
         assert_eq!(resolve_json(&pbf, &Value::from(-4), "start").unwrap(), 1);
-        assert_eq!(resolve_json(&pbf, &Value::from("9000"), "start").unwrap(), 0);
+        assert_eq!(
+            resolve_json(&pbf, &Value::from("9000"), "start").unwrap(),
+            0
+        );
         assert_eq!(reference(&pbf, 1), Value::from(-4));
         let e = resolve_json(&pbf, &Value::from(1), "start").unwrap_err();
         assert!(e.to_string().contains("no node has OSM id 1"), "{e}");
@@ -585,13 +588,20 @@ mod tests {
         assert_eq!(v["windows"][1]["node"], "c");
         // Errors name the entry; shapes that do not match are left to the reader.
         let mut bad = serde_json::json!({"windows": [{"node": "a"}, {"node": "zz"}]});
-        let e = resolve_node_fields(&g, &mut bad, &paths).unwrap_err().to_string();
+        let e = resolve_node_fields(&g, &mut bad, &paths)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("windows[1].node") && e.contains("`zz`"), "{e}");
         let mut bad = serde_json::json!({"pairs": [["a", "q"]]});
-        let e = resolve_node_fields(&g, &mut bad, &paths).unwrap_err().to_string();
+        let e = resolve_node_fields(&g, &mut bad, &paths)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("pairs[0][1]"), "{e}");
         let mut odd = serde_json::json!({"nodes": 3, "pairs": [7, [null, "a"]]});
         resolve_node_fields(&g, &mut odd, &paths).unwrap();
-        assert_eq!(odd, serde_json::json!({"nodes": 3, "pairs": [7, [null, 0]]}));
+        assert_eq!(
+            odd,
+            serde_json::json!({"nodes": 3, "pairs": [7, [null, 0]]})
+        );
     }
 }

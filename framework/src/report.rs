@@ -161,11 +161,19 @@ impl SolveReport {
         let num = |x: Option<f64>| x.map_or_else(|| "-".to_string(), round_cost);
         // The CSV id of each path node, by node id.
         let ids: BTreeMap<NodeId, &str> = match (&self.path, &self.ids) {
-            (Some(p), Some(ids)) => p.iter().copied().zip(ids.iter().map(String::as_str)).collect(),
+            (Some(p), Some(ids)) => p
+                .iter()
+                .copied()
+                .zip(ids.iter().map(String::as_str))
+                .collect(),
             _ => BTreeMap::new(),
         };
         let node = |u: NodeId| {
-            let name = self.names.as_ref().and_then(|n| n.get(&u)).map(String::as_str);
+            let name = self
+                .names
+                .as_ref()
+                .and_then(|n| n.get(&u))
+                .map(String::as_str);
             match (ids.get(&u).copied(), name) {
                 (Some(id), Some(name)) if id != name => format!("{u} ({id}: {name})"),
                 (Some(label), _) | (None, Some(label)) => format!("{u} ({label})"),
@@ -380,7 +388,10 @@ mod tests {
         // A CSV graph: the CSV ids, and the name where it differs.
         r.ids = Some(["a", "b", "s", "c", "b", "e"].map(String::from).to_vec());
         let t = r.to_text();
-        assert!(t.contains("path         0 (a) 1 (b) 3 (s: school) 2 (c) 1 (b) 4 (e)"), "{t}");
+        assert!(
+            t.contains("path         0 (a) 1 (b) 3 (s: school) 2 (c) 1 (b) 4 (e)"),
+            "{t}"
+        );
         assert!(t.contains("order        3 (s: school) 1 (b)"), "{t}");
         r.path = None;
         assert_eq!(r.served_at(), None);

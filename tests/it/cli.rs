@@ -429,11 +429,13 @@ fn the_json_report_names_what_ran_and_how_long_it_took() {
         osm.path().join("t.osm.pbf"),
     )
     .unwrap();
+    let g = copath::framework::formats::read_graph(&osm.path().join("t.osm.pbf")).unwrap();
+    let o = |u: u32| g.osm_id(u).unwrap();
     write_json(
         osm.path(),
         "i.json",
-        &json!({"graph_file": "t.osm.pbf", "start": 0, "dest": 40,
-            "constraints": [{"type": "mandatory", "nodes": [10, 20]}]}),
+        &json!({"graph_file": "t.osm.pbf", "start": o(0), "dest": o(40),
+            "constraints": [{"type": "mandatory", "nodes": [o(10), o(20)]}]}),
     );
     let run = copath_in(osm.path(), ["solve", "i.json", "--time-limit", "20"]);
     run.assert_code(exit::SOLVED);

@@ -20,8 +20,8 @@ fn a_csv_edge_list_is_a_graph_file() {
     write_json(
         dir.path(),
         "i.json",
-        &serde_json::json!({"graph_file": "roads.csv", "start": 2, "dest": 2,
-            "constraints": [{"type": "mandatory", "nodes": [1]}]}),
+        &serde_json::json!({"graph_file": "roads.csv", "start": "c", "dest": "c",
+            "constraints": [{"type": "mandatory", "nodes": ["b"]}]}),
     );
     let run = copath_in(dir.path(), ["solve", "i.json", "--time-limit", "10"]);
     run.assert_no_panic().assert_code(exit::SOLVED);
@@ -29,6 +29,12 @@ fn a_csv_edge_list_is_a_graph_file() {
     // c -> a (5), a -> b (1), b -> c (1): the one-way arcs have no reverse.
     assert_eq!(r["cost"], 7.0);
     assert_eq!(r["path"], serde_json::json!([2, 0, 1, 2]));
+    // The CSV ids of the path, and the names (the node file's, else the CSV id).
+    assert_eq!(r["ids"], serde_json::json!(["c", "a", "b", "c"]));
+    assert_eq!(
+        r["names"],
+        serde_json::json!({"0": "Depot", "1": "b", "2": "c"})
+    );
 }
 
 #[test]
@@ -92,15 +98,21 @@ fn an_osm_extract_is_a_graph_file() {
         dir.path().join("t.osm.pbf"),
     )
     .unwrap();
+    // Numbers are OSM ids on a graph read from an extract.
+    let g = copath::framework::formats::read_graph(&dir.path().join("t.osm.pbf")).unwrap();
+    let osm = |u: u32| g.osm_id(u).unwrap();
     write_json(
         dir.path(),
         "i.json",
-        &serde_json::json!({"graph_file": "t.osm.pbf", "start": 0, "dest": 40,
-            "constraints": [{"type": "mandatory", "nodes": [10, 20, 30]}]}),
+        &serde_json::json!({"graph_file": "t.osm.pbf", "start": osm(0), "dest": osm(40),
+            "constraints": [{"type": "mandatory", "nodes": [osm(10), osm(20), osm(30)]}]}),
     );
     let run = copath_in(dir.path(), ["solve", "i.json", "--time-limit", "20"]);
     run.assert_no_panic().assert_code(exit::SOLVED);
-    assert_eq!(run.report()["status"], "optimal");
+    let r = run.report();
+    assert_eq!(r["status"], "optimal");
+    assert_eq!(r["path"][0], 0);
+    assert_eq!(r["osm_ids"][0], osm(0));
 }
 
 #[test]
@@ -111,9 +123,32 @@ fn an_instance_names_the_profile_and_metric_of_its_extract() {
         dir.path().join("t.osm.pbf"),
     )
     .unwrap();
+    // Three OSM nodes that every variant below keeps (junctions of the car and the
+    // foot network): numbers are OSM ids, whatever the profile or simplification.
+    let read = |options| {
+        copath::framework::formats::osm::read_with(&dir.path().join("t.osm.pbf"), options)
+            .unwrap()
+            .graph
+    };
+    let junctions = read(copath::framework::formats::osm::OsmOptions {
+        simplify: true,
+        ..Default::default()
+    });
+    let foot = read(copath::framework::formats::osm::OsmOptions {
+        profile: copath::framework::formats::osm::Profile::Foot,
+        ..Default::default()
+    });
+    let kept: Vec<i64> = (0..junctions.node_count() as u32)
+        .filter_map(|u| junctions.osm_id(u))
+        .filter(|&o| foot.node_with_osm_id(o).is_some())
+        .take(3)
+        .collect();
+    let [start, dest, mid] = kept[..] else {
+        panic!("too few shared junctions: {kept:?}");
+    };
     let solve = |extra: serde_json::Value| {
-        let mut i = serde_json::json!({"graph_file": "t.osm.pbf", "start": 0, "dest": 5,
-            "constraints": [{"type": "mandatory", "nodes": [3]}]});
+        let mut i = serde_json::json!({"graph_file": "t.osm.pbf", "start": start, "dest": dest,
+            "constraints": [{"type": "mandatory", "nodes": [mid]}]});
         for (k, v) in extra.as_object().unwrap() {
             i[k] = v.clone();
         }
@@ -316,10 +351,10 @@ fn bare_integers_are_osm_ids_on_an_extract_and_node_ids_on_its_json() {
     assert_eq!(bare.0[0], serde_json::json!(s));
 }
 
-/// Instance JSON: numbers are node ids on every graph; strings are node references,
-/// resolved as on the command line (a bare one is the OSM id on an extract).
+/// Instance JSON: a number means what the same digits mean on the command line (the
+/// OSM id on an extract), a string is any node reference; constraints take both.
 #[test]
-fn instance_json_takes_node_references_as_strings() {
+fn instance_json_numbers_are_osm_ids_on_an_extract() {
     let dir = tempdir();
     let pbf = crate::common::data_dir().join("osm/helsinki.osm.pbf");
     std::fs::copy(&pbf, dir.path().join("h.osm.pbf")).unwrap();
@@ -330,28 +365,62 @@ fn instance_json_takes_node_references_as_strings() {
         write_json(dir.path(), "i.json", &i);
         copath_in(dir.path(), ["solve", "i.json", "--time-limit", "20"])
     };
-    let by_id = solve(
-        serde_json::json!({"graph_file": "h.osm.pbf", "start": 10, "dest": 900,
-        "mandatory": [500, 300]}),
+    let by_number = solve(
+        serde_json::json!({"graph_file": "h.osm.pbf", "start": osm(10), "dest": osm(900),
+        "mandatory": [osm(500), osm(300)]}),
     );
-    by_id.assert_no_panic().assert_code(exit::SOLVED);
+    by_number.assert_no_panic().assert_code(exit::SOLVED);
     let by_ref = solve(serde_json::json!({"graph_file": "h.osm.pbf",
         "start": format!("osm:{}", osm(10)), "dest": osm(900).to_string(),
-        "mandatory": [500, format!("@{},{}", xy[1], xy[0])]}));
+        "mandatory": [osm(500), format!("@{},{}", xy[1], xy[0])]}));
     by_ref.assert_no_panic().assert_code(exit::SOLVED);
-    assert_eq!(by_id.report()["path"], by_ref.report()["path"]);
-    assert_eq!(by_id.report()["cost"], by_ref.report()["cost"]);
-    solve(serde_json::json!({"graph_file": "h.osm.pbf", "start": "osm:1", "dest": 900}))
+    let r = by_number.report();
+    assert_eq!(r["path"], by_ref.report()["path"]);
+    assert_eq!(r["cost"], by_ref.report()["cost"]);
+    // The report's path is in node ids, with the OSM id of each node beside it.
+    let path = r["path"].as_array().unwrap();
+    assert_eq!(path[0], 10);
+    assert_eq!(r["osm_ids"][0], osm(10));
+    assert_eq!(r["osm_ids"][path.len() - 1], osm(900));
+    // An index is not an OSM id.
+    solve(serde_json::json!({"graph_file": "h.osm.pbf", "start": 0, "dest": osm(900)}))
+        .assert_no_panic()
+        .assert_code(exit::BAD_INPUT)
+        .assert_stderr_has(&["i.json", "start", "no node has OSM id 0", "bare integer"]);
+    solve(serde_json::json!({"graph_file": "h.osm.pbf", "start": "osm:1", "dest": osm(900)}))
         .assert_no_panic()
         .assert_code(exit::BAD_INPUT)
         .assert_stderr_has(&["i.json", "start", "no node has OSM id 1"]);
     solve(
-        serde_json::json!({"graph_file": "h.osm.pbf", "start": 10, "dest": 900,
+        serde_json::json!({"graph_file": "h.osm.pbf", "start": osm(10), "dest": osm(900),
         "mandatory": [-3]}),
     )
     .assert_no_panic()
     .assert_code(exit::BAD_INPUT)
-    .assert_stderr_has(&["node reference"]);
+    .assert_stderr_has(&["mandatory[0]", "node reference `-3`"]);
+    // Constraints: OSM ids as numbers and as `osm:`; bad ones name the field.
+    let constrained = solve(serde_json::json!({"graph_file": "h.osm.pbf",
+    "start": osm(10), "dest": osm(900),
+    "constraints": [
+        {"type": "mandatory", "nodes": [osm(500)]},
+        {"type": "precedence", "pairs": [[format!("osm:{}", osm(300)), osm(500)]]},
+    ]}));
+    constrained.assert_no_panic().assert_code(exit::SOLVED);
+    let c = constrained.report();
+    let order: Vec<u64> = c["order"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert_eq!(order, [300, 500]);
+    solve(
+        serde_json::json!({"graph_file": "h.osm.pbf", "start": osm(10), "dest": osm(900),
+        "constraints": [{"type": "forbidden-nodes", "nodes": [osm(500), 500]}]}),
+    )
+    .assert_no_panic()
+    .assert_code(exit::BAD_INPUT)
+    .assert_stderr_has(&["constraints[0].nodes[1]", "no node has OSM id 500"]);
 }
 
 mod simplify {
