@@ -132,9 +132,9 @@ pub fn document() -> Value {
                     "properties": {
                         "graph": {"oneOf": [{"type": "string"}, {"type": "object"}]},
                         "name": {"type": "string"},
-                        "start": {"type": "integer", "minimum": 0},
-                        "dest": {"type": "integer", "minimum": 0},
-                        "mandatory": {"type": "array", "items": {"type": "integer", "minimum": 0}},
+                        "start": {"$ref": "#/components/schemas/NodeRef"},
+                        "dest": {"$ref": "#/components/schemas/NodeRef"},
+                        "mandatory": {"type": "array", "items": {"$ref": "#/components/schemas/NodeRef"}},
                         "constraints": {"type": "array", "items": {"type": "object"}},
                         "solver": {
                             "type": "object",
@@ -147,6 +147,10 @@ pub fn document() -> Value {
                             }
                         }
                     }
+                },
+                "NodeRef": {
+                    "description": "A node: a number is the graph's own id (the JSON id; the OSM id on a graph read from an .osm.pbf; the CSV id on a CSV edge list), a string any node reference (`osm:ID`, `name:NAME`, `@LAT,LON`, a bare id)",
+                    "oneOf": [{"type": "integer"}, {"type": "string"}]
                 },
                 "Event": {
                     "type": "object",

@@ -499,6 +499,66 @@ fn missions_survive_a_restart() {
     );
 }
 
+/// On a CSV graph nodes are named by CSV id (here integers that are not the node
+/// numbers), in requests and in the stored log, so a mission restores as it was.
+#[test]
+fn a_mission_on_a_csv_graph_names_nodes_by_csv_id_across_a_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("ring.csv");
+    std::fs::write(
+        &csv,
+        "from,to,cost\n300,100,1\n100,200,1\n200,400,1\n400,300,1\n",
+    )
+    .unwrap();
+    let ring = Arc::new(copath::framework::formats::read_graph(&csv).unwrap());
+    let mut c = Config {
+        db: dir.path().join("m.db"),
+        ..config()
+    };
+    c.graphs.insert("ring".to_string(), ring);
+    let s = start(c.clone());
+    let solve = json!({"graph": "ring", "start": 100, "dest": "100", "mandatory": [200],
+        "constraints": [{"type": "mandatory", "nodes": ["400"]}],
+        "solver": {"strategy": "dp", "time_limit": 5}});
+    let one = post(&s, "/v1/solve", &solve);
+    assert_eq!(one.status, 200, "{}", one.text);
+    assert_eq!(one.body["cost"], 4.0);
+    let ids = one.body["ids"].as_array().unwrap();
+    assert_eq!(
+        (ids[0].as_str(), ids[ids.len() - 1].as_str()),
+        (Some("100"), Some("100"))
+    );
+    // Index 0 is the node with CSV id 300; the number 0 is no CSV id.
+    let bad = post(
+        &s,
+        "/v1/solve",
+        &json!({"graph": "ring", "start": 0, "dest": 100}),
+    );
+    assert_eq!(bad.status, 422, "{}", bad.text);
+    assert_eq!(error_of(&bad).1, Some("start"));
+    assert!(bad.text.contains("no node has CSV id `0`"), "{}", bad.text);
+    let m = post(&s, "/v1/missions", &solve);
+    assert_eq!(m.status, 201, "{}", m.text);
+    let id = m.body["id"].as_str().unwrap().to_string();
+    let ev = format!("/v1/missions/{id}/events");
+    let added = post(&s, &ev, &json!({"type": "add", "nodes": [300]}));
+    assert_eq!(added.status, 200, "{}", added.text);
+    let before = get(&s, &format!("/v1/missions/{id}"));
+    assert_eq!(
+        before.body["log"],
+        json!([[{"type": "add", "nodes": ["300"]}]])
+    );
+    s.stop().unwrap();
+    let s = start(c);
+    let after = get(&s, &format!("/v1/missions/{id}"));
+    assert_eq!(after.status, 200, "{}", after.text);
+    assert_eq!(after.body["log"], before.body["log"]);
+    assert_eq!(
+        after.body["plan"]["mission"]["remaining"],
+        before.body["plan"]["mission"]["remaining"]
+    );
+}
+
 #[test]
 fn a_waiting_solve_whose_client_went_away_never_runs() {
     let s = Arc::new(start(Config {
