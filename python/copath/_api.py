@@ -2,9 +2,12 @@
 
 Node ids: a graph built by :meth:`Graph.from_edges` or :meth:`Graph.from_networkx`
 keeps the caller's ids (any hashable values); every argument that names a node takes
-them, and every report gives them back. A graph read by :meth:`Graph.load` has
-copath's ids ``0..n-1``, and also takes node references as strings: ``"osm:ID"``,
-``"name:NAME"``, ``"@LAT,LON"`` or ``"@X,Y"`` (snapped to the nearest node).
+them, and every report gives them back. A graph read by :meth:`Graph.load` has the
+file's own ids: the OSM ids (ints) of an OpenStreetMap ``.osm.pbf``, the CSV ids
+(strings) of a CSV edge list, copath's ``0..n-1`` for every other format; it also
+takes node references as strings: ``"osm:ID"``, ``"name:NAME"``, ``"@LAT,LON"`` or
+``"@X,Y"`` (snapped to the nearest node). copath resolves every node of a loaded
+graph (an int as the same digits as a string), so the rule is the command line's.
 """
 
 from __future__ import annotations
@@ -47,7 +50,8 @@ _PAIR_LIST_KEYS = ("pairs", "edges")
 _OBJECT_LIST_KEYS = ("windows", "demands")
 
 
-_NODE_IN_MESSAGE = re.compile(r"\bnode (\d+)\b")
+# "node 12" in copath's messages names copath's id; "OSM node 12" an OSM id.
+_NODE_IN_MESSAGE = re.compile(r"(?<!OSM )\bnode (\d+)\b")
 
 
 @contextmanager
@@ -104,11 +108,22 @@ class Graph:
 
     @classmethod
     def _wrap(cls, raw: Any, ids: Optional[List[Node]] = None, index: Optional[Dict[Node, int]] = None) -> "Graph":
+        """A graph over ``raw``: with ``index``, of the caller's ids ``ids`` (mapped
+        here); without, of the file's own ids (resolved by copath), which are ``ids``
+        when given (CSV and OSM ids) and copath's ``0..n-1`` otherwise."""
         g = object.__new__(cls)
         g._raw = raw
-        g._ids = ids if index is not None else None
+        g._ids = ids
         g._index = index
         return g
+
+    @classmethod
+    def _loaded(cls, raw: Any) -> "Graph":
+        """A graph read from a file, named by the file's own ids."""
+        ids: Optional[List[Node]] = raw.csv_ids()
+        if ids is None and raw.has_native_osm_ids:
+            ids = raw.osm_ids()
+        return cls._wrap(raw, ids)
 
     @classmethod
     def from_edges(
@@ -182,7 +197,7 @@ class Graph:
         if nm is not None:
             nm = [None if s is None else str(s) for s in nm]
         raw = _raw.RawGraph.from_edges(n, [(at(u), at(v), w) for (u, v, w) in triples], bool(directed), c, nm)
-        return cls._wrap(raw, ids, index)
+        return cls._wrap(raw, ids if index is not None else None, index)
 
     @classmethod
     def from_networkx(cls, G: Any, weight: Union[str, Callable[[Any, Any, dict], Optional[float]], None] = "weight") -> "Graph":
@@ -221,7 +236,9 @@ class Graph:
     def load(cls, path: PathLike, closure: str = "auto") -> "Graph":
         """Reads a graph file in any format copath reads: JSON, TSPLIB ``.tsp``,
         DIMACS ``.gr`` (``.co`` beside it), CSV edge lists (``NAME.nodes.csv`` beside
-        it), OpenStreetMap ``.osm.pbf``. Node ids are copath's ``0..n-1``.
+        it), OpenStreetMap ``.osm.pbf``. Node ids are the file's own: OSM ids on an
+        extract, CSV ids (strings) on a CSV edge list, copath's ``0..n-1`` otherwise
+        (see the module documentation).
 
         ``closure`` is how terminal closures are computed, as ``copath solve
         --closure`` takes it: ``"auto"`` attaches the contraction hierarchy cached in
@@ -234,7 +251,7 @@ class Graph:
         path = os.fspath(path)
         if closure not in ("auto", "ch", "dijkstra"):
             raise InputError(f"invalid closure: `{closure}` (expected auto, ch or dijkstra)")
-        g = cls._wrap(_raw.RawGraph.load(path))
+        g = cls._loaded(_raw.RawGraph.load(path))
         cache = os.path.join(os.path.dirname(path) or ".", ".copath-cache", f"ch-{g.fingerprint:016x}.bin")
         if closure == "auto":
             g._raw.load_hierarchy(cache)
@@ -309,8 +326,9 @@ class Graph:
         return G
 
     def index(self, node: Node, field: str = "node") -> int:
-        """copath's id of ``node`` (a caller id, or on loaded graphs a node reference
-        string). Raises InputError naming ``field`` when the graph has no such node."""
+        """copath's id of ``node`` (a caller id, or on loaded graphs the file's id or
+        a node reference string). Raises InputError naming ``field`` when the graph
+        has no such node."""
         if self._index is not None:
             try:
                 return self._index[node]
@@ -326,6 +344,10 @@ class Graph:
             u = operator.index(node)
         except TypeError:
             raise InputError(f"invalid {field}: {node!r} is not a node id") from None
+        if self._ids is not None:
+            # The file's own ids (OSM, CSV): an int is the same digits as a bare
+            # reference, which copath resolves.
+            return self._raw.resolve(str(u), field)
         n = self.num_nodes
         if not 0 <= u < n:
             raise InputError(
@@ -339,10 +361,13 @@ class Graph:
         return self._ids[index] if self._ids is not None else index
 
     def _map_obj(self, obj: Any, field: str) -> Any:
-        """A constraint or event object with its node ids turned into copath's."""
+        """A constraint or event object with its node ids turned into copath's (on a
+        loaded graph copath resolves them, as in an instance file)."""
         if not isinstance(obj, Mapping):
             raise InputError(f"invalid {field}: {obj!r} is not an object (dict)")
         out = dict(obj)
+        if self._index is None:
+            return out
         for k in _NODE_KEYS:
             if k in out and not isinstance(out[k], (dict, list)):
                 out[k] = self.index(out[k], f"{field}.{k}")
@@ -383,6 +408,7 @@ class Graph:
 
 
 def _restore_graph(text: str, ids: Optional[List[Node]]) -> Graph:
+    # The JSON copy's ids are 0..n-1: the file's own ids come back as caller's ids.
     raw = _raw.RawGraph.from_json(text)
     if ids is None:
         return Graph._wrap(raw)
@@ -468,15 +494,16 @@ class Instance:
         except (TypeError, ValueError) as e:
             raise InputError(f"invalid constraints: not JSON-serialisable ({e})") from None
         self.graph = graph
-        self._spec = (s, d, m, text, str(name))
         with _callers_ids(graph):
             self._raw = _raw.RawInstance(graph._raw, s, d, m, text, str(name))
+        # Pickled with copath's ids, which the graph's JSON copy reads back.
+        self._spec = (s, d, m, self._raw.constraints_json(), str(name))
 
     @classmethod
     def _wrap(cls, raw: Any, graph: Optional[Graph] = None) -> "Instance":
         inst = object.__new__(cls)
         inst._raw = raw
-        inst.graph = graph if graph is not None else Graph._wrap(raw.graph())
+        inst.graph = graph if graph is not None else Graph._loaded(raw.graph())
         inst._spec = None
         return inst
 

@@ -189,8 +189,9 @@ fn build_pair(strategy: &str, bounder: &str, options: &PluginOptions) -> Result<
     ))
 }
 
-/// Parses a JSON array of constraint objects and builds each constraint.
-fn constraints(json: &str) -> Result<Vec<Box<dyn copath::Constraint>>, Error> {
+/// Parses a JSON array of constraint objects and builds each constraint, resolving
+/// its node references on `graph` (a number is the graph's own id).
+fn constraints(json: &str, graph: &Graph) -> Result<Vec<Box<dyn copath::Constraint>>, Error> {
     let values: Vec<Value> = serde_json::from_str(json)
         .map_err(|e| Error::invalid("constraints", format!("not a list of objects: {e}")))?;
     let registry = Registry::global()?;
@@ -199,7 +200,7 @@ fn constraints(json: &str) -> Result<Vec<Box<dyn copath::Constraint>>, Error> {
         .enumerate()
         .map(|(i, c)| {
             registry
-                .build_constraint(c)
+                .build_constraint_on(c, graph)
                 .map_err(|e| e.under_field(&format!("constraints[{i}]")))
         })
         .collect()
@@ -361,8 +362,25 @@ impl RawGraph {
             .then(|| (0..g.node_count() as NodeId).map(|u| g.osm_id(u)).collect())
     }
 
-    /// Resolves a node reference (`17`, `osm:ID`, `name:NAME`, `@LAT,LON`, `@X,Y`);
-    /// `field` names it in errors.
+    /// The CSV id of every node, for a graph read from a CSV edge list.
+    fn csv_ids(&self) -> Option<Vec<String>> {
+        let g = &self.inner;
+        g.has_csv_ids().then(|| {
+            (0..g.node_count() as NodeId)
+                .map(|u| g.csv_id(u).unwrap_or_default().to_string())
+                .collect()
+        })
+    }
+
+    /// Whether the OSM ids are the graph's own ids (read straight from an `.osm.pbf`).
+    #[getter]
+    fn has_native_osm_ids(&self) -> bool {
+        self.inner.has_native_osm_ids()
+    }
+
+    /// Resolves a node reference (`17`, `osm:ID`, `name:NAME`, `@LAT,LON`, `@X,Y`; a
+    /// bare id is the graph's own: the OSM id on an extract, the CSV id on a CSV
+    /// graph); `field` names it in errors.
     fn resolve(&self, reference: &str, field: &str) -> PyResult<NodeId> {
         noderef::resolve(&self.inner, reference, field).map_err(|e| to_py(&e))
     }
@@ -449,7 +467,7 @@ fn build_instance(
     Instance::builder(Arc::clone(graph), start, dest)
         .name(name)
         .mandatory(mandatory)
-        .constraints(constraints(constraints_json)?)
+        .constraints(constraints(constraints_json, graph)?)
         .build()
 }
 
@@ -532,6 +550,13 @@ impl RawInstance {
     #[getter]
     fn mandatory(&self) -> Vec<NodeId> {
         self.problem.mandatory().to_vec()
+    }
+
+    /// The constraints as a JSON array, their nodes as node ids `0..n` (the form that
+    /// rebuilds them on the graph's JSON copy, as a pickled graph is).
+    fn constraints_json(&self) -> String {
+        let cs: Vec<Value> = self.instance.constraints().iter().map(|c| c.to_json()).collect();
+        Value::Array(cs).to_string()
     }
 
     /// Solves the instance; returns the report as JSON text. The GIL is released and
