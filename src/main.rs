@@ -120,8 +120,9 @@ struct SolveArgs {
     /// `.osm.pbf` and `.csv` included), with --start, --dest and --mandatory.
     #[arg(long, value_name = "FILE", requires_all = ["start", "dest"])]
     graph: Option<PathBuf>,
-    /// Start node, by node reference: an id (on a `.osm.pbf` graph, its OSM id), `osm:ID`,
-    /// `name:NAME`, `@LAT,LON` or `@X,Y`.
+    /// Start node, by node reference: the graph's own id (the node id; on a `.osm.pbf`
+    /// graph its OSM id, on a `.csv` graph its CSV id), `osm:ID`, `name:NAME`,
+    /// `@LAT,LON` or `@X,Y`.
     #[arg(long, value_name = "REF", requires = "graph")]
     start: Option<String>,
     /// Destination node, by node reference.

@@ -245,8 +245,8 @@ impl Graph {
 
     /// Whether the graph's own node ids are its OSM ids: true for a graph read
     /// straight from an OpenStreetMap extract (`.osm.pbf`), where a bare integer node
-    /// reference (`--start 292727220`) names the node by OSM id
-    /// ([`crate::noderef`]); false for every other graph, a JSON graph converted from
+    /// reference (`--start 292727220`, `"start": 292727220` in an instance) names the
+    /// node by OSM id ([`crate::noderef`]); false for every other graph, a JSON graph converted from
     /// an extract included (its ids are `0..n`, its OSM ids addressed as `osm:ID`).
     pub fn has_native_osm_ids(&self) -> bool {
         self.osm_native

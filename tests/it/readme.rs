@@ -80,3 +80,30 @@ fn the_shipped_example_solves_as_shown() {
             .contains("class=\"step\"")
     );
 }
+
+/// The instance on the Helsinki extract in *Your own map*: its numbers are OSM ids,
+/// and it solves.
+#[test]
+fn the_map_instance_names_nodes_by_osm_id_and_solves() {
+    let text = readme();
+    let dir = tempdir();
+    let json = block_after(&text, "\"metric\": \"time\" | \"distance\"` beside it", "json");
+    assert!(json.contains("\"start\": 292727220"), "{json}");
+    std::fs::copy(
+        crate::common::data_dir().join("osm/helsinki.osm.pbf"),
+        dir.path().join("helsinki.osm.pbf"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("map.json"), json).unwrap();
+    let run = crate::common::copath_in(dir.path(), ["solve", "map.json", "--time-limit", "20"]);
+    run.assert_no_panic().assert_code(exit::SOLVED);
+    let r = run.report();
+    assert_eq!(r["osm_ids"][0], 292727220);
+    let osm: Vec<i64> = r["osm_ids"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_i64().unwrap())
+        .collect();
+    assert!(osm.contains(&251618173) && osm.contains(&1371700187), "{osm:?}");
+}
