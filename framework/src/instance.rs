@@ -1,4 +1,11 @@
 //! Instances: a graph, a start, a destination and constraints, validated on load.
+//!
+//! The instance JSON names nodes by node reference ([`crate::noderef`]) — in `start`,
+//! `dest`, `mandatory` and the node fields each constraint type declares — and a JSON
+//! number there is the graph's own id: the node id of a JSON, TSPLIB or DIMACS graph,
+//! the OSM id of a graph read from an `.osm.pbf`, the CSV id of a CSV edge list. They
+//! are resolved once, when the instance is read; a built [`Instance`] (and the
+//! [`InstanceBuilder`]) holds node ids `0..n`.
 
 use std::path::Path;
 use std::sync::Arc;

@@ -555,7 +555,12 @@ impl RawInstance {
     /// The constraints as a JSON array, their nodes as node ids `0..n` (the form that
     /// rebuilds them on the graph's JSON copy, as a pickled graph is).
     fn constraints_json(&self) -> String {
-        let cs: Vec<Value> = self.instance.constraints().iter().map(|c| c.to_json()).collect();
+        let cs: Vec<Value> = self
+            .instance
+            .constraints()
+            .iter()
+            .map(|c| c.to_json())
+            .collect();
         Value::Array(cs).to_string()
     }
 

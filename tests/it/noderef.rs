@@ -297,3 +297,72 @@ fn mission_events_on_a_csv_graph_take_csv_ids_and_log_them() {
     .to_string();
     assert!(e.contains("windows[0].node") && e.contains("`zz`"), "{e}");
 }
+
+/// Every built-in constraint that names nodes declares where, so that each takes node
+/// references: built by reference on a CSV graph, it is the constraint built by node
+/// id.
+#[test]
+fn every_builtin_constraint_takes_node_references() {
+    let dir = tempdir();
+    square(dir.path());
+    let g = copath::framework::formats::read_graph(&dir.path().join("sq.csv")).unwrap();
+    // depot 0, a 1, b 2, c 3.
+    let cases = [
+        (
+            json!({"type": "mandatory", "nodes": ["a", "name:Shop A", "c"]}),
+            json!({"type": "mandatory", "nodes": [1, 1, 3]}),
+        ),
+        (
+            json!({"type": "forbidden-nodes", "nodes": ["b"]}),
+            json!({"type": "forbidden-nodes", "nodes": [2]}),
+        ),
+        (
+            json!({"type": "forbidden-edges", "edges": [["a", "b"], ["c", "depot"]]}),
+            json!({"type": "forbidden-edges", "edges": [[1, 2], [3, 0]]}),
+        ),
+        (
+            json!({"type": "ordered", "nodes": ["c", "a"]}),
+            json!({"type": "ordered", "nodes": [3, 1]}),
+        ),
+        (
+            json!({"type": "precedence", "pairs": [["a", "c"], ["c", "b"]]}),
+            json!({"type": "precedence", "pairs": [[1, 3], [3, 2]]}),
+        ),
+        (
+            json!({"type": "time-windows", "windows": [{"node": "b", "close": 9}]}),
+            json!({"type": "time-windows", "windows": [{"node": 2, "close": 9}]}),
+        ),
+        (
+            json!({"type": "capacity", "capacity": 2, "demands": [{"node": "c", "load": 1}]}),
+            json!({"type": "capacity", "capacity": 2, "demands": [{"node": 3, "load": 1}]}),
+        ),
+        (
+            json!({"type": "budget", "max": 3}),
+            json!({"type": "budget", "max": 3}),
+        ),
+    ];
+    let r = registry();
+    for (by_ref, by_id) in &cases {
+        let built = r.build_constraint_on(by_ref, &g).unwrap();
+        assert_eq!(
+            built.to_json(),
+            r.build_constraint(by_id).unwrap().to_json(),
+            "{by_ref}"
+        );
+    }
+    let mut covered: Vec<&str> = cases
+        .iter()
+        .map(|(c, _)| c["type"].as_str().unwrap())
+        .collect();
+    let mut builtin: Vec<&str> = copath::BUILTIN_PLUGINS
+        .iter()
+        .filter(|(kind, _)| *kind == "constraint")
+        .map(|(_, name)| *name)
+        .collect();
+    covered.sort_unstable();
+    builtin.sort_unstable();
+    assert_eq!(
+        covered, builtin,
+        "a built-in constraint type is not covered"
+    );
+}

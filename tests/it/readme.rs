@@ -87,7 +87,11 @@ fn the_shipped_example_solves_as_shown() {
 fn the_map_instance_names_nodes_by_osm_id_and_solves() {
     let text = readme();
     let dir = tempdir();
-    let json = block_after(&text, "\"metric\": \"time\" | \"distance\"` beside it", "json");
+    let json = block_after(
+        &text,
+        "\"metric\": \"time\" | \"distance\"` beside it",
+        "json",
+    );
     assert!(json.contains("\"start\": 292727220"), "{json}");
     std::fs::copy(
         crate::common::data_dir().join("osm/helsinki.osm.pbf"),
@@ -105,5 +109,8 @@ fn the_map_instance_names_nodes_by_osm_id_and_solves() {
         .iter()
         .map(|v| v.as_i64().unwrap())
         .collect();
-    assert!(osm.contains(&251618173) && osm.contains(&1371700187), "{osm:?}");
+    assert!(
+        osm.contains(&251618173) && osm.contains(&1371700187),
+        "{osm:?}"
+    );
 }

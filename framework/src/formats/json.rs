@@ -131,15 +131,18 @@ pub struct JsonInstance {
     /// graphs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simplify: Option<bool>,
-    /// Start node: a node id, or a node reference string.
+    /// Start node: a number, the graph's own id, or a node reference string
+    /// ([`JsonNodeRef`]).
     pub start: JsonNodeRef,
-    /// Destination node: a node id, or a node reference string.
+    /// Destination node, as `start`.
     pub dest: JsonNodeRef,
     /// Mandatory nodes given directly (served in any order), beside those that
-    /// constraints such as `mandatory` contribute: node ids or reference strings.
+    /// constraints such as `mandatory` contribute, as `start`.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub mandatory: Vec<JsonNodeRef>,
-    /// Constraint objects, each with a `type` field naming a registered constraint.
+    /// Constraint objects, each with a `type` field naming a registered constraint;
+    /// the nodes in their node fields are node references as `start` is
+    /// ([`crate::Registry::build_constraint_on`]).
     /// A key given twice in one of them is an error (serde_json's `Value` would keep
     /// the last silently: `{"type": "budget", "type": "mandatory"}`).
     #[serde(default, deserialize_with = "strict_values")]
