@@ -310,7 +310,7 @@ impl Event {
 }
 
 impl Event {
-    /// The event as JSON, its nodes named by their [`noderef::reference`] on `graph`
+    /// The event as JSON, its nodes named by their [`noderef::reference()`] on `graph`
     /// (the graph's own ids: node ids, OSM ids on a graph read from an `.osm.pbf`,
     /// CSV ids on a CSV graph), the form [`Event::from_json`] reads back on `graph`.
     pub fn to_json(&self, graph: &Graph) -> Value {

@@ -24,7 +24,7 @@
 //!
 //! On a CSV graph a reference that is exactly one of its CSV ids names that node even
 //! when it looks like a prefixed form (a CSV id `name:x` or `@home`), so every CSV id
-//! can be named and [`reference`] always reads back.
+//! can be named and [`reference()`] always reads back.
 //!
 //! OSM ids, CSV ids and names are looked up in hash maps built once per graph, on
 //! the first reference of each kind, and kept with it (as the spatial index is).
@@ -311,7 +311,7 @@ pub fn resolve_node_fields(g: &Graph, value: &mut Value, paths: &[&str]) -> Resu
 }
 
 /// The inverse of [`resolve_node_fields`]: every node id of `value` at `paths`
-/// becomes its [`reference`] on `g` (ids that are not nodes are left alone).
+/// becomes its [`reference()`] on `g` (ids that are not nodes are left alone).
 pub fn reference_node_fields(g: &Graph, value: &mut Value, paths: &[&str]) {
     let _ = map_node_fields(value, paths, &mut |v, _| {
         Ok(match v.as_u64() {
