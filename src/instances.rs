@@ -22,6 +22,7 @@
 //! - A. Osanlou et al., IROS 2019, section V: "we keep the 20 % of (start, destination)
 //!   pairs with the longest shortest paths", |M| from 5 to 12.
 
+use copath_framework::noderef;
 use copath_framework::{Error, Graph, NodeId, Result};
 use copath_generate::{Rng, far_pairs, random_mandatory};
 
@@ -99,14 +100,19 @@ pub struct PlannedInstance {
 }
 
 impl PlannedInstance {
-    /// The instance JSON, naming its graph as `graph_file` (relative to the instance).
-    pub fn to_json(&self, graph_file: &str) -> serde_json::Value {
+    /// The instance JSON on `g`, naming it as `graph_file` (relative to the instance),
+    /// its nodes by the graph's own ids ([`noderef::reference()`]: node ids, OSM ids
+    /// on an `.osm.pbf`, CSV ids on a CSV edge list), which that file reads back as
+    /// these nodes.
+    pub fn to_json(&self, g: &Graph, graph_file: &str) -> serde_json::Value {
+        let r = |u: NodeId| noderef::reference(g, u);
+        let mandatory: Vec<serde_json::Value> = self.mandatory.iter().map(|&u| r(u)).collect();
         serde_json::json!({
             "name": self.name,
             "graph_file": graph_file,
-            "start": self.start,
-            "dest": self.dest,
-            "constraints": [{"type": "mandatory", "nodes": self.mandatory}],
+            "start": r(self.start),
+            "dest": r(self.dest),
+            "constraints": [{"type": "mandatory", "nodes": mandatory}],
         })
     }
 }
@@ -397,9 +403,21 @@ mod tests {
     fn instance_json_names_its_graph_file() {
         let g = path_graph(5);
         let i = &plan(&g, &base(Protocol::Paper)).unwrap()[0];
-        let v = i.to_json("graph.json");
+        let v = i.to_json(&g, "graph.json");
         assert_eq!(v["graph_file"], "graph.json");
         assert_eq!(v["constraints"][0]["type"], "mandatory");
         assert_eq!(v["start"], i.start);
+        // On a CSV graph the nodes are named by CSV id.
+        let csv = copath_framework::formats::csv::parse(
+            "from,to,cost\nq,r,1\nr,s,1\ns,t,1\nt,u,1\n",
+            std::path::Path::new("g.csv"),
+            None,
+        )
+        .unwrap();
+        let i = &plan(&csv, &base(Protocol::Paper)).unwrap()[0];
+        let v = i.to_json(&csv, "graph.csv");
+        assert_eq!(v["start"], csv.csv_id(i.start).unwrap());
+        let nodes = v["constraints"][0]["nodes"].as_array().unwrap();
+        assert!(nodes.iter().all(serde_json::Value::is_string), "{v}");
     }
 }

@@ -204,7 +204,7 @@ fn instances_cmd(args: &InstancesArgs) -> u8 {
         );
         return exit::BAD_INPUT;
     }
-    match write_set(args, &set) {
+    match write_set(args, &g, &set) {
         Ok(()) => {
             eprintln!(
                 "copath: wrote {} instances ({} protocol, |M| {}) to {}",
@@ -234,6 +234,7 @@ fn sizes_text(sizes: &[usize]) -> String {
 /// folder appears complete or not at all.
 fn write_set(
     args: &InstancesArgs,
+    g: &copath::Graph,
     set: &[copath_tools::instances::PlannedInstance],
 ) -> Result<(), String> {
     let out = &args.out;
@@ -273,7 +274,7 @@ fn write_set(
         }
         for inst in set {
             let path = tmp.join(format!("{}.json", inst.name));
-            let mut text = serde_json::to_string_pretty(&inst.to_json(&graph_name))
+            let mut text = serde_json::to_string_pretty(&inst.to_json(g, &graph_name))
                 .map_err(|e| e.to_string())?;
             text.push('\n');
             std::fs::write(&path, text).map_err(|e| io(&path, e))?;

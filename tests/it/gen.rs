@@ -346,6 +346,48 @@ fn single_sizes_pair_samples_and_the_random_protocol() {
     assert_eq!(instance_files(&out).len(), 23 * 22);
 }
 
+/// Instances drawn on a CSV graph or an extract name their nodes by the graph's own
+/// ids (CSV ids, OSM ids), which their `graph_file` reads back: each solves.
+#[test]
+fn instances_on_csv_and_osm_graphs_name_nodes_by_the_graphs_ids() {
+    let dir = tempdir();
+    let csv = dir.path().join("ring.csv");
+    std::fs::write(
+        &csv,
+        "from,to,cost\n30,10,1\n10,20,1\n20,40,1\n40,50,2\n50,30,1\n10,50,4\n",
+    )
+    .unwrap();
+    let pbf = crate::common::data_dir().join("osm/test.osm.pbf");
+    let osm = copath::framework::formats::read_graph(&pbf).unwrap();
+    for (graph, kind) in [(csv.as_path(), "csv"), (pbf.as_path(), "osm")] {
+        let out = dir.path().join(kind);
+        gen_instances(
+            graph,
+            &out,
+            &["--protocol", "random", "--pairs", "2", "--mandatory", "2"],
+        )
+        .assert_code(exit::SOLVED);
+        let files: Vec<PathBuf> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "json"))
+            .collect();
+        assert_eq!(files.len(), 2, "{kind}");
+        for f in &files {
+            let v: Value = serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+            if kind == "csv" {
+                assert!(v["start"].is_string(), "{v}");
+            } else {
+                let id = v["start"].as_i64().unwrap();
+                assert!(osm.node_with_osm_id(id).is_some(), "{v}");
+            }
+            let mut args: Vec<std::ffi::OsString> = vec!["solve".into(), f.into()];
+            args.extend(["--time-limit".into(), "20".into()]);
+            copath(args).assert_no_panic().assert_code(exit::SOLVED);
+        }
+    }
+}
+
 #[test]
 fn bad_input_is_refused_without_leaving_files() {
     let dir = tempdir();
