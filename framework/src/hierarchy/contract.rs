@@ -37,6 +37,13 @@
 //! On a graph whose every arc has its reverse at the same cost, each shortcut is added
 //! both ways, so the hierarchy is symmetric and the closure needs half the searches.
 //!
+//! Contraction stops once the remaining graph has more than a given number of arcs
+//! per node on average (`CORE_DEGREE` of the parent module): the nodes left are the
+//! core, kept with all their arcs. Road-like graphs never get there; grids do, with
+//! about 4 % of their nodes left, and contracting that dense remainder would cost
+//! three quarters of the preprocessing (98 s against 30 s on a 10⁵-node grid, and
+//! hours on 10⁶) for closures no faster (the project's docs/hierarchy.md).
+//!
 //! [`ContractionHierarchy`]: super::ContractionHierarchy
 //!
 //! ## References

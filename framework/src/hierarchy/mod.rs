@@ -255,11 +255,11 @@ impl ContractionHierarchy {
     /// `contract` describes the ordering and the witness searches).
     ///
     /// # Complexity
-    /// Each witness search is bounded, but the graph being contracted grows denser
-    /// towards the top, the more so on grids: measured about 5 s of CPU for a 10⁵-node
-    /// road-like graph, 160 s for 10⁶, and 64 s for a 10⁵-node grid (the project's
-    /// `docs/hierarchy.md`). Meant to be done once and cached
-    /// ([`ContractionHierarchy::load_or_build`]).
+    /// Each witness search is bounded, and contraction stops where the remaining
+    /// graph turns dense (the core, [`CORE_DEGREE`]): measured about 5 s of CPU for a
+    /// 10⁵-node road-like graph, 160 s for 10⁶, 30 s for a 10⁵-node grid and about
+    /// 270 s for a 10⁶-node grid (the project's `docs/hierarchy.md`). Meant to be
+    /// done once and cached ([`ContractionHierarchy::load_or_build`]).
     pub fn build(g: &Graph) -> ContractionHierarchy {
         ContractionHierarchy::build_with_core_degree(g, CORE_DEGREE)
     }
@@ -498,8 +498,16 @@ impl ContractionHierarchy {
             self.rank[x as usize],
         );
         let unlimited = LimitClock::unlimited();
-        // Upward arcs s → … → x, listed from x back to s.
-        let _ = search.upward(&self.up, &self.down, s, self.core_start, true, &unlimited);
+        // Upward arcs s → … → x, listed from x back to s (the search ends at x).
+        let _ = search.climb(
+            &self.up,
+            &self.down,
+            s,
+            self.core_start,
+            true,
+            &unlimited,
+            |u, _| u != x,
+        );
         let mut fwd = Vec::new();
         let mut u = x;
         while u != s {
