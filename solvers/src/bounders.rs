@@ -117,21 +117,31 @@ pub fn improve_within(c: &Closure, order: &mut Vec<usize>, clock: &LimitClock) -
             if clock.time_up() {
                 break 'passes;
             }
+            // Asymmetric: the inner arcs change direction; their cost change over
+            // seq[i..=j] grows by one arc per j (summed in the same order as a
+            // fresh sum, so O(k²) per pass instead of O(k³)), and is summed afresh
+            // after a reversal changed seq.
+            let mut inner = 0.0;
+            let mut inner_to = i;
             for j in i + 1..=k {
                 let (a, b, e, f) = (seq[i - 1], seq[i], seq[j], seq[j + 1]);
                 let mut delta = d(a, e) + d(b, f) - d(a, b) - d(e, f);
                 if !sym {
-                    // Inner arcs change direction.
-                    let mut inner = 0.0;
-                    for p in i..j {
+                    if inner_to != j - 1 {
+                        inner = 0.0;
+                        inner_to = i;
+                    }
+                    for p in inner_to..j {
                         inner += d(seq[p + 1], seq[p]) - d(seq[p], seq[p + 1]);
                     }
+                    inner_to = j;
                     delta += inner;
                 }
                 if delta < -eps(delta) && delta.is_finite() && moves_left > 0 {
                     seq[i..=j].reverse();
                     improved = true;
                     moves_left -= 1;
+                    inner_to = usize::MAX;
                 }
             }
         }

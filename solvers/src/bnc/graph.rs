@@ -15,6 +15,8 @@
 
 use copath_framework::Closure;
 
+use super::cuts::Cut;
+
 /// A symmetric tour instance: dense costs (∞ = no edge) and the edges fixed to 1.
 #[derive(Debug, Clone)]
 pub(crate) struct TourGraph {
@@ -88,7 +90,6 @@ impl TourGraph {
     }
 
     /// Whether this is the 2n-node transformation of an asymmetric closure.
-    #[cfg(test)]
     pub(crate) fn is_directed(&self) -> bool {
         self.directed
     }
@@ -109,6 +110,63 @@ impl TourGraph {
     #[inline]
     pub(crate) fn is_fixed(&self, u: usize, v: usize) -> bool {
         self.fixed[u * self.n + v]
+    }
+
+    /// Number of terminals (nodes of the closure).
+    pub(crate) fn terminals(&self) -> usize {
+        self.t
+    }
+
+    /// The point projected onto the terminals' undirected graph (2n-node
+    /// transformation only): y(i, j) = x(i→j) + x(j→i), the closing arc included.
+    ///
+    /// Every directed Hamiltonian cycle projects onto an undirected one, so every
+    /// inequality valid for the symmetric tour polytope holds for y (lift it back
+    /// with [`TourGraph::lift`]). On near-symmetric costs these are the cuts that
+    /// close the gap: the transformed graph's own blossoms are rare (its pair
+    /// edges sit at 1).
+    pub(crate) fn project(&self, x: &[(usize, usize, f64)]) -> Vec<(usize, usize, f64)> {
+        debug_assert!(self.directed);
+        let t = self.t;
+        let mut y = vec![0.0f64; t * t];
+        for &(u, v, val) in x {
+            let (a, b) = (u / 2, v / 2);
+            if a != b {
+                y[a.min(b) * t + a.max(b)] += val;
+            }
+        }
+        let mut out = Vec::new();
+        for a in 0..t {
+            for b in a + 1..t {
+                let val = y[a * t + b];
+                if val > 0.0 {
+                    out.push((a, b, val.min(1.0)));
+                }
+            }
+        }
+        out
+    }
+
+    /// A cut of the projected point lifted onto the 2n-node graph: a handle H becomes
+    /// {in(i), out(i) : i ∈ H}, whose inside holds the |H| pair edges besides the
+    /// arcs within H, so the right-hand side grows by |H|; an edge i–j of the
+    /// projection becomes its two arcs.
+    pub(crate) fn lift(&self, cut: &Cut) -> Cut {
+        debug_assert!(self.directed);
+        let mut set: Vec<usize> = cut.set.iter().flat_map(|&i| [2 * i, 2 * i + 1]).collect();
+        set.sort_unstable();
+        let mut teeth: Vec<(usize, usize)> = Vec::with_capacity(2 * cut.teeth.len());
+        for &(a, b) in &cut.teeth {
+            for (u, v) in [(2 * a + 1, 2 * b), (2 * b + 1, 2 * a)] {
+                teeth.push((u.min(v), u.max(v)));
+            }
+        }
+        teeth.sort_unstable();
+        Cut {
+            rhs: cut.rhs + cut.set.len() as f64,
+            set,
+            teeth,
+        }
     }
 
     /// The candidate edges of the sparse LP: the fixed edges and, per node, its
@@ -238,6 +296,44 @@ mod tests {
     fn closure(m: Vec<f64>) -> Closure {
         let t = (m.len() as f64).sqrt() as usize;
         Closure::from_matrix((0..t as u32).collect(), m)
+    }
+
+    #[test]
+    fn lifted_cuts_keep_their_slack() {
+        let t = 6;
+        let mut m = vec![0.0; t * t];
+        for i in 0..t {
+            for j in 0..t {
+                m[i * t + j] = if i == j {
+                    0.0
+                } else {
+                    (i * 7 + j * 3 % 5) as f64
+                };
+            }
+        }
+        let g = TourGraph::new(&closure(m));
+        assert!(g.is_directed());
+        // Two directed tours mixed half and half, as an LP point of the 2n graph.
+        let mut x: Vec<(usize, usize, f64)> = Vec::new();
+        for order in [vec![1, 2, 3, 4], vec![3, 1, 4, 2]] {
+            for (u, v) in g.order_edges(&order) {
+                match x.iter_mut().find(|e| (e.0, e.1) == (u, v)) {
+                    Some(e) => e.2 += 0.5,
+                    None => x.push((u, v, 0.5)),
+                }
+            }
+        }
+        let y = g.project(&x);
+        let total: f64 = y.iter().map(|e| e.2).sum();
+        assert!((total - t as f64).abs() < 1e-9, "{y:?}");
+        for cut in [
+            Cut::subtour(vec![1, 2, 3], t),
+            Cut::blossom(vec![1, 2, 3], vec![(0, 1), (2, 5), (3, 4)]),
+        ] {
+            let lifted = g.lift(&cut);
+            let (a, b) = (cut.lhs(t, &y) - cut.rhs, lifted.lhs(2 * t, &x) - lifted.rhs);
+            assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+        }
     }
 
     #[test]

@@ -24,14 +24,8 @@ pub(crate) fn initial_order(c: &Closure) -> (Vec<usize>, f64) {
         let cost = c.order_cost(&order);
         return (order, cost);
     }
-    // A kick costs a local-search pass or two, O(k²) (O(k³) asymmetric): 5·10⁶
-    // move evaluations in all when symmetric, 10⁶ when not (the LP-guided tours do
-    // the rest, and directed instances are wanted in milliseconds).
-    let (per_kick, budget) = if c.is_symmetric() {
-        (k * k, 5_000_000)
-    } else {
-        (k * k * k / 4, 1_000_000)
-    };
+    // A kick costs a local-search pass or two, O(k²): 5·10⁶ move evaluations in all.
+    let (per_kick, budget) = (k * k, 5_000_000);
     let kicks = crate::bounders::default_kicks(k).min(budget / per_kick.max(1));
     let cost = iterated(c, &mut order, kicks, 0x5eed);
     (order, cost)

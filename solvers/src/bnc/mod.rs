@@ -3,9 +3,12 @@
 //! The s→t Hamiltonian path through the mandatory terminals is a tour problem on the
 //! closure (`graph`: the dest–start edge fixed to 1; asymmetric closures through the
 //! 2n-node transformation), solved as an LP over edge variables with the degree
-//! equations, subtour cuts separated exactly and blossoms (`separation`, `cuts`),
-//! inside a best-bound branch and bound with strong branching near the root,
-//! reduced-cost fixing and pricing of a sparse candidate edge set (`search`).
+//! equations, subtour cuts separated exactly and blossoms (`separation`, `cuts`; on
+//! a directed closure also the blossoms of the point projected onto the terminals'
+//! undirected graph, which close far more of the gap there than the transformed
+//! graph's own), inside a best-bound branch and bound with strong branching near
+//! the root and reliability branching below, reduced-cost fixing and pricing of a
+//! sparse candidate edge set (`search`).
 //! Incumbents: the iterated local search of [`crate::bounders`] and LP-guided tours
 //! (`heuristic`).
 //!
@@ -17,9 +20,12 @@
 //!
 //! Options: `neighbours` (candidate edges per node, default 10), `strong` (strong
 //! branching candidates, default 6), `strong-depth` (depth down to which strong
-//! branching runs, default 4), `node-rounds` (blossom rounds per tree node, default
-//! 10), `plunge` (`false`: pure best-bound node selection instead of diving into one
-//! child first), `progress` (`true`: a progress line on stderr every 2 s).
+//! branching runs, default 4; below it only edges without pseudocosts are probed),
+//! `node-rounds` (blossom rounds per tree node, default 10), `plunge` (`false`: pure
+//! best-bound node selection instead of diving into one child first),
+//! `exact-blossoms` (`true`: exact blossom separation besides the heuristic — fewer
+//! nodes, but slower on the instances measured, see docs/tsplib.md), `progress`
+//! (`true`: a progress line on stderr every 2 s).
 //!
 //! ## References
 //! - G. Dantzig, R. Fulkerson, S. Johnson, "Solution of a large-scale traveling-salesman
@@ -57,6 +63,7 @@ pub(crate) struct Settings {
     pub(crate) strong_depth: usize,
     pub(crate) node_rounds: usize,
     pub(crate) plunge: bool,
+    pub(crate) exact_blossoms: bool,
     pub(crate) progress: bool,
 }
 
@@ -68,6 +75,7 @@ impl Default for Settings {
             strong_depth: 4,
             node_rounds: 10,
             plunge: false,
+            exact_blossoms: false,
             progress: false,
         }
     }
@@ -101,6 +109,12 @@ pub const OPTIONS: &[OptionSpec] = &[
     )
     .with_default("false"),
     OptionSpec::new(
+        "exact-blossoms",
+        OptionType::Bool,
+        "separate blossoms exactly (Gomory-Hu tree) besides the odd-component heuristic",
+    )
+    .with_default("false"),
+    OptionSpec::new(
         "progress",
         OptionType::Bool,
         "a progress line on stderr every 2 s",
@@ -119,7 +133,7 @@ pub struct BranchAndCut {
 
 impl BranchAndCut {
     /// Builds from options (`neighbours`, `strong`, `strong-depth`, `node-rounds`,
-    /// `plunge`, `progress`).
+    /// `plunge`, `exact-blossoms`, `progress`).
     ///
     /// # Errors
     /// [`Error::BadOption`] for a value that does not parse or is out of range.
@@ -132,6 +146,7 @@ impl BranchAndCut {
             strong_depth: options.parse_or(p, "strong-depth", d.strong_depth)?,
             node_rounds: options.parse_or(p, "node-rounds", d.node_rounds)?,
             plunge: options.parse_or(p, "plunge", d.plunge)?,
+            exact_blossoms: options.parse_or(p, "exact-blossoms", d.exact_blossoms)?,
             progress: options.parse_or(p, "progress", d.progress)?,
         };
         if settings.neighbours == 0 {

@@ -5,7 +5,9 @@
 //! rounds (subtours exactly, then blossoms until the bound tails off), prices the
 //! absent edges by reduced cost, and either closes (integral tour, or bound at the
 //! incumbent) or branches on a fractional edge, chosen by strong branching near the
-//! root. Nodes are taken best-bound first.
+//! root and by pseudocosts below (reliability branching: an edge is probed by
+//! strong branching until both its directions have been observed). Nodes are taken
+//! best-bound first.
 //!
 //! Every bound is recomputed from the LP duals as a Lagrangian bound over *all*
 //! edges, Σ b·y + Σ_e min(rc_e·lo_e, rc_e·hi_e), so it is valid whatever columns the
@@ -22,7 +24,7 @@ use super::cuts::Cut;
 use super::graph::TourGraph;
 use super::heuristic::lp_guided_order;
 use super::lp::{Lp, LpStatus};
-use super::separation::{EPS, blossom_cuts, subtour_cuts};
+use super::separation::{EPS, blossom_cuts, exact_blossoms, subtour_cuts};
 
 /// What the search found.
 #[derive(Debug, Clone)]
@@ -52,6 +54,9 @@ struct Node {
     depth: usize,
     /// (edge id u·n+v, value) fixings along the way from the root.
     fix: Vec<(usize, bool)>,
+    /// The branching that made this node: (edge id, value, the parent's LP value of
+    /// the edge, the parent's LP objective), for the pseudocosts.
+    origin: Option<(usize, bool, f64, f64)>,
 }
 
 impl PartialEq for Node {
@@ -111,6 +116,9 @@ pub(crate) struct BranchAndCut<'a> {
     lp_solves: u64,
     cut_count: (usize, usize),
     last_progress: f64,
+    /// Pseudocosts per edge id: objective gain per unit change, summed, and the
+    /// number of observations, down (index 0) and up (index 1).
+    pseudo: Vec<[(f64, u32); 2]>,
 }
 
 impl<'a> BranchAndCut<'a> {
@@ -153,6 +161,7 @@ impl<'a> BranchAndCut<'a> {
             lp_solves: 0,
             cut_count: (0, 0),
             last_progress: 0.0,
+            pseudo: vec![[(0.0, 0); 2]; n * n],
         };
         for _ in 0..n {
             s.lp.add_row(2.0, 2.0, &[])?;
@@ -447,6 +456,12 @@ impl<'a> BranchAndCut<'a> {
                 }
                 LpStatus::Optimal => {}
             }
+            if rounds == 0
+                && let Some((e, val, frac, parent_obj)) = node.origin
+            {
+                let dist = if val { 1.0 - frac } else { frac };
+                self.observe(e, val, (self.lp.objective - parent_obj).max(0.0), dist);
+            }
             let (b, enter) = self.price(&fix);
             lagr = b;
             bound = bound.max(b);
@@ -458,7 +473,7 @@ impl<'a> BranchAndCut<'a> {
             rounds += 1;
             history.push(self.lp.objective);
             if new_cuts.is_empty() && blossoms && rounds < max_rounds {
-                new_cuts = blossom_cuts(self.n, &x);
+                new_cuts = self.blossoms(&x);
                 if history.len() > 3 {
                     let old = history[history.len() - 4];
                     if self.lp.objective - old < 1e-5 * old.abs().max(1.0) {
@@ -537,8 +552,64 @@ impl<'a> BranchAndCut<'a> {
         }
     }
 
-    /// The branching edge: strong branching on a few fractional edges near the top,
-    /// else the one closest to ½ (the costlier on ties).
+    /// Blossoms at `x`: the Padberg–Hong heuristic, or with `exact-blossoms` the
+    /// exact separation too; on a directed closure the same again at the point
+    /// projected onto the terminals, lifted back.
+    fn blossoms(&self, x: &[(usize, usize, f64)]) -> Vec<Cut> {
+        let exact = self.set.exact_blossoms;
+        let mut cuts = blossom_cuts(self.n, x);
+        if exact {
+            cuts.extend(exact_blossoms(self.n, x));
+        }
+        if self.g.is_directed() {
+            let y = self.g.project(x);
+            let t = self.g.terminals();
+            let mut projected = blossom_cuts(t, &y);
+            if exact {
+                projected.extend(exact_blossoms(t, &y));
+            }
+            cuts.extend(projected.iter().map(|c| self.g.lift(c)));
+        }
+        cuts
+    }
+
+    /// Records an observed objective gain of branching edge `e` to `val` over a
+    /// change of `dist` in its value.
+    fn observe(&mut self, e: usize, val: bool, gain: f64, dist: f64) {
+        if dist > EPS && gain.is_finite() {
+            let p = &mut self.pseudo[e][usize::from(val)];
+            p.0 += gain / dist;
+            p.1 += 1;
+        }
+    }
+
+    /// The pseudocost estimate of the gains (down, up) of branching on `e` at value
+    /// `val`, `None` while a direction has no observation; `avg` fills in for it.
+    fn estimate(&self, e: usize, val: f64, avg: [f64; 2]) -> ([f64; 2], bool) {
+        let p = self.pseudo[e];
+        let per = |d: usize| {
+            if p[d].1 > 0 {
+                p[d].0 / f64::from(p[d].1)
+            } else {
+                avg[d]
+            }
+        };
+        (
+            [per(0) * val, per(1) * (1.0 - val)],
+            p[0].1 > 0 && p[1].1 > 0,
+        )
+    }
+
+    /// The branching edge, by reliability branching: full strong branching on the
+    /// `strong` fractional edges closest to ½ down to depth `strong-depth`; below,
+    /// pseudocosts, strong branching only the candidates whose pseudocosts have no
+    /// observation yet in some direction (at most `strong` of them, and stopping
+    /// when the best has not changed for 4). Scores are the product of the two
+    /// gains.
+    ///
+    /// ## References
+    /// - T. Achterberg, T. Koch, A. Martin, "Branching rules revisited", Operations
+    ///   Research Letters 33(1), 2005.
     fn choose_branch(
         &mut self,
         x: &[(usize, usize, f64)],
@@ -561,34 +632,68 @@ impl<'a> BranchAndCut<'a> {
         if frac.is_empty() {
             return Ok(None);
         }
-        let k = if depth < self.set.strong_depth {
-            self.set.strong_candidates
-        } else {
-            1
-        };
+        let k = self.set.strong_candidates;
         if k <= 1 || frac.len() == 1 {
             return Ok(Some(frac[0].1));
         }
+        let full = depth < self.set.strong_depth;
+        // Average pseudocosts over every observed edge, for the unobserved.
+        let mut avg = [1.0; 2];
+        for (d, a) in avg.iter_mut().enumerate() {
+            let (sum, count) = self
+                .pseudo
+                .iter()
+                .filter(|p| p[d].1 > 0)
+                .fold((0.0, 0u32), |acc, p| {
+                    (acc.0 + p[d].0 / f64::from(p[d].1), acc.1 + 1)
+                });
+            if count > 0 {
+                *a = sum / f64::from(count);
+            }
+        }
+        let score = |g: [f64; 2]| g[0].max(1e-6) * g[1].max(1e-6);
+        let mut best: Option<(f64, usize)> = None;
+        let mut to_probe = Vec::new();
+        for (i, &(_, e, val)) in frac.iter().enumerate() {
+            let (gains, reliable) = self.estimate(e, val, avg);
+            if (full && i < k) || (!full && !reliable && to_probe.len() < k) {
+                to_probe.push((e, val));
+            } else if best.is_none_or(|b| score(gains) > b.0) {
+                best = Some((score(gains), e));
+            }
+        }
+        if to_probe.is_empty() {
+            return Ok(best.map(|b| b.1));
+        }
         let base = self.lp.objective;
         let saved = (self.lp.x.clone(), self.lp.y.clone(), base);
-        let mut best: Option<(f64, usize)> = None;
-        for &(_, e, _) in frac.iter().take(k) {
+        let mut unchanged = 0;
+        for (e, val) in to_probe {
             let col = self.col_of[e] as usize;
             let (lo, hi) = self.bounds_of(e, fix);
             let mut child = [0.0; 2];
             for (i, b) in [0.0, 1.0].into_iter().enumerate() {
                 self.lp.set_bounds(col, b, b)?;
                 child[i] = match self.solve_lp()? {
-                    LpStatus::Optimal => self.lp.objective - base,
+                    LpStatus::Optimal => {
+                        let gain = (self.lp.objective - base).max(0.0);
+                        self.observe(e, i == 1, gain, if i == 1 { 1.0 - val } else { val });
+                        gain
+                    }
                     LpStatus::Infeasible => 1e12,
                     LpStatus::TimeLimit => 0.0,
                 };
             }
             self.lp
                 .set_bounds(col, f64::from(u8::from(lo)), f64::from(u8::from(hi)))?;
-            let score = child[0].max(1e-6) * child[1].max(1e-6);
-            if best.is_none_or(|b| score > b.0) {
-                best = Some((score, e));
+            if best.is_none_or(|b| score(child) > b.0) {
+                best = Some((score(child), e));
+                unchanged = 0;
+            } else {
+                unchanged += 1;
+                if !full && unchanged >= 4 {
+                    break;
+                }
             }
             if self.clock.time_up() {
                 break;
@@ -633,6 +738,7 @@ impl<'a> BranchAndCut<'a> {
             bound: 0.0,
             depth: 0,
             fix: Vec::new(),
+            origin: None,
         });
         let mut stopped = None;
         let mut root_bound = 0.0;
@@ -688,7 +794,9 @@ impl<'a> BranchAndCut<'a> {
                 }
                 NodeEnd::Branch(e, fix) => {
                     let col = self.col_of[e] as usize;
-                    let up = self.lp.x.get(col).is_some_and(|&v| v >= 0.5);
+                    let frac = self.lp.x.get(col).copied().unwrap_or(0.5);
+                    let parent_obj = self.lp.objective;
+                    let up = frac >= 0.5;
                     for val in [!up, up] {
                         let mut f = fix.clone();
                         f.push((e, val));
@@ -696,6 +804,7 @@ impl<'a> BranchAndCut<'a> {
                             bound,
                             depth: node.depth + 1,
                             fix: f,
+                            origin: Some((e, val, frac, parent_obj)),
                         };
                         if val == up && self.set.plunge {
                             next = Some(child);

@@ -225,6 +225,215 @@ pub(crate) fn blossom_cuts(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
     cuts
 }
 
+/// Maximum flow on an undirected graph (Dinic), for the Gomory–Hu tree of
+/// [`exact_blossoms`]: arcs in pairs (2k, 2k + 1), one per direction of an edge.
+struct MaxFlow {
+    head: Vec<usize>,
+    cap: Vec<f64>,
+    adj: Vec<Vec<usize>>,
+    level: Vec<u32>,
+    iter: Vec<usize>,
+}
+
+impl MaxFlow {
+    fn new(m: usize, edges: &[(usize, usize, f64)]) -> MaxFlow {
+        let mut f = MaxFlow {
+            head: Vec::with_capacity(2 * edges.len()),
+            cap: Vec::with_capacity(2 * edges.len()),
+            adj: vec![Vec::new(); m],
+            level: vec![0; m],
+            iter: vec![0; m],
+        };
+        for &(u, v, _) in edges {
+            f.adj[u].push(f.head.len());
+            f.head.push(v);
+            f.adj[v].push(f.head.len());
+            f.head.push(u);
+        }
+        f.cap = vec![0.0; f.head.len()];
+        f
+    }
+
+    /// The minimum s–t cut: its value and the source side.
+    fn min_cut(&mut self, edges: &[(usize, usize, f64)], s: usize, t: usize) -> (f64, Vec<bool>) {
+        for (k, &(_, _, w)) in edges.iter().enumerate() {
+            self.cap[2 * k] = w;
+            self.cap[2 * k + 1] = w;
+        }
+        let m = self.adj.len();
+        let mut flow = 0.0;
+        loop {
+            // Levels by breadth-first search over residual arcs.
+            self.level.iter_mut().for_each(|l| *l = u32::MAX);
+            self.level[s] = 0;
+            let mut queue = std::collections::VecDeque::from([s]);
+            while let Some(u) = queue.pop_front() {
+                for &a in &self.adj[u] {
+                    let v = self.head[a];
+                    if self.cap[a] > FLOW_EPS && self.level[v] == u32::MAX {
+                        self.level[v] = self.level[u] + 1;
+                        queue.push_back(v);
+                    }
+                }
+            }
+            if self.level[t] == u32::MAX {
+                break;
+            }
+            self.iter.iter_mut().for_each(|i| *i = 0);
+            loop {
+                let pushed = self.augment(s, t, f64::INFINITY);
+                if pushed <= FLOW_EPS {
+                    break;
+                }
+                flow += pushed;
+            }
+        }
+        let side = (0..m).map(|v| self.level[v] != u32::MAX).collect();
+        (flow, side)
+    }
+
+    fn augment(&mut self, u: usize, t: usize, limit: f64) -> f64 {
+        if u == t {
+            return limit;
+        }
+        while self.iter[u] < self.adj[u].len() {
+            let a = self.adj[u][self.iter[u]];
+            let v = self.head[a];
+            if self.cap[a] > FLOW_EPS && self.level[v] == self.level[u] + 1 {
+                let d = self.augment(v, t, limit.min(self.cap[a]));
+                if d > FLOW_EPS {
+                    self.cap[a] -= d;
+                    self.cap[a ^ 1] += d;
+                    return d;
+                }
+            }
+            self.iter[u] += 1;
+        }
+        0.0
+    }
+}
+
+/// Capacities below this count as saturated in [`MaxFlow`].
+const FLOW_EPS: f64 = 1e-9;
+
+/// The most violated blossom of each fundamental cut of a Gomory–Hu tree, exact
+/// separation of the (generalised) blossom inequalities
+/// x(E(H)) + x(F) ≤ |H| + (|F| − 1)/2, F ⊆ δ(H) odd, after Letchford, Reinelt &
+/// Theis: the tree is built for the weights min(x_e, 1 − x_e), and some fundamental
+/// cut of it carries a most violated blossom when one exists; on each cut the best
+/// F takes the edges above ½, flipping the one nearest ½ when that count is even.
+///
+/// Teeth need not be disjoint: for a 0/1 point of degree 2, x(δ(H)) is even, so
+/// x(δ(H) \ F) + |F| − x(F) is odd, hence ≥ 1 — the inequality above.
+///
+/// # Complexity
+/// n − 1 maximum flows (Gusfield) on the support graph.
+///
+/// ## References
+/// - M. Padberg, M. R. Rao, "Odd minimum cut-sets and b-matchings", Mathematics of
+///   Operations Research 7(1), 1982.
+/// - A. Letchford, G. Reinelt, D. Theis, "Odd minimum cut sets and b-matchings
+///   revisited", SIAM Journal on Discrete Mathematics 22(4), 2008.
+/// - D. Gusfield, "Very simple methods for all pairs network flow analysis", SIAM
+///   Journal on Computing 19(1), 1990.
+pub(crate) fn exact_blossoms(n: usize, x: &[(usize, usize, f64)]) -> Vec<Cut> {
+    let support: Vec<(usize, usize, f64)> = x.iter().copied().filter(|e| e.2 > EPS).collect();
+    let weighted: Vec<(usize, usize, f64)> = support
+        .iter()
+        .map(|&(u, v, val)| (u, v, val.min(1.0 - val).max(0.0)))
+        .filter(|e| e.2 > EPS)
+        .collect();
+    if n < 3 {
+        return Vec::new();
+    }
+    // Gusfield's Gomory–Hu tree: parent p[v], cut value as the edge v–p[v].
+    let mut flow = MaxFlow::new(n, &weighted);
+    let mut p = vec![0usize; n];
+    let mut candidates: Vec<Vec<bool>> = Vec::with_capacity(2 * n);
+    for s in 1..n {
+        let t = p[s];
+        let (_, side) = flow.min_cut(&weighted, s, t);
+        for i in 0..n {
+            if i != s && side[i] && p[i] == t {
+                p[i] = s;
+            }
+        }
+        if side[p[t]] && p[t] != t {
+            p[s] = p[t];
+            p[t] = s;
+        }
+        candidates.push(side);
+    }
+    // The fundamental cuts of the tree: each node's subtree.
+    let mut children = vec![Vec::new(); n];
+    let root = (0..n).find(|&v| p[v] == v).unwrap_or(0);
+    for v in 0..n {
+        if p[v] != v {
+            children[p[v]].push(v);
+        }
+    }
+    for v in (0..n).filter(|&v| v != root) {
+        let mut inside = vec![false; n];
+        let mut stack = vec![v];
+        while let Some(u) = stack.pop() {
+            inside[u] = true;
+            stack.extend(children[u].iter().copied());
+        }
+        candidates.push(inside);
+    }
+    let mut cuts = Vec::new();
+    for inside in candidates {
+        let size = inside.iter().filter(|&&b| b).count();
+        if size < 2 || size > n - 2 {
+            continue;
+        }
+        let mut total = 0.0;
+        let mut teeth = Vec::new();
+        let mut flip: Option<(f64, usize)> = None;
+        let mut crossing = Vec::new();
+        for &(u, v, val) in &support {
+            if inside[u] == inside[v] {
+                continue;
+            }
+            let k = crossing.len();
+            crossing.push((u.min(v), u.max(v)));
+            if val > 0.5 {
+                total += 1.0 - val;
+                teeth.push(k);
+            } else {
+                total += val;
+            }
+            let d = (1.0 - 2.0 * val).abs();
+            if flip.is_none_or(|f| d < f.0) {
+                flip = Some((d, k));
+            }
+        }
+        if teeth.len() % 2 == 0 {
+            let Some((d, k)) = flip else { continue };
+            total += d;
+            match teeth.iter().position(|&j| j == k) {
+                Some(at) => {
+                    teeth.swap_remove(at);
+                }
+                None => teeth.push(k),
+            }
+        }
+        if total >= 1.0 - VIOLATION {
+            continue;
+        }
+        let mut handle: Vec<usize> = (0..n).filter(|&v| inside[v]).collect();
+        if 2 * handle.len() > n {
+            handle = (0..n).filter(|&v| !inside[v]).collect();
+        }
+        let cut = Cut::blossom(handle, teeth.into_iter().map(|k| crossing[k]).collect());
+        if cut.lhs(n, x) > cut.rhs + VIOLATION {
+            cuts.push(cut);
+        }
+    }
+    dedup(&mut cuts);
+    cuts
+}
+
 /// Removes duplicate cuts.
 fn dedup(cuts: &mut Vec<Cut>) {
     cuts.sort_by(|a, b| a.set.cmp(&b.set).then(a.teeth.cmp(&b.teeth)));
@@ -317,6 +526,33 @@ mod tests {
             }
         }
 
+        /// Exact blossoms: one is reported iff brute force over every handle (with
+        /// the best odd F ⊆ δ(H)) finds a violated one, and each reported is violated.
+        #[test]
+        fn blossom_separation_is_exact((n, x) in degree_two_point()) {
+            let mut best = f64::INFINITY;
+            for mask in 1..(1u32 << n) - 1 {
+                let (mut total, mut odd, mut flip) = (0.0, false, f64::INFINITY);
+                for &(u, v, val) in &x {
+                    if ((mask >> u) & 1) != ((mask >> v) & 1) {
+                        total += val.min(1.0 - val);
+                        odd ^= val > 0.5;
+                        flip = flip.min((1.0 - 2.0 * val).abs());
+                    }
+                }
+                if !odd {
+                    total += flip;
+                }
+                best = best.min(total);
+            }
+            let cuts = exact_blossoms(n, &x);
+            for c in &cuts {
+                prop_assert!(c.lhs(n, &x) > c.rhs + VIOLATION, "{:?}", c);
+                prop_assert!(c.teeth.len() % 2 == 1);
+            }
+            prop_assert_eq!(!cuts.is_empty(), best < 1.0 - VIOLATION, "best {}", best);
+        }
+
         /// Every blossom reported is violated and has an odd number (≥ 3) of teeth.
         #[test]
         fn blossoms_are_violated((n, x) in degree_two_point()) {
@@ -380,5 +616,6 @@ mod tests {
         assert!(subtour_cuts(6, &x).is_empty());
         let b = blossom_cuts(6, &x);
         assert!(!b.is_empty());
+        assert!(!exact_blossoms(6, &x).is_empty());
     }
 }
