@@ -8,8 +8,10 @@ use super::graph::TourGraph;
 use super::separation::{EPS, UnionFind};
 use crate::bounders::{improve, iterated, nearest_order};
 
-/// Whether [`improve`] is affordable on `k` terminals (its asymmetric 2-opt prices a
-/// reversal in full, O(k³) per pass).
+/// Whether [`improve`] is affordable on `k` terminals. Its passes are O(k²) on
+/// every closure now (the asymmetric 2-opt sums the reversed arcs incrementally),
+/// but it runs at every tree node: directed closures above 300 terminals, never
+/// measured with it, keep the LP-guided tours unimproved.
 fn local_search_affordable(c: &Closure) -> bool {
     let k = c.mandatory_count();
     c.is_symmetric() || k <= 300

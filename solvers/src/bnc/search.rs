@@ -498,10 +498,10 @@ impl<'a> BranchAndCut<'a> {
             }
             // Cuts and columns settled: the LP optimum is a valid bound up to its
             // tolerances; `bound` is the safe one.
-            let guide = root || self.ub.is_infinite() || self.nodes.is_multiple_of(8);
-            if let Some((order, cost)) =
-                guide.then(|| lp_guided_order(self.g, self.c, &x)).flatten()
-            {
+            // An LP-guided tour at every node: its local search is O(k²) a pass on
+            // directed closures too, and an early optimum saves strong branching on
+            // nodes it would prune (road-M100-0: 201 → 113 nodes).
+            if let Some((order, cost)) = lp_guided_order(self.g, self.c, &x) {
                 self.record(order, cost);
                 if self.prunes(bound) {
                     return Ok((NodeEnd::Pruned, bound));
