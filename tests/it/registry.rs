@@ -140,6 +140,7 @@ const OPTION_CONTRACT: &[(&str, &str, &[&str])] = &[
             "strong-depth",
             "node-rounds",
             "plunge",
+            "exact-blossoms",
             "progress",
         ],
     ),
