@@ -39,10 +39,11 @@
 //!
 //! Contraction stops once the remaining graph has more than a given number of arcs
 //! per node on average (`CORE_DEGREE` of the parent module): the nodes left are the
-//! core, kept with all their arcs. Road-like graphs never get there; grids do, with
-//! about 4 % of their nodes left, and contracting that dense remainder would cost
-//! three quarters of the preprocessing (98 s against 30 s on a 10⁵-node grid, and
-//! hours on 10⁶) for closures no faster (the project's docs/hierarchy.md).
+//! core, kept with all their arcs. Grids get there with about 4 % of their nodes
+//! left, road-like graphs of 10⁶ nodes with 0.5 %; contracting that dense remainder
+//! would cost most of the preprocessing (98 s against 30 s on a 10⁵-node grid, 10–15
+//! min against 39 s on a 10⁶-node road-like graph, hours on a 10⁶-node grid) for
+//! closures no faster (the project's docs/hierarchy.md).
 //!
 //! [`ContractionHierarchy`]: super::ContractionHierarchy
 //!
