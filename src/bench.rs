@@ -29,11 +29,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 
 use copath_framework::{
     Error, GraphCache, Instance, Limits, PluginOptions, Problem, Registry, Result, SearchStrategy,
-    SolveReport, Stats, Status, StopReason, UpperBoundProvider, solve_problem,
+    SolveReport, Stats, Status, UpperBoundProvider, solve_problem,
 };
 
 use crate::crosscheck::{CheckRow, Outcome, Verdict, compare};
@@ -238,86 +238,44 @@ pub fn load_instances(path: &Path) -> Result<Vec<BenchInstance>> {
     Ok(out)
 }
 
-/// One run of one solver on one instance: a line of `results.jsonl`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
-    /// The instance file.
-    pub instance: String,
-    /// |M| of the instance.
-    pub m: usize,
-    /// The solver's label.
-    pub solver: String,
-    /// The strategy's registry name.
-    pub strategy: String,
-    /// The lower bound given as `NAME:BOUND`, if any.
-    pub lower_bound_kind: Option<String>,
-    /// The bounder (`none` for strategies that use none).
-    pub bounder: String,
-    /// `optimal`, `feasible`, `infeasible`, `unknown` (as in the report), `skipped`
-    /// (the strategy cannot take the instance) or `failed` (an error, such as an answer
-    /// that failed verification).
-    pub status: String,
-    /// Cost of the path found.
-    pub cost: Option<f64>,
-    /// Best proven lower bound.
-    pub lower_bound: Option<f64>,
-    /// Tree nodes (or states) visited.
-    pub nodes: u64,
-    /// Wall time of the solve, closure and search, in milliseconds.
-    pub time_ms: f64,
-    /// Whether a limit (time or nodes) stopped the run: T/O in the table.
-    pub timed_out: bool,
-    /// Which limit stopped it.
-    pub stop_reason: Option<StopReason>,
-    /// Why the run was skipped or failed.
-    pub error: Option<String>,
-}
+pub use copath_framework::RunRecord;
 
-impl RunRecord {
-    /// Whether the run ended with a proof (optimal or infeasible) within the limits.
-    pub fn finished(&self) -> bool {
-        !self.timed_out && matches!(self.status.as_str(), "optimal" | "infeasible")
-    }
-
-    /// The row [`compare`] judges.
-    fn check_row(&self) -> CheckRow {
-        let status = match self.status.as_str() {
-            "optimal" => Some(Status::Optimal),
-            "feasible" => Some(Status::Feasible),
-            "infeasible" => Some(Status::Infeasible),
-            "unknown" => Some(Status::Unknown),
-            _ => None,
-        };
-        let outcome = match status {
-            Some(status) => Outcome::Solved(Box::new(SolveReport {
-                schema: SolveReport::SCHEMA,
-                instance: self.instance.clone(),
-                status,
-                cost: self.cost,
-                lower_bound: self.lower_bound,
-                gap: None,
-                order: None,
-                path: None,
-                strategy: self.strategy.clone(),
-                bounder: self.bounder.clone(),
-                delegate: None,
-                lower_bound_kind: None,
-                wall_ms: 0.0,
-                names: None,
-                osm_ids: None,
-                ids: None,
-                stats: Stats::default(),
-            })),
-            None if self.status == "skipped" => {
-                Outcome::Skipped(self.error.clone().unwrap_or_default())
-            }
-            None => Outcome::Failed(self.error.clone().unwrap_or_default()),
-        };
-        CheckRow {
-            label: self.solver.clone(),
-            outcome,
-            millis: self.time_ms,
-        }
+/// The row [`compare`] judges.
+fn check_row(r: &RunRecord) -> CheckRow {
+    let status = match r.status.as_str() {
+        "optimal" => Some(Status::Optimal),
+        "feasible" => Some(Status::Feasible),
+        "infeasible" => Some(Status::Infeasible),
+        "unknown" => Some(Status::Unknown),
+        _ => None,
+    };
+    let outcome = match status {
+        Some(status) => Outcome::Solved(Box::new(SolveReport {
+            schema: SolveReport::SCHEMA,
+            instance: r.instance.clone(),
+            status,
+            cost: r.cost,
+            lower_bound: r.lower_bound,
+            gap: None,
+            order: None,
+            path: None,
+            strategy: r.strategy.clone(),
+            bounder: r.bounder.clone(),
+            delegate: None,
+            lower_bound_kind: None,
+            wall_ms: 0.0,
+            names: None,
+            osm_ids: None,
+            ids: None,
+            stats: Stats::default(),
+        })),
+        None if r.status == "skipped" => Outcome::Skipped(r.error.clone().unwrap_or_default()),
+        None => Outcome::Failed(r.error.clone().unwrap_or_default()),
+    };
+    CheckRow {
+        label: r.solver.clone(),
+        outcome,
+        millis: r.time_ms,
     }
 }
 
@@ -369,24 +327,7 @@ pub fn run_one(
         stop_reason: None,
         error: None,
     };
-    match result {
-        Ok(r) => {
-            record.status = r.status.as_str().to_string();
-            record.cost = r.cost;
-            record.lower_bound = r.lower_bound;
-            record.nodes = r.stats.nodes;
-            record.timed_out = r.stats.stop_reason.is_some();
-            record.stop_reason = r.stats.stop_reason;
-        }
-        Err(e @ (Error::Unsupported { .. } | Error::TooLarge { .. })) => {
-            record.status = "skipped".into();
-            record.error = Some(e.to_string());
-        }
-        Err(e) => {
-            record.status = "failed".into();
-            record.error = Some(e.to_string());
-        }
-    }
+    record.set_outcome(&result);
     record
 }
 
@@ -484,8 +425,8 @@ pub fn cross_check(runs: &[RunRecord]) -> Vec<Disagreement> {
     let mut by_instance: Vec<(&str, Vec<CheckRow>)> = Vec::new();
     for r in runs {
         match by_instance.last_mut() {
-            Some((name, rows)) if *name == r.instance => rows.push(r.check_row()),
-            _ => by_instance.push((&r.instance, vec![r.check_row()])),
+            Some((name, rows)) if *name == r.instance => rows.push(check_row(r)),
+            _ => by_instance.push((&r.instance, vec![check_row(r)])),
         }
     }
     by_instance
@@ -825,6 +766,7 @@ pub fn summary_markdown(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use copath_framework::StopReason;
 
     fn registry() -> &'static Registry {
         copath::link_plugins();

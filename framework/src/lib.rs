@@ -54,7 +54,7 @@ pub use limits::{Cancel, CancelOnDrop, LimitClock, Limits, StopReason};
 pub use options::{OptionSpec, OptionType, PluginOptions};
 pub use problem::Problem;
 pub use registry::{BounderRegistration, ConstraintRegistration, Registry, StrategyRegistration};
-pub use report::{SolveReport, Stats, Status};
+pub use report::{RunRecord, SolveReport, Stats, Status};
 pub use resource::{
     ClosureRows, Column, Leg, Resource, ResourceModel, ResourceState, ResourceStates, Resources,
     RowSense,

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::{Error, Result};
 use crate::graph::NodeId;
 use crate::limits::StopReason;
 
@@ -283,6 +284,72 @@ fn millis(ms: f64) -> String {
         format!("{} ms", ms.round())
     } else {
         format!("{} ms", round_cost((ms * 100.0).round() / 100.0))
+    }
+}
+
+/// One run of one solver on one instance: a line of `results.jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The instance file.
+    pub instance: String,
+    /// |M| of the instance.
+    pub m: usize,
+    /// The solver's label.
+    pub solver: String,
+    /// The strategy's registry name.
+    pub strategy: String,
+    /// The lower bound given as `NAME:BOUND`, if any.
+    pub lower_bound_kind: Option<String>,
+    /// The bounder (`none` for strategies that use none).
+    pub bounder: String,
+    /// `optimal`, `feasible`, `infeasible`, `unknown` (as in the report), `skipped`
+    /// (the strategy cannot take the instance) or `failed` (an error, such as an answer
+    /// that failed verification).
+    pub status: String,
+    /// Cost of the path found.
+    pub cost: Option<f64>,
+    /// Best proven lower bound.
+    pub lower_bound: Option<f64>,
+    /// Tree nodes (or states) visited.
+    pub nodes: u64,
+    /// Wall time of the solve, closure and search, in milliseconds.
+    pub time_ms: f64,
+    /// Whether a limit (time or nodes) stopped the run: T/O in the table.
+    pub timed_out: bool,
+    /// Which limit stopped it.
+    pub stop_reason: Option<StopReason>,
+    /// Why the run was skipped or failed.
+    pub error: Option<String>,
+}
+
+impl RunRecord {
+    /// Whether the run ended with a proof (optimal or infeasible) within the limits.
+    pub fn finished(&self) -> bool {
+        !self.timed_out && matches!(self.status.as_str(), "optimal" | "infeasible")
+    }
+
+    /// Sets the outcome fields from the solve's result: the report's status, cost,
+    /// bound, nodes and stop reason; `skipped` for a strategy that cannot take the
+    /// instance, `failed` with the message for any other error.
+    pub fn set_outcome(&mut self, result: &Result<SolveReport>) {
+        match result {
+            Ok(r) => {
+                self.status = r.status.as_str().to_string();
+                self.cost = r.cost;
+                self.lower_bound = r.lower_bound;
+                self.nodes = r.stats.nodes;
+                self.timed_out = r.stats.stop_reason.is_some();
+                self.stop_reason = r.stats.stop_reason;
+            }
+            Err(e @ (Error::Unsupported { .. } | Error::TooLarge { .. })) => {
+                self.status = "skipped".into();
+                self.error = Some(e.to_string());
+            }
+            Err(e) => {
+                self.status = "failed".into();
+                self.error = Some(e.to_string());
+            }
+        }
     }
 }
 

@@ -11,12 +11,11 @@ use copath::framework::mission::{Event, Mission};
 use copath::framework::noderef;
 use copath::{
     Cancel, ContractionHierarchy, Error, Graph, GraphBuilder, Instance, Limits, NodeId,
-    PluginOptions, Problem, Registry, SearchStrategy, SolveReport, StopReason, UpperBoundProvider,
+    PluginOptions, Problem, Registry, RunRecord, SearchStrategy, UpperBoundProvider,
 };
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
-use serde::Serialize;
 use serde_json::Value;
 
 create_exception!(
@@ -613,25 +612,6 @@ impl RawInstance {
     }
 }
 
-/// One row of `results.jsonl`, in the field order `copath bench` writes.
-#[derive(Serialize)]
-struct RunRow {
-    instance: String,
-    m: usize,
-    solver: String,
-    strategy: String,
-    lower_bound_kind: Option<String>,
-    bounder: String,
-    status: String,
-    cost: Option<f64>,
-    lower_bound: Option<f64>,
-    nodes: u64,
-    time_ms: f64,
-    timed_out: bool,
-    stop_reason: Option<StopReason>,
-    error: Option<String>,
-}
-
 /// A solver of a benchmark: a strategy (with a `lower-bound` option given as
 /// `NAME:BOUND`) and a bounder, labelled as `copath bench` labels it.
 #[pyclass(module = "copath._copath", name = "RawSolver", frozen)]
@@ -729,7 +709,7 @@ impl RawSolver {
             );
             Ok((r, t.elapsed().as_secs_f64() * 1e3))
         })?;
-        let mut row = RunRow {
+        let mut row = RunRecord {
             instance: problem.name().to_string(),
             m: problem.mandatory().len(),
             solver: self.label.clone(),
@@ -745,28 +725,9 @@ impl RawSolver {
             stop_reason: None,
             error: None,
         };
-        match result {
-            Ok(r) => fill_row(&mut row, &r),
-            Err(e @ (Error::Unsupported { .. } | Error::TooLarge { .. })) => {
-                row.status = "skipped".into();
-                row.error = Some(e.to_string());
-            }
-            Err(e) => {
-                row.status = "failed".into();
-                row.error = Some(e.to_string());
-            }
-        }
+        row.set_outcome(&result);
         serde_json::to_string(&row).map_err(|e| CopathError::new_err(e.to_string()))
     }
-}
-
-fn fill_row(row: &mut RunRow, r: &SolveReport) {
-    row.status = r.status.as_str().to_string();
-    row.cost = r.cost;
-    row.lower_bound = r.lower_bound;
-    row.nodes = r.stats.nodes;
-    row.timed_out = r.stats.stop_reason.is_some();
-    row.stop_reason = r.stats.stop_reason;
 }
 
 /// A mission: an instance plus the vehicle's progress, re-planned after each batch
