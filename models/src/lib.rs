@@ -6,6 +6,8 @@
 //!
 //! - [`data`]: backwards Dijkstra over planning states from every termination state;
 //!   each settled state yields a correct-by-construction training pair.
+//! - [`label`]: exact labels (every tied optimal first node) for sampled states, by a
+//!   backward Held–Karp over a pool of mandatory nodes.
 //! - [`model`]: the network's weights, its file format, and a pure-Rust forward pass
 //!   (no libtorch needed to *use* a model).
 //! - [`bounder`]: the `gcn` bounder (recursive next-node prediction).
@@ -17,6 +19,7 @@
 
 pub mod bounder;
 pub mod data;
+pub mod label;
 pub mod model;
 mod progress;
 #[cfg(feature = "gcn")]
