@@ -58,8 +58,8 @@ impl PoolDp {
         assert!(p <= MAX_POOL, "a pool of {p} nodes exceeds {MAX_POOL}");
         let c: Vec<f64> = (0..p * p).map(|e| cost(e / p, e % p)).collect();
         let mut rest = vec![f64::INFINITY; (1usize << p) * p];
-        for j in 0..p {
-            rest[j] = to_dest(j);
+        for (j, r) in rest.iter_mut().enumerate().take(p) {
+            *r = to_dest(j);
         }
         // Subsets in increasing order: S ∖ {q} < S, so its row is final.
         for set in 1usize..1 << p {
