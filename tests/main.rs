@@ -28,6 +28,8 @@ mod forbidden;
 mod gcn;
 #[path = "it/gen.rs"]
 mod generate;
+#[path = "it/gnn.rs"]
+mod gnn;
 #[path = "it/maps.rs"]
 mod maps;
 #[path = "it/memory.rs"]

@@ -20,7 +20,7 @@ use std::sync::{Arc, Mutex};
 
 use copath_framework::{
     BounderRegistration, Closure, Error, Graph, Leg, OptionSpec, OptionType, PluginOptions,
-    Problem, Result, SearchContext, Terminal, UpperBoundProvider,
+    Problem, ResourceStates, Result, SearchContext, Terminal, UpperBoundProvider,
 };
 
 use crate::model::{BASE_CHANNELS, GcnModel, ModelFile, Scratch};
@@ -134,7 +134,6 @@ fn predict(
     closure: Option<&Closure>,
     scratch: &mut Scratch,
 ) -> Option<Vec<usize>> {
-    let k = problem.mandatory().len();
     let inst_channels = channels(problem, problem.original());
     let n = model.nodes();
     let extra: Vec<Vec<f32>> = model.meta().channels[BASE_CHANNELS.len()..]
@@ -147,69 +146,141 @@ fn predict(
         })
         .collect();
     let mut index_of = vec![usize::MAX; n];
-    let mut remaining = 0u64;
     for (i, &m) in problem.mandatory().iter().enumerate() {
         index_of[m as usize] = i + 1;
-        remaining |= 1 << m;
     }
-    let resources = problem.resources();
-    let with_resources = closure.filter(|_| !resources.is_empty());
-    let mut state = resources.initial()?;
-    let mut served = vec![false; k + 2];
-    served[0] = true;
-    let mut order = Vec::with_capacity(k);
-    let mut at = problem.start();
-    let mut at_t = 0;
-    let mut left: Vec<Terminal> = Vec::with_capacity(k);
-    while remaining != 0 {
-        let mut candidates = 0u64;
-        for v in crate::data::bits(remaining) {
-            let t = index_of[v as usize];
-            if problem.predecessors()[t].iter().all(|&p| served[p]) {
-                candidates |= 1 << v;
-            }
+    let node = |t: usize| {
+        if t == 0 {
+            problem.start()
+        } else {
+            problem.mandatory()[t - 1]
         }
-        if let Some(c) = with_resources {
-            for v in crate::data::bits(candidates) {
-                let t = index_of[v as usize];
-                let leg = Leg {
-                    from: Terminal::new(at_t),
-                    to: Terminal::new(t),
-                    cost: c.cost(at_t, t),
-                };
+    };
+    let bits = |ts: &[usize]| ts.iter().fold(0u64, |b, &t| b | 1 << node(t));
+    recursive_order(problem, closure, |at_t, remaining, candidates| {
+        let v = model.predict(
+            scratch,
+            node(at_t),
+            problem.dest(),
+            bits(remaining),
+            bits(candidates),
+            &extra,
+        )?;
+        Some(index_of[v as usize])
+    })
+}
+
+/// A partial service order of the recursive ordering: where the vehicle is, what it
+/// served, and the resources' states.
+#[derive(Debug, Clone)]
+pub struct Partial {
+    /// The terminal the vehicle is at (0 = start).
+    pub at: usize,
+    /// The mandatory terminals served, in order.
+    pub order: Vec<usize>,
+    /// The mandatory terminals left, ascending.
+    pub remaining: Vec<usize>,
+    served: Vec<bool>,
+    state: ResourceStates,
+}
+
+impl Partial {
+    /// At the start with nothing served; `None` when a resource has no initial state.
+    pub fn start(problem: &Problem) -> Option<Partial> {
+        let k = problem.mandatory().len();
+        let mut served = vec![false; k + 2];
+        served[0] = true;
+        Some(Partial {
+            at: 0,
+            order: Vec::with_capacity(k),
+            remaining: (1..=k).collect(),
+            served,
+            state: problem.resources().initial()?,
+        })
+    }
+
+    /// The terminals that may come next: the remaining ones whose precedence
+    /// predecessors are served and, with `closure`, that every resource accepts next
+    /// and may still complete from.
+    pub fn candidates(&self, problem: &Problem, closure: Option<&Closure>) -> Vec<usize> {
+        let resources = problem.resources();
+        let with_resources = closure.filter(|_| !resources.is_empty());
+        let mut left: Vec<Terminal> = Vec::with_capacity(self.remaining.len());
+        let mut out = Vec::with_capacity(self.remaining.len());
+        for &t in &self.remaining {
+            if !problem.predecessors()[t].iter().all(|&p| self.served[p]) {
+                continue;
+            }
+            if let Some(c) = with_resources {
                 left.clear();
                 left.extend(
-                    crate::data::bits(remaining & !(1u64 << v))
-                        .map(|u| Terminal::new(index_of[u as usize])),
+                    self.remaining
+                        .iter()
+                        .filter(|&&u| u != t)
+                        .map(|&u| Terminal::new(u)),
                 );
+                let l = leg(c, self.at, t);
                 let ok = resources
-                    .extend(&state, &leg)
-                    .is_some_and(|s| resources.may_complete(&s, leg.to, &left, c));
+                    .extend(&self.state, &l)
+                    .is_some_and(|s| resources.may_complete(&s, l.to, &left, c));
                 if !ok {
-                    candidates &= !(1u64 << v);
+                    continue;
                 }
             }
-            if candidates == 0 {
-                return None;
-            }
+            out.push(t);
         }
-        let v = model.predict(scratch, at, problem.dest(), remaining, candidates, &extra)?;
-        let t = index_of[v as usize];
-        if let Some(c) = with_resources {
-            let leg = Leg {
-                from: Terminal::new(at_t),
-                to: Terminal::new(t),
-                cost: c.cost(at_t, t),
-            };
-            state = resources.extend(&state, &leg)?;
-        }
-        order.push(t);
-        served[t] = true;
-        remaining &= !(1u64 << v);
-        at = v;
-        at_t = t;
+        out
     }
-    Some(order)
+
+    /// Moves on to terminal `t` (a candidate); `None` when a resource refuses it.
+    pub fn advance(
+        &mut self,
+        problem: &Problem,
+        closure: Option<&Closure>,
+        t: usize,
+    ) -> Option<()> {
+        let resources = problem.resources();
+        if let Some(c) = closure.filter(|_| !resources.is_empty()) {
+            self.state = resources.extend(&self.state, &leg(c, self.at, t))?;
+        }
+        self.order.push(t);
+        self.served[t] = true;
+        self.remaining.retain(|&r| r != t);
+        self.at = t;
+        Some(())
+    }
+}
+
+fn leg(c: &Closure, from: usize, to: usize) -> Leg {
+    Leg {
+        from: Terminal::new(from),
+        to: Terminal::new(to),
+        cost: c.cost(from, to),
+    }
+}
+
+/// The recursive ordering every learned bounder shares: from the start, `choose`
+/// picks the next mandatory terminal among the candidates (given the current
+/// terminal and the remaining ones, [`Partial::candidates`]), until every one is
+/// served. `None` when a step leaves no candidate or `choose` gives up.
+pub fn recursive_order(
+    problem: &Problem,
+    closure: Option<&Closure>,
+    mut choose: impl FnMut(usize, &[usize], &[usize]) -> Option<usize>,
+) -> Option<Vec<usize>> {
+    let mut p = Partial::start(problem)?;
+    while !p.remaining.is_empty() {
+        let candidates = p.candidates(problem, closure);
+        if candidates.is_empty() {
+            return None;
+        }
+        let t = choose(p.at, &p.remaining, &candidates)?;
+        if !candidates.contains(&t) {
+            return None;
+        }
+        p.advance(problem, closure, t)?;
+    }
+    Some(p.order)
 }
 
 impl UpperBoundProvider for GcnBounder {

@@ -19,6 +19,7 @@
 
 pub mod bounder;
 pub mod data;
+pub mod gnn;
 pub mod label;
 pub mod model;
 mod progress;

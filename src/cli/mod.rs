@@ -14,6 +14,8 @@ pub mod replan;
 pub mod serve;
 pub mod svg;
 pub mod train;
+#[cfg(feature = "gcn")]
+pub mod train_gnn;
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};

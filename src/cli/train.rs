@@ -6,13 +6,33 @@ use std::time::Duration;
 
 use copath::{Error, Graph};
 
+/// The network `copath train --arch` trains.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ArchArg {
+    /// The paper's GCN, tied to the one graph it is trained for (at most 64 nodes).
+    Gcn,
+    /// The general model over the terminal closure, for any graph (`--bounder gnn`),
+    /// trained on every `--graph` given.
+    Gnn,
+}
+
 /// Arguments of `copath train`.
 #[derive(clap::Args, Debug)]
 pub struct TrainArgs {
     /// The graph to train for: a graph file (JSON, TSPLIB `.tsp`, DIMACS `.gr`) or an
-    /// instance JSON (its graph is used).
+    /// instance JSON (its graph is used). `--arch gnn` takes it several times and
+    /// draws its data from all of them.
+    #[arg(long, required = true)]
+    pub graph: Vec<PathBuf>,
+    /// The network: `gcn` (the paper's, one graph) or `gnn` (the general model).
+    #[arg(long, value_enum, default_value_t = ArchArg::Gcn)]
+    pub arch: ArchArg,
+    /// The largest |M| of the balanced data (`--arch gnn`: default 16, at most 20).
     #[arg(long)]
-    pub graph: PathBuf,
+    pub max_mandatory: Option<usize>,
+    /// Samples of the balanced data (`--arch gnn`: default 400000).
+    #[arg(long)]
+    pub samples: Option<u64>,
     /// Where to write the model (safetensors; written only when training succeeds).
     #[arg(long)]
     pub out: PathBuf,
@@ -38,12 +58,13 @@ pub struct TrainArgs {
     /// Samples per batch.
     #[arg(long, default_value_t = 128)]
     pub batch: usize,
-    /// Adam's learning rate (the paper's 1e-4).
-    #[arg(long, default_value_t = 1e-4)]
-    pub lr: f64,
-    /// Width of each graph convolution (the paper's 100).
-    #[arg(long, default_value_t = 100)]
-    pub hidden: usize,
+    /// Adam's learning rate [default: the paper's 1e-4 for gcn, 1e-3 for gnn].
+    #[arg(long)]
+    pub lr: Option<f64>,
+    /// Width of each graph convolution or hidden layer [default: the paper's 100 for
+    /// gcn, 64 for gnn].
+    #[arg(long)]
+    pub hidden: Option<usize>,
     /// Number of graph convolutions (the paper's 3).
     #[arg(long, default_value_t = 3)]
     pub layers: usize,
@@ -90,6 +111,16 @@ pub fn run(args: &TrainArgs) -> u8 {
     use copath::models::train::{StopSignal, TrainConfig, train};
     use copath::models::{DataConfig, Hyper};
 
+    if args.arch == ArchArg::Gnn {
+        return super::train_gnn::run(args);
+    }
+    let [graph_path] = args.graph.as_slice() else {
+        eprintln!(
+            "copath: error: the gcn is trained for one graph; give --graph once (or train \
+             the general model on several with --arch gnn)"
+        );
+        return crate::exit::USAGE;
+    };
     for (name, ok) in [
         ("--data-share", (0.0..=1.0).contains(&args.data_share)),
         (
@@ -97,9 +128,9 @@ pub fn run(args: &TrainArgs) -> u8 {
             args.val_fraction > 0.0 && args.val_fraction <= 0.5,
         ),
         ("--dropout", (0.0..1.0).contains(&args.dropout)),
-        ("--lr", args.lr.is_finite() && args.lr > 0.0),
+        ("--lr", args.lr.is_none_or(|lr| lr.is_finite() && lr > 0.0)),
         ("--batch", args.batch > 0),
-        ("--hidden", args.hidden > 0),
+        ("--hidden", args.hidden.is_none_or(|h| h > 0)),
         ("--layers", args.layers > 0),
         ("--epochs", args.epochs > 0),
         ("--states", args.states > 0),
@@ -111,7 +142,7 @@ pub fn run(args: &TrainArgs) -> u8 {
         }
     }
     // Checked before hours of training: the model must not replace its own input.
-    let inputs = super::inputs_of(&args.graph);
+    let inputs = super::inputs_of(graph_path);
     if let Err(e) = super::check_output(&args.out, &inputs) {
         eprintln!("copath: error: {e}");
         return crate::exit::BAD_INPUT;
@@ -137,7 +168,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             }
         });
     }
-    let graph = match read_training_graph(&args.graph) {
+    let graph = match read_training_graph(graph_path) {
         Ok(g) => g,
         Err(e) => {
             eprintln!("copath: error: {e}");
@@ -146,10 +177,10 @@ pub fn run(args: &TrainArgs) -> u8 {
     };
     let config = TrainConfig {
         hyper: Hyper {
-            hidden: args.hidden,
+            hidden: args.hidden.unwrap_or(100),
             layers: args.layers,
             dropout: args.dropout,
-            lr: args.lr,
+            lr: args.lr.unwrap_or(1e-4),
             batch: args.batch,
             masked_loss: args.masked_loss,
             ..Hyper::default()
@@ -172,7 +203,7 @@ pub fn run(args: &TrainArgs) -> u8 {
     let (model, report) = match train(&graph, &config) {
         Ok(r) => r,
         Err(e) => {
-            eprintln!("copath: error: {}: {e}", args.graph.display());
+            eprintln!("copath: error: {}: {e}", graph_path.display());
             return crate::error_code(&e);
         }
     };
@@ -189,7 +220,7 @@ pub fn run(args: &TrainArgs) -> u8 {
     }
     let summary = serde_json::json!({
         "model": args.out.display().to_string(),
-        "graph": args.graph.display().to_string(),
+        "graph": graph_path.display().to_string(),
         "nodes": graph.node_count(),
         "samples": report.data.samples.len(),
         "settled_states": report.data.settled,
