@@ -213,14 +213,48 @@ fn main() -> anyhow::Result<()> {
         times[4],
         (cpu_secs() - cpu) / 5.0
     );
+    // CHECK_FILE=PATH: the closure's costs, bit for bit, against the ones an earlier
+    // run wrote there (written when the file does not exist yet), and the expanded
+    // walk's cost likewise: a faster query must give the very same answers.
+    if let Some(path) = std::env::var_os("CHECK_FILE") {
+        let t_ = terminals.len();
+        let mine: Vec<u64> = (0..t_ * t_)
+            .map(|k| h.cost(k / t_, k % t_).to_bits())
+            .collect();
+        match std::fs::read_to_string(&path) {
+            Ok(s) => {
+                let theirs: Vec<u64> = s
+                    .split_whitespace()
+                    .filter_map(|w| w.parse().ok())
+                    .collect();
+                let differ = mine.iter().zip(&theirs).filter(|(a, b)| a != b).count();
+                println!(
+                    "check against {}: {} entries, {differ} differ{}",
+                    PathBuf::from(&path).display(),
+                    mine.len(),
+                    if theirs.len() == mine.len() {
+                        ""
+                    } else {
+                        " (sizes differ!)"
+                    }
+                );
+            }
+            Err(_) => {
+                let s: Vec<String> = mine.iter().map(u64::to_string).collect();
+                std::fs::write(&path, s.join("\n"))?;
+                println!("check file written: {}", PathBuf::from(&path).display());
+            }
+        }
+    }
     let t = Instant::now();
     let order: Vec<usize> = (1..=m).collect();
     let walk = h.expand(&order).context("reachable")?;
     println!(
-        "expand {} legs: {:.3} s ({} nodes)",
+        "expand {} legs: {:.3} s ({} nodes, order cost {})",
         m + 1,
         t.elapsed().as_secs_f64(),
-        walk.len()
+        walk.len(),
+        h.order_cost(&order)
     );
     if let Some(d) = d {
         let worst = (0..terminals.len())

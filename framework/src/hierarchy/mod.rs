@@ -63,6 +63,170 @@ pub struct ContractionHierarchy {
     /// uncontracted, and their `up` / `down` arcs are all their out- / in-arcs within
     /// the core (the node count when every node was contracted).
     core_start: u32,
+    /// The core's arcs again, numbered within the core (derived from `up`, not
+    /// stored in the cache).
+    core: Core,
+}
+
+/// The core's forward arcs in CSR form with core-local numbers (node `core_start + c`
+/// is `c`): the arcs of `c` are `first[c]..first[c + 1]`, and arc `k` is the upward
+/// arc `base + k` of the hierarchy (the core nodes, ranked last, hold the last arcs of
+/// `up`, in the same order). Dense and small, so a forward search crosses the core on
+/// arrays of the core's size.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Core {
+    first: Vec<u32>,
+    /// Each arc as (core-local head, low and high halves of its cost's bits): one
+    /// stream of 12 bytes an arc.
+    arc: Vec<[u32; 3]>,
+    base: usize,
+}
+
+impl Core {
+    fn new(up: &Arcs, core_start: u32) -> Core {
+        let base = up.first[core_start as usize] as usize;
+        #[allow(clippy::cast_possible_truncation)]
+        let first = up.first[core_start as usize..]
+            .iter()
+            .map(|&f| (f as usize - base) as u32)
+            .collect();
+        Core {
+            first,
+            #[allow(clippy::cast_possible_truncation)]
+            arc: up.other[base..]
+                .iter()
+                .zip(&up.cost[base..])
+                .map(|(&o, &c)| {
+                    let b = c.to_bits();
+                    [o - core_start, b as u32, (b >> 32) as u32]
+                })
+                .collect(),
+            base,
+        }
+    }
+
+    fn size(&self) -> usize {
+        self.first.len().saturating_sub(1)
+    }
+}
+
+/// Not in the heap of a [`CoreSearch`] (never pushed, or already popped).
+const OUT: u32 = u32::MAX;
+
+/// Reusable buffers of a forward search through the core: a dense distance array of
+/// the core's size and an indexed 4-ary heap with decrease-key (each node at most
+/// once in the heap, no stale entries).
+#[derive(Debug)]
+struct CoreSearch {
+    dist: Vec<f64>,
+    /// Each node's place in `heap`, or [`OUT`].
+    pos: Vec<u32>,
+    heap: Vec<(f64, u32)>,
+    /// (predecessor as a rank, upward arc index) of each reached node, kept only when
+    /// a path is wanted.
+    pred: Vec<(NodeId, u32)>,
+}
+
+impl CoreSearch {
+    fn new(core: &Core) -> CoreSearch {
+        let size = core.size();
+        CoreSearch {
+            dist: vec![f64::INFINITY; size],
+            pos: vec![OUT; size],
+            heap: Vec::new(),
+            pred: Vec::new(),
+        }
+    }
+
+    fn reset(&mut self, with_pred: bool) {
+        self.dist.fill(f64::INFINITY);
+        self.pos.fill(OUT);
+        self.heap.clear();
+        if with_pred {
+            self.pred.clear();
+            self.pred.resize(self.dist.len(), (NO_NODE, 0));
+        }
+    }
+
+    /// Lowers `v`'s key to `d` (pushing it when it is not in the heap); `d` is below
+    /// `dist[v]`, which is never the case once `v` was popped (costs are not
+    /// negative).
+    #[inline]
+    fn lower(&mut self, v: u32, d: f64) {
+        self.dist[v as usize] = d;
+        let mut i = self.pos[v as usize];
+        if i == OUT {
+            #[allow(clippy::cast_possible_truncation)]
+            {
+                i = self.heap.len() as u32;
+            }
+            self.heap.push((d, v));
+        }
+        // Sift up.
+        let mut i = i as usize;
+        while i > 0 {
+            let p = (i - 1) / 4;
+            let up = self.heap[p];
+            if up.0 <= d {
+                break;
+            }
+            self.heap[i] = up;
+            #[allow(clippy::cast_possible_truncation)]
+            {
+                self.pos[up.1 as usize] = i as u32;
+            }
+            i = p;
+        }
+        self.heap[i] = (d, v);
+        #[allow(clippy::cast_possible_truncation)]
+        {
+            self.pos[v as usize] = i as u32;
+        }
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(f64, u32)> {
+        let top = *self.heap.first()?;
+        self.pos[top.1 as usize] = OUT;
+        let last = self.heap.pop()?;
+        let len = self.heap.len();
+        if len > 0 {
+            // Sift `last` down from the root.
+            let mut i = 0;
+            loop {
+                let c = 4 * i + 1;
+                if c >= len {
+                    break;
+                }
+                let end = (c + 4).min(len);
+                let mut m = c;
+                let mut mk = self.heap[c].0;
+                for k in c + 1..end {
+                    let kk = self.heap[k].0;
+                    if kk < mk {
+                        m = k;
+                        mk = kk;
+                    }
+                }
+                if mk >= last.0 {
+                    break;
+                }
+                let child = self.heap[m];
+                self.heap[i] = child;
+                #[allow(clippy::cast_possible_truncation)]
+                {
+                    self.pos[child.1 as usize] = i as u32;
+                }
+                i = m;
+            }
+            self.heap[i] = last;
+            #[allow(clippy::cast_possible_truncation)]
+            {
+                self.pos[last.1 as usize] = i as u32;
+            }
+        }
+        Some(top)
+    }
 }
 
 /// Arcs in CSR form: the arcs of node `x` are `first[x]..first[x + 1]`.
@@ -117,6 +281,8 @@ struct Search {
     pred: Vec<(NodeId, u32)>,
     touched: Vec<NodeId>,
     heap: BinaryHeap<Reverse<u128>>,
+    /// The part of a forward search inside the core ([`Search::forward`]).
+    core: CoreSearch,
 }
 
 #[inline]
@@ -130,12 +296,14 @@ fn unpack(e: u128) -> (f64, NodeId) {
 }
 
 impl Search {
-    fn new(n: usize) -> Search {
+    /// Buffers for `n` nodes, with those of a forward search through `core`.
+    fn new(n: usize, core: &Core) -> Search {
         Search {
             dist: vec![f64::INFINITY; n],
             pred: vec![(NO_NODE, 0); n],
             touched: Vec::new(),
             heap: BinaryHeap::new(),
+            core: CoreSearch::new(core),
         }
     }
 
@@ -248,6 +416,76 @@ impl Search {
         }
         Some(())
     }
+
+    /// The forward search from `s` through the core: [`Search::climb`] with
+    /// `cross_core`, in two phases. First the upward search below the core, which
+    /// visits its nodes and leaves the core nodes it reaches with their distances
+    /// (no core node leads below the core, so those distances are the ones the whole
+    /// search would give them before it crosses the core); then Dijkstra's algorithm
+    /// on the core alone (`ch.core`), from those nodes. Both phases visit in order of
+    /// distance, the second after the first, so `visit` returning `false` ends the
+    /// search as in [`Search::climb`]. With `with_pred`, the core's predecessors
+    /// are kept in `self.core.pred` (the others in `self.pred`, as ever).
+    fn forward(
+        &mut self,
+        ch: &ContractionHierarchy,
+        s: NodeId,
+        with_pred: bool,
+        clock: &LimitClock,
+        mut visit: impl FnMut(NodeId, f64) -> bool,
+    ) -> Option<()> {
+        let core_start = ch.core_start;
+        let mut stopped = false;
+        self.climb(&ch.up, &ch.down, s, core_start, false, clock, |u, d| {
+            if u >= core_start {
+                return true;
+            }
+            stopped = !visit(u, d);
+            !stopped
+        })?;
+        if stopped || ch.core.size() == 0 {
+            return Some(());
+        }
+        let core = &ch.core;
+        let cs = &mut self.core;
+        cs.reset(with_pred);
+        for &u in &self.touched {
+            if u >= core_start {
+                let c = u - core_start;
+                cs.lower(c, self.dist[u as usize]);
+                if with_pred {
+                    cs.pred[c as usize] = self.pred[u as usize];
+                }
+            }
+        }
+        let mut pops = 0u32;
+        while let Some((d, c)) = cs.pop() {
+            pops = pops.wrapping_add(1);
+            if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
+                return None;
+            }
+            if !visit(core_start + c, d) {
+                break;
+            }
+            let (a, b) = (
+                core.first[c as usize] as usize,
+                core.first[c as usize + 1] as usize,
+            );
+            for (k, &[v, lo, hi]) in core.arc[a..b].iter().enumerate() {
+                let dv = d + f64::from_bits(u64::from(lo) | u64::from(hi) << 32);
+                if dv < cs.dist[v as usize] {
+                    cs.lower(v, dv);
+                    if with_pred {
+                        #[allow(clippy::cast_possible_truncation)]
+                        {
+                            cs.pred[v as usize] = (core_start + c, (core.base + a + k) as u32);
+                        }
+                    }
+                }
+            }
+        }
+        Some(())
+    }
 }
 
 impl ContractionHierarchy {
@@ -304,6 +542,7 @@ impl ContractionHierarchy {
             rank,
             node,
             symmetric: up == down,
+            core: Core::new(&up, core_start),
             up,
             down,
             core_start,
@@ -366,7 +605,7 @@ impl ContractionHierarchy {
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
             .map_init(
-                || Search::new(n),
+                || Search::new(n, &Core::default()),
                 |s, &t| s.upward(&self.down, &self.up, t, self.core_start, false, clock),
             )
             .collect::<Option<_>>()?;
@@ -399,6 +638,18 @@ impl ContractionHierarchy {
             }
         }
         drop(fill);
+        // The cheapest way into the core from each target (its backward search's
+        // least distance to a core node): a meet in the core at a node reached at `d`
+        // costs at least `d` plus that.
+        let core_start = self.core_start;
+        let into_core: Vec<f64> = spaces
+            .iter()
+            .map(|sp| {
+                sp.iter()
+                    .filter(|&&(x, _)| x >= core_start)
+                    .fold(f64::INFINITY, |m, &(_, d)| m.min(d))
+            })
+            .collect();
         let forward = if reuse { spaces } else { Vec::new() };
         // Meets at `x`, reached at `d` from the source, with every target waiting there.
         let scan = |x: NodeId, d: f64, cost: &mut [f64], meet: &mut [NodeId]| {
@@ -425,26 +676,27 @@ impl ContractionHierarchy {
                         }
                         return Some((cost, meet));
                     }
-                    // Nodes are visited by distance: once every target is met at most
-                    // as dearly as the node at hand, no later meet can be cheaper (this
-                    // ends most searches through a core early).
+                    // Nodes are visited by distance, those below the core first: once
+                    // every target is met at most as dearly as the node at hand, no
+                    // later meet can be cheaper (this ends most searches through a
+                    // core early); in the core, as dearly as the node at hand plus the
+                    // target's way into the core.
                     let mut visits = 0u32;
-                    s.get_or_insert_with(|| Search::new(n)).climb(
-                        &self.up,
-                        &self.down,
-                        src,
-                        self.core_start,
-                        true,
-                        clock,
-                        |x, d| {
+                    s.get_or_insert_with(|| Search::new(n, &self.core))
+                        .forward(self, src, false, clock, |x, d| {
                             visits = visits.wrapping_add(1);
-                            if visits.is_multiple_of(64) && cost.iter().all(|&c| c <= d) {
+                            if visits.is_multiple_of(64)
+                                && if x >= core_start {
+                                    cost.iter().zip(&into_core).all(|(&c, &l)| c <= d + l)
+                                } else {
+                                    cost.iter().all(|&c| c <= d)
+                                }
+                            {
                                 return false;
                             }
                             scan(x, d, &mut cost, &mut meet);
                             true
-                        },
-                    )?;
+                        })?;
                     Some((cost, meet))
                 },
             )
@@ -462,7 +714,13 @@ impl ContractionHierarchy {
     /// [`ContractionHierarchy::many_to_many`]) to `out`, both ends included, with
     /// every shortcut unpacked into original arcs.
     pub fn append_path(&self, s: NodeId, t: NodeId, x: NodeId, out: &mut Vec<NodeId>) {
-        self.append_path_with(&mut Search::new(self.node_count()), s, t, x, out);
+        self.append_path_with(
+            &mut Search::new(self.node_count(), &self.core),
+            s,
+            t,
+            x,
+            out,
+        );
     }
 
     /// The paths of many legs `(s, t, meeting node)` at once, in parallel, with one
@@ -471,7 +729,7 @@ impl ContractionHierarchy {
         let n = self.node_count();
         legs.par_iter()
             .map_init(
-                || Search::new(n),
+                || Search::new(n, &self.core),
                 |search, &(s, t, x)| {
                     let mut out = Vec::new();
                     self.append_path_with(search, s, t, x, &mut out);
@@ -498,20 +756,18 @@ impl ContractionHierarchy {
             self.rank[x as usize],
         );
         let unlimited = LimitClock::unlimited();
-        // Upward arcs s → … → x, listed from x back to s (the search ends at x).
-        let _ = search.climb(
-            &self.up,
-            &self.down,
-            s,
-            self.core_start,
-            true,
-            &unlimited,
-            |u, _| u != x,
-        );
+        // Upward arcs s → … → x, listed from x back to s (the search ends at x):
+        // within the core by the core search's predecessors, below it by the upward
+        // search's.
+        let _ = search.forward(self, s, true, &unlimited, |u, _| u != x);
         let mut fwd = Vec::new();
         let mut u = x;
         while u != s {
-            let (p, e) = search.pred[u as usize];
+            let (p, e) = if u >= self.core_start {
+                search.core.pred[(u - self.core_start) as usize]
+            } else {
+                search.pred[u as usize]
+            };
             fwd.push((p, u, self.up.mid[e as usize]));
             u = p;
         }
@@ -668,6 +924,7 @@ impl ContractionHierarchy {
             node: inverse(&rank),
             rank,
             symmetric: up == down,
+            core: Core::new(&up, core_start),
             up,
             down,
             core_start,
