@@ -68,41 +68,72 @@ pub struct ContractionHierarchy {
     core: Core,
 }
 
-/// The core's forward arcs in CSR form with core-local numbers (node `core_start + c`
-/// is `c`): the arcs of `c` are `first[c]..first[c + 1]`, and arc `k` is the upward
-/// arc `base + k` of the hierarchy (the core nodes, ranked last, hold the last arcs of
-/// `up`, in the same order). Dense and small, so a forward search crosses the core on
-/// arrays of the core's size.
+/// The core's forward arcs in CSR form, its nodes renumbered `0..size` in
+/// breadth-first order (so that nodes near each other in the graph have their arcs
+/// near each other in memory): the arcs of `c` are `first[c]..first[c + 1]`, arc `k`
+/// is the upward arc `up_arc[k]` of the hierarchy, node `c` has rank `rank[c]`, and
+/// the core node of rank `core_start + i` is `local[i]`. Dense and small, so a
+/// forward search crosses the core on arrays of the core's size.
 #[derive(Debug, Clone, PartialEq, Default)]
 struct Core {
     first: Vec<u32>,
-    /// Each arc as (core-local head, low and high halves of its cost's bits): one
-    /// stream of 12 bytes an arc.
+    /// Each arc as (head, low and high halves of its cost's bits): one stream of
+    /// 12 bytes an arc.
     arc: Vec<[u32; 3]>,
-    base: usize,
+    up_arc: Vec<u32>,
+    rank: Vec<NodeId>,
+    local: Vec<u32>,
 }
 
 impl Core {
+    #[allow(clippy::cast_possible_truncation)]
     fn new(up: &Arcs, core_start: u32) -> Core {
-        let base = up.first[core_start as usize] as usize;
-        #[allow(clippy::cast_possible_truncation)]
-        let first = up.first[core_start as usize..]
-            .iter()
-            .map(|&f| (f as usize - base) as u32)
-            .collect();
-        Core {
-            first,
-            #[allow(clippy::cast_possible_truncation)]
-            arc: up.other[base..]
-                .iter()
-                .zip(&up.cost[base..])
-                .map(|(&o, &c)| {
-                    let b = c.to_bits();
-                    [o - core_start, b as u32, (b >> 32) as u32]
-                })
-                .collect(),
-            base,
+        let n = up.first.len() - 1;
+        let size = n - core_start as usize;
+        let old = |c: usize| up.range(core_start + c as u32);
+        // Breadth-first order over the core's arcs, from each node not yet reached.
+        let mut local = vec![u32::MAX; size];
+        let mut order: Vec<u32> = Vec::with_capacity(size);
+        for root in 0..size {
+            if local[root] != u32::MAX {
+                continue;
+            }
+            local[root] = order.len() as u32;
+            order.push(root as u32);
+            let mut next = order.len() - 1;
+            while next < order.len() {
+                let c = order[next] as usize;
+                next += 1;
+                for e in old(c) {
+                    let v = (up.other[e] - core_start) as usize;
+                    if local[v] == u32::MAX {
+                        local[v] = order.len() as u32;
+                        order.push(v as u32);
+                    }
+                }
+            }
         }
+        let mut core = Core {
+            first: Vec::with_capacity(size + 1),
+            arc: Vec::new(),
+            up_arc: Vec::new(),
+            rank: order.iter().map(|&c| core_start + c).collect(),
+            local,
+        };
+        core.first.push(0);
+        for &c in &order {
+            for e in old(c as usize) {
+                let b = up.cost[e].to_bits();
+                core.arc.push([
+                    core.local[(up.other[e] - core_start) as usize],
+                    b as u32,
+                    (b >> 32) as u32,
+                ]);
+                core.up_arc.push(e as u32);
+            }
+            core.first.push(core.arc.len() as u32);
+        }
+        core
     }
 
     fn size(&self) -> usize {
@@ -451,7 +482,7 @@ impl Search {
         cs.reset(with_pred);
         for &u in &self.touched {
             if u >= core_start {
-                let c = u - core_start;
+                let c = core.local[(u - core_start) as usize];
                 cs.lower(c, self.dist[u as usize]);
                 if with_pred {
                     cs.pred[c as usize] = self.pred[u as usize];
@@ -464,7 +495,7 @@ impl Search {
             if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
                 return None;
             }
-            if !visit(core_start + c, d) {
+            if !visit(core.rank[c as usize], d) {
                 break;
             }
             let (a, b) = (
@@ -478,7 +509,7 @@ impl Search {
                     if with_pred {
                         #[allow(clippy::cast_possible_truncation)]
                         {
-                            cs.pred[v as usize] = (core_start + c, (core.base + a + k) as u32);
+                            cs.pred[v as usize] = (core.rank[c as usize], core.up_arc[a + k]);
                         }
                     }
                 }
@@ -764,7 +795,7 @@ impl ContractionHierarchy {
         let mut u = x;
         while u != s {
             let (p, e) = if u >= self.core_start {
-                search.core.pred[(u - self.core_start) as usize]
+                search.core.pred[self.core.local[(u - self.core_start) as usize] as usize]
             } else {
                 search.pred[u as usize]
             };
