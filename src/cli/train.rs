@@ -33,6 +33,11 @@ pub struct TrainArgs {
     /// Samples of the balanced data (`--arch gnn`: default 400000).
     #[arg(long)]
     pub samples: Option<u64>,
+    /// `--arch gnn`: also train on a directed copy of every undirected graph with this
+    /// share of its streets made one-way (asymmetric closures, as on real maps); 0
+    /// turns it off.
+    #[arg(long, default_value_t = 0.15)]
+    pub one_way: f64,
     /// Where to write the model (safetensors; written only when training succeeds).
     #[arg(long)]
     pub out: PathBuf,

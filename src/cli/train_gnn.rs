@@ -5,6 +5,38 @@ use std::path::PathBuf;
 
 use super::train::{TrainArgs, read_training_graph};
 
+/// A directed copy of the undirected `g` in which each street keeps only one of its
+/// two directions with probability `share` (the direction kept drawn at random).
+fn one_way(g: &copath::Graph, share: f64, seed: u64) -> copath::Graph {
+    let mut rng = copath::framework::rng::Rng::new(seed);
+    let n = g.node_count();
+    let mut b = copath::GraphBuilder::new(n, true);
+    for u in 0..n as copath::NodeId {
+        for (v, c) in g.arcs(u) {
+            if u >= v {
+                continue;
+            }
+            let (fwd, back) = if rng.chance(share) {
+                if rng.chance(0.5) {
+                    (true, false)
+                } else {
+                    (false, true)
+                }
+            } else {
+                (true, true)
+            };
+            // Arcs of a valid graph are valid again: the errors cannot occur.
+            if fwd {
+                let _ = b.add_edge(u as usize, v as usize, c);
+            }
+            if back {
+                let _ = b.add_edge(v as usize, u as usize, c);
+            }
+        }
+    }
+    b.build()
+}
+
 /// Runs `copath train --arch gnn`; returns the exit code.
 pub fn run(args: &TrainArgs) -> u8 {
     use copath::models::gnn::GnnHyper;
@@ -31,6 +63,7 @@ pub fn run(args: &TrainArgs) -> u8 {
         ("--samples", samples > 0),
         ("--max-mandatory", (1..=MAX_POOL).contains(&max_mandatory)),
         ("--threads", args.threads > 0 && args.threads <= 1024),
+        ("--one-way", (0.0..1.0).contains(&args.one_way)),
     ] {
         if !ok {
             eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
@@ -74,7 +107,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             }
         }
     }
-    let names: Vec<String> = args
+    let mut names: Vec<String> = args
         .graph
         .iter()
         .map(|p| {
@@ -84,6 +117,24 @@ pub fn run(args: &TrainArgs) -> u8 {
             )
         })
         .collect();
+    if args.one_way > 0.0 {
+        let copies: Vec<(copath::Graph, String)> = graphs
+            .iter()
+            .zip(&names)
+            .enumerate()
+            .filter(|(_, (g, _))| !g.is_directed())
+            .map(|(i, (g, name))| {
+                (
+                    one_way(g, args.one_way, args.seed.wrapping_add(i as u64)),
+                    format!("{name} (one-way {:.0} %)", 100.0 * args.one_way),
+                )
+            })
+            .collect();
+        for (g, name) in copies {
+            graphs.push(g);
+            names.push(name);
+        }
+    }
     let config = GnnTrainConfig {
         hyper: GnnHyper {
             hidden,

@@ -292,8 +292,9 @@ pub fn generate(graphs: &[&Graph], config: &GnnDataConfig) -> Result<GnnDataset>
                     Rng::new(config.seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15));
                 let gi = usable[i % usable.len()];
                 let g = graphs[gi];
-                // One pool size per episode: |M| + 2 leaves room for pool currents.
-                let pool = (k + 2).min(MAX_POOL).min(g.node_count() - 2);
+                // One more pool node than the largest |M|, so that a pool node can be
+                // the current one at every size.
+                let pool = (k + 1).min(MAX_POOL).min(g.node_count() - 2);
                 // A few tries for a directed graph's unreachable pairs.
                 let ep = (0..8).find_map(|_| episode(g, gi, pool, &mut rng, dijkstra))?;
                 let s = samples(&ep, 0, k, per, &mut rng);
