@@ -1,4 +1,5 @@
-//! Self-supervised training data: the paper's Algorithm 1.
+//! Self-supervised training data: the paper's Algorithm 1 ([`generate`]), and
+//! balanced, exactly labelled samples ([`balanced`]).
 //!
 //! A *planning state* `(s, d, M)` is a vehicle at node `s` that must reach `d` after
 //! visiting every node of `M` (`s ∉ M`, `d ∉ M`). Arriving at a node of `M` serves
@@ -29,6 +30,9 @@ use copath_framework::{Error, Graph, NodeId, Result};
 use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
+mod balanced;
+pub use balanced::{BalancedConfig, balanced};
+
 /// The largest graph the data generator and the GCN take.
 pub const MAX_NODES: usize = 64;
 
@@ -41,8 +45,13 @@ pub struct Sample {
     pub dest: u8,
     /// The remaining mandatory nodes `M` as a bit set (bit `v` = node `v`); never empty.
     pub mandatory: u64,
-    /// The label: the first node of `M` the optimal walk serves.
+    /// The label: the first node of `M` the optimal walk serves (with several, the
+    /// lowest of `ties` for [`balanced`] data).
     pub next: u8,
+    /// Every optimal first node as a bit set (contains `next`): a model is right when
+    /// it predicts any of them. Algorithm 1 finds one walk per state, so its samples
+    /// carry `1 << next`; [`balanced`] labels carry every tie.
+    pub ties: u64,
     /// The optimal cost of the walk from `s` through `M` to `d`.
     pub cost: f64,
 }
@@ -94,6 +103,31 @@ impl Default for DataConfig {
     }
 }
 
+/// Which generator made a [`Dataset`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum DataKind {
+    /// The paper's Algorithm 1 ([`generate`]).
+    Paper,
+    /// Balanced sizes with exact, tie-aware labels ([`balanced`]).
+    Balanced,
+}
+
+impl DataKind {
+    /// The name in the CLI and in model files: `paper` or `balanced`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DataKind::Paper => "paper",
+            DataKind::Balanced => "balanced",
+        }
+    }
+}
+
+impl std::fmt::Display for DataKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Generated samples and how the generation went.
 #[derive(Debug, Clone)]
 pub struct Dataset {
@@ -101,9 +135,13 @@ pub struct Dataset {
     pub nodes: usize,
     /// The graph's [`Graph::fingerprint`].
     pub fingerprint: u64,
-    /// The samples, grouped by destination, each group in settling order.
+    /// The generator.
+    pub kind: DataKind,
+    /// The samples: for Algorithm 1 grouped by destination, each group in settling
+    /// order; for balanced data grouped by episode.
     pub samples: Vec<Sample>,
-    /// Settled states, including those with `M = ∅`.
+    /// Settled states, including those with `M = ∅` (Algorithm 1); labelled states
+    /// (balanced data).
     pub settled: u64,
     /// Wall time of the generation.
     pub elapsed: Duration,
@@ -114,7 +152,7 @@ pub struct Dataset {
 }
 
 impl Dataset {
-    /// Settled states per second.
+    /// Settled (or labelled) states per second.
     pub fn states_per_sec(&self) -> f64 {
         let s = self.elapsed.as_secs_f64();
         if s > 0.0 {
@@ -195,6 +233,7 @@ pub fn generate(graph: &Graph, config: &DataConfig) -> Result<Dataset> {
     Ok(Dataset {
         nodes: n,
         fingerprint: graph.fingerprint(),
+        kind: DataKind::Paper,
         samples,
         settled,
         elapsed: began.elapsed(),
@@ -296,6 +335,7 @@ fn backwards(
                 dest: d8,
                 mandatory: set,
                 next: label,
+                ties: 1 << label,
                 cost,
             });
         }

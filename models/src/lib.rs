@@ -5,7 +5,8 @@
 //! `gcn` upper-bound provider.
 //!
 //! - [`data`]: backwards Dijkstra over planning states from every termination state;
-//!   each settled state yields a correct-by-construction training pair.
+//!   each settled state yields a correct-by-construction training pair; and balanced
+//!   samples (every `|M|` equally often) labelled exactly with every tie.
 //! - [`label`]: exact labels (every tied optimal first node) for sampled states, by a
 //!   backward Held–Karp over a pool of mandatory nodes.
 //! - [`model`]: the network's weights, its file format, and a pure-Rust forward pass
@@ -26,7 +27,7 @@ mod progress;
 pub mod train;
 
 pub use bounder::GcnBounder;
-pub use data::{DataConfig, Dataset, Sample};
+pub use data::{BalancedConfig, DataConfig, DataKind, Dataset, Sample};
 pub use model::{GcnModel, Hyper, ModelFile, ModelMeta};
 
 /// Keeps this crate in the link of binaries that depend on it, so that plugins it
