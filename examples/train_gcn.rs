@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use anyhow::Context;
-use copath::models::train::{TrainConfig, train};
+use copath::models::train::{DataSource, TrainConfig, train};
 use copath::models::{DataConfig, GcnBounder, ModelFile};
 use copath::prelude::*;
 use copath_generate::{Rng, far_pairs, random_mandatory};
@@ -33,10 +33,10 @@ fn main() -> anyhow::Result<()> {
 
     // Algorithm 1 data and training, within the time budget; the best checkpoint is kept.
     let config = TrainConfig {
-        data: DataConfig {
+        data: DataSource::Paper(DataConfig {
             states: 1_000_000,
             ..DataConfig::default()
-        },
+        }),
         time_limit: Some(Duration::from_secs(seconds)),
         progress: true,
         ..TrainConfig::default()

@@ -118,6 +118,16 @@ pub struct TrainingInfo {
     pub libtorch: String,
     /// The copath version that wrote the file.
     pub copath: String,
+    /// The data generator: `paper` (Algorithm 1) or `balanced`; empty in files written
+    /// before it was recorded (which all used Algorithm 1) and in random models.
+    #[serde(default)]
+    pub data: String,
+    /// The largest `|M|` in the data (`K` for balanced data).
+    #[serde(default)]
+    pub max_mandatory: usize,
+    /// How many samples (training and validation) have each `|M|` (index = |M|).
+    #[serde(default)]
+    pub samples_by_size: Vec<usize>,
 }
 
 /// Raw parameters of one graph convolution, in libtorch's layout.

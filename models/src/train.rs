@@ -1,11 +1,18 @@
 //! Training the GCN with libtorch (through `tch`), and a libtorch forward pass.
 //!
-//! [`train`] generates data with [`crate::data::generate`] (the paper's Algorithm 1),
-//! splits it into shuffled training and validation sets, and trains the paper's
-//! network ([`crate::model`]) with Adam on the NLL of the log-softmax, in batches, for
-//! a number of epochs or until a wall-time budget is spent. After every epoch the
-//! validation top-1 accuracy is measured the way the bounder predicts (argmax over the
-//! remaining mandatory nodes); the weights of the best epoch are kept.
+//! [`train`] generates data with [`crate::data::generate`] (the paper's Algorithm 1)
+//! or [`crate::data::balanced`] (every `|M|` equally often, every tie labelled; see
+//! [`DataSource`]), splits it into shuffled training and validation sets, and trains
+//! the paper's network ([`crate::model`]) with Adam on the NLL of the log-softmax, in
+//! batches, for a number of epochs or until a wall-time budget is spent. After every
+//! epoch the validation top-1 accuracy is measured the way the bounder predicts
+//! (argmax over the remaining mandatory nodes); the weights of the best epoch are kept.
+//!
+//! Both count every tied optimal first node as right: the loss of a sample with tie
+//! set `T` is `−log Σ_{q ∈ T} softmax(q)` (the paper's NLL when `|T| = 1`), and a
+//! prediction in `T` is a hit. A tie is as good a first move as any other for a bounder
+//! that prices its order over the closure (see [`crate::data::balanced`]); a loss that
+//! insisted on one of them would teach an arbitrary rule.
 //!
 //! Deterministic for a seed as long as no time limit cuts the data generation or the
 //! training short (libtorch's CPU kernels are run with the thread count it chooses;
@@ -20,7 +27,7 @@ use copath_framework::{Error, Graph, Result};
 use tch::nn::{self, OptimizerConfig};
 use tch::{Device, Kind, Tensor};
 
-use crate::data::{self, DataConfig, Dataset, Sample};
+use crate::data::{self, BalancedConfig, DataConfig, DataKind, Dataset, Sample};
 use crate::model::{
     BASE_CHANNELS, FORMAT, GcnModel, Hyper, LayerParams, ModelMeta, Params, TrainingInfo,
 };
@@ -68,13 +75,66 @@ impl StopSignal {
     }
 }
 
+/// Where the training samples come from.
+#[derive(Debug, Clone)]
+pub enum DataSource {
+    /// The paper's Algorithm 1 ([`data::generate`]).
+    Paper(DataConfig),
+    /// Balanced sizes with exact, tie-aware labels ([`data::balanced`]).
+    Balanced(BalancedConfig),
+}
+
+impl Default for DataSource {
+    fn default() -> Self {
+        DataSource::Paper(DataConfig::default())
+    }
+}
+
+impl DataSource {
+    /// Which generator.
+    pub fn kind(&self) -> DataKind {
+        match self {
+            DataSource::Paper(_) => DataKind::Paper,
+            DataSource::Balanced(_) => DataKind::Balanced,
+        }
+    }
+
+    /// Runs the generator with `time_limit` when it has none of its own, and with
+    /// progress bars when `progress`.
+    ///
+    /// # Errors
+    /// As [`data::generate`] and [`data::balanced`].
+    pub fn generate(
+        &self,
+        graph: &Graph,
+        time_limit: Option<Duration>,
+        progress: bool,
+    ) -> Result<Dataset> {
+        match self {
+            DataSource::Paper(c) => {
+                let mut c = c.clone();
+                c.time_limit = c.time_limit.or(time_limit);
+                c.progress = progress;
+                data::generate(graph, &c)
+            }
+            DataSource::Balanced(c) => {
+                let mut c = c.clone();
+                c.time_limit = c.time_limit.or(time_limit);
+                c.progress = progress;
+                data::balanced(graph, &c)
+            }
+        }
+    }
+}
+
 /// What to train and for how long.
 #[derive(Debug, Clone)]
 pub struct TrainConfig {
     /// Model and optimiser hyperparameters.
     pub hyper: Hyper,
-    /// Data generation budget (its `time_limit` is set from `time_limit` when absent).
-    pub data: DataConfig,
+    /// The data generator and its budget (its `time_limit` is set from `time_limit`
+    /// × `data_share` when absent).
+    pub data: DataSource,
     /// Maximum epochs. Default 200.
     pub epochs: usize,
     /// Wall-time budget of the whole run (data and training), if any.
@@ -106,7 +166,7 @@ impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {
             hyper: Hyper::default(),
-            data: DataConfig::default(),
+            data: DataSource::default(),
             epochs: 200,
             time_limit: None,
             data_share: 0.25,
@@ -359,6 +419,7 @@ impl TchGcn {
             dest: dest as u8,
             mandatory,
             next: 0,
+            ties: 0,
             cost: 0.0,
         };
         let (x, _, _) = batch(&[sample], self.nodes, self.net.channels() as usize);
@@ -367,13 +428,18 @@ impl TchGcn {
     }
 }
 
-/// Inputs `[B, |V|, C]`, labels `[B]` and the additive mask `[B, |V|]` (0 for the
-/// remaining mandatory nodes, -1e9 elsewhere) of a batch.
+/// The additive value of a node outside a mask: far below any logit, yet finite, so
+/// a masked row never yields `−∞ − (−∞)`.
+const MASKED: f32 = -1e9;
+
+/// Inputs `[B, |V|, C]`, the additive tie mask `[B, |V|]` (0 for every optimal first
+/// node, [`MASKED`] elsewhere) and the additive candidate mask `[B, |V|]` (0 for the
+/// remaining mandatory nodes, [`MASKED`] elsewhere) of a batch.
 fn batch(samples: &[Sample], n: usize, c: usize) -> (Tensor, Tensor, Tensor) {
     let b = samples.len();
     let mut x = vec![0f32; b * n * c];
-    let mut mask = vec![-1e9f32; b * n];
-    let mut y = Vec::with_capacity(b);
+    let mut mask = vec![MASKED; b * n];
+    let mut ties = vec![MASKED; b * n];
     for (i, s) in samples.iter().enumerate() {
         let base = i * n * c;
         x[base + s.start as usize * c] = 1.0;
@@ -382,32 +448,49 @@ fn batch(samples: &[Sample], n: usize, c: usize) -> (Tensor, Tensor, Tensor) {
             x[base + v as usize * c + 2] = 1.0;
             mask[i * n + v as usize] = 0.0;
         }
-        y.push(i64::from(s.next));
+        for v in data::bits(s.ties) {
+            ties[i * n + v as usize] = 0.0;
+        }
     }
     let (b, n, c) = (b as i64, n as i64, c as i64);
     (
         Tensor::from_slice(&x).view([b, n, c]),
-        Tensor::from_slice(&y),
+        Tensor::from_slice(&ties).view([b, n]),
         Tensor::from_slice(&mask).view([b, n]),
     )
 }
 
-/// Masked top-1 accuracy of `net` on `samples`.
+/// The tie-aware loss of logits `[B, |V|]`: the mean over the batch of
+/// `−log Σ_{q ∈ T} softmax(logits)_q`, with `ties` the additive tie mask of
+/// [`batch`]. With one tie per sample it is the paper's NLL.
+fn tie_loss(logits: &Tensor, ties: &Tensor) -> Tensor {
+    let log_p = logits.log_softmax(-1, Kind::Float);
+    -(log_p + ties)
+        .logsumexp([-1i64].as_slice(), false)
+        .mean(Kind::Float)
+}
+
+/// How many rows of `logits` have their masked argmax (the bounder's prediction) in
+/// the tie set.
+fn tie_hits(logits: &Tensor, ties: &Tensor, mask: &Tensor) -> i64 {
+    let pred = (logits + mask).argmax(-1, true);
+    ties.gather(-1, &pred, false)
+        .ge(f64::from(MASKED) / 2.0)
+        .to_kind(Kind::Int64)
+        .sum(Kind::Int64)
+        .int64_value(&[])
+}
+
+/// Masked top-1 accuracy of `net` on `samples`, a prediction in the tie set counting
+/// as right.
 fn accuracy(net: &Net, samples: &[Sample], n: usize, c: usize) -> f64 {
     if samples.is_empty() {
         return 0.0;
     }
     let mut correct = 0i64;
     for chunk in samples.chunks(2048) {
-        let (x, y, mask) = batch(chunk, n, c);
-        let hits = tch::no_grad(|| {
-            let pred = (net.forward(&x, false) + mask).argmax(-1, false);
-            pred.eq_tensor(&y)
-                .to_kind(Kind::Int64)
-                .sum(Kind::Int64)
-                .int64_value(&[])
-        });
-        correct += hits;
+        let (x, ties, mask) = batch(chunk, n, c);
+        correct += tch::no_grad(|| tie_hits(&net.forward(&x, false), &ties, &mask));
     }
     correct as f64 / samples.len() as f64
 }
@@ -438,21 +521,23 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
         });
     }
     let deadline = config.time_limit.map(|t| began + t);
-    let mut data_cfg = config.data.clone();
-    if data_cfg.time_limit.is_none() {
-        data_cfg.time_limit = config
-            .time_limit
-            .map(|t| t.mul_f64(config.data_share.clamp(0.0, 1.0)));
-    }
-    data_cfg.progress = config.progress;
-    let dataset = data::generate(graph, &data_cfg)?;
+    let data_limit = config
+        .time_limit
+        .map(|t| t.mul_f64(config.data_share.clamp(0.0, 1.0)));
+    let dataset = config.data.generate(graph, data_limit, config.progress)?;
     if config.progress {
         eprintln!(
-            "data: {} samples from {} settled states in {:.1} s ({:.0} states/s){}",
+            "data ({}): {} samples from {} {} states in {:.1} s ({:.0} states/s), by |M| {:?}{}",
+            dataset.kind,
             dataset.samples.len(),
             dataset.settled,
+            match dataset.kind {
+                DataKind::Paper => "settled",
+                DataKind::Balanced => "labelled",
+            },
             dataset.elapsed.as_secs_f64(),
             dataset.states_per_sec(),
+            dataset.size_histogram(),
             if dataset.timed_out {
                 ", stopped by the time limit"
             } else {
@@ -464,7 +549,13 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
         return Err(Error::Invalid {
             context: String::new(),
             field: "graph".into(),
-            message: "the data generation produced fewer than 2 samples (raise --states)".into(),
+            message: format!(
+                "the data generation produced fewer than 2 samples (raise --{})",
+                match dataset.kind {
+                    DataKind::Paper => "states",
+                    DataKind::Balanced => "samples",
+                }
+            ),
         });
     }
     let n = graph.node_count();
@@ -477,7 +568,12 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
         .min(order.len() - 1);
     let val: Vec<Sample> = order[..n_val].iter().map(|&i| dataset.samples[i]).collect();
     let mut train_set: Vec<Sample> = order[n_val..].iter().map(|&i| dataset.samples[i]).collect();
-    let baseline = val.iter().map(|s| 1.0 / s.size() as f64).sum::<f64>() / val.len() as f64;
+    // A uniform guess among the remaining nodes hits a tie with probability |T| / |M|.
+    let baseline = val
+        .iter()
+        .map(|s| f64::from(s.ties.count_ones()) / s.size() as f64)
+        .sum::<f64>()
+        / val.len() as f64;
 
     tch::set_num_threads(config.threads.max(1) as i32);
     tch::manual_seed(config.seed as i64);
@@ -520,12 +616,12 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             let last = b_i + 1 == chunks.len();
             if !stopping {
                 let t0 = Instant::now();
-                let (x, y, mask) = batch(chunk, n, c);
+                let (x, ties, mask) = batch(chunk, n, c);
                 let mut logits = net.forward(&x, true);
                 if hyper.masked_loss {
                     logits += mask;
                 }
-                let loss = logits.log_softmax(-1, Kind::Float).nll_loss(&y);
+                let loss = tie_loss(&logits, &ties);
                 opt.backward_step(&loss);
                 window.0 += loss.double_value(&[]);
                 window.1 += 1;
@@ -607,6 +703,9 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
             baseline_accuracy: baseline,
             libtorch: LIBTORCH_VERSION.into(),
             copath: env!("CARGO_PKG_VERSION").into(),
+            data: dataset.kind.name().into(),
+            max_mandatory: dataset.size_histogram().len().saturating_sub(1),
+            samples_by_size: dataset.size_histogram(),
         },
     };
     let model = GcnModel::from_parts(graph, meta, params)?;
@@ -632,6 +731,57 @@ pub fn train(graph: &Graph, config: &TrainConfig) -> Result<(GcnModel, TrainRepo
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn sample(mandatory: u64, ties: u64) -> Sample {
+        Sample {
+            start: 0,
+            dest: 1,
+            mandatory,
+            next: ties.trailing_zeros() as u8,
+            ties,
+            cost: 1.0,
+        }
+    }
+
+    #[test]
+    fn every_tie_counts_in_the_loss_and_the_accuracy() {
+        // 4 nodes; M = {2, 3}. Logits favour node 3, then 2.
+        let logits = Tensor::from_slice(&[0.0f32, 1.0, 2.0, 3.0]).view([1, 4]);
+        let p: Vec<f64> = {
+            let e: Vec<f64> = [0.0f64, 1.0, 2.0, 3.0].iter().map(|x| x.exp()).collect();
+            let z: f64 = e.iter().sum();
+            e.iter().map(|x| x / z).collect()
+        };
+        let one = batch(&[sample(0b1100, 0b0100)], 4, 3);
+        let both = batch(&[sample(0b1100, 0b1100)], 4, 3);
+        // One tie: the paper's NLL.
+        let nll = logits
+            .log_softmax(-1, Kind::Float)
+            .nll_loss(&Tensor::from_slice(&[2i64]))
+            .double_value(&[]);
+        let l1 = tie_loss(&logits, &one.1).double_value(&[]);
+        assert!(
+            (l1 - nll).abs() < 1e-5 && (l1 + p[2].ln()).abs() < 1e-5,
+            "{l1} {nll}"
+        );
+        // Two ties: −log(p2 + p3), below either alone.
+        let l2 = tie_loss(&logits, &both.1).double_value(&[]);
+        assert!((l2 + (p[2] + p[3]).ln()).abs() < 1e-5, "{l2}");
+        // Masked: the softmax over M only.
+        let masked = &logits + &one.2;
+        let lm = tie_loss(&masked, &one.1).double_value(&[]);
+        assert!((lm + (p[2] / (p[2] + p[3])).ln()).abs() < 1e-5, "{lm}");
+        // The prediction (node 3) misses the tie set {2} and hits {2, 3}; the mask
+        // keeps it within M even when a node outside has the best logit.
+        assert_eq!(tie_hits(&logits, &one.1, &one.2), 0);
+        assert_eq!(tie_hits(&logits, &both.1, &both.2), 1);
+        let favour_1 = Tensor::from_slice(&[0.0f32, 9.0, 2.0, 1.0]).view([1, 4]);
+        assert_eq!(tie_hits(&favour_1, &one.1, &one.2), 1);
+        // A batch of both: the mean of the two losses, one hit of two.
+        let two = batch(&[sample(0b1100, 0b0100), sample(0b1100, 0b1100)], 4, 3);
+        let lb = tie_loss(&Tensor::cat(&[&logits, &logits], 0), &two.1).double_value(&[]);
+        assert!((lb - (l1 + l2) / 2.0).abs() < 1e-5);
+    }
 
     #[test]
     fn libtorch_and_native_forward_passes_agree() {
