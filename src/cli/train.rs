@@ -1,10 +1,24 @@
-//! `copath train`: generates the paper's self-supervised data on a graph and trains
-//! the GCN for it (feature `gcn`).
+//! `copath train`: generates self-supervised data on a graph (the paper's Algorithm 1,
+//! or balanced samples with exact labels) and trains the GCN for it (feature `gcn`).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use copath::{Error, Graph};
+
+/// The training data generator of `copath train --data`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DataArg {
+    /// The paper's Algorithm 1: states settled cheapest first (mostly small |M|).
+    Paper,
+    /// Every |M| in 1..=K equally often, each labelled with every optimal first node
+    /// by an exact Held–Karp table.
+    Balanced,
+}
+
+/// The largest `--max-mandatory`: the exact labels' table has 2^K · K entries.
+#[cfg_attr(not(feature = "gcn"), allow(dead_code))]
+const MAX_MANDATORY: usize = copath::models::label::MAX_POOL;
 
 /// Arguments of `copath train`.
 #[derive(clap::Args, Debug)]
@@ -16,10 +30,21 @@ pub struct TrainArgs {
     /// Where to write the model (safetensors; written only when training succeeds).
     #[arg(long)]
     pub out: PathBuf,
-    /// Budget of settled planning states for the data generation (Algorithm 1), shared
-    /// equally by the destinations.
+    /// Training data: `paper` (Algorithm 1, budget `--states`) or `balanced` (every
+    /// |M| up to `--max-mandatory` equally often, budget `--samples`).
+    #[arg(long, value_enum, default_value_t = DataArg::Paper)]
+    pub data: DataArg,
+    /// Budget of settled planning states for the data generation (`--data paper`),
+    /// shared equally by the destinations.
     #[arg(long, default_value_t = 1_000_000)]
     pub states: u64,
+    /// The largest |M| of `--data balanced` (at most 20; taken as n − 2 on graphs of
+    /// fewer than K + 2 nodes) [default: 20].
+    #[arg(long)]
+    pub max_mandatory: Option<usize>,
+    /// Samples of `--data balanced` [default: 1000000].
+    #[arg(long)]
+    pub samples: Option<u64>,
     /// Maximum training epochs.
     #[arg(long, default_value_t = 200)]
     pub epochs: usize,
@@ -87,8 +112,8 @@ pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
 /// Runs `copath train`; returns the exit code.
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
-    use copath::models::train::{StopSignal, TrainConfig, train};
-    use copath::models::{DataConfig, Hyper};
+    use copath::models::train::{DataSource, StopSignal, TrainConfig, train};
+    use copath::models::{BalancedConfig, DataConfig, Hyper};
 
     for (name, ok) in [
         ("--data-share", (0.0..=1.0).contains(&args.data_share)),
@@ -103,11 +128,35 @@ pub fn run(args: &TrainArgs) -> u8 {
         ("--layers", args.layers > 0),
         ("--epochs", args.epochs > 0),
         ("--states", args.states > 0),
+        ("--samples", args.samples.is_none_or(|s| s > 0)),
         ("--threads", args.threads > 0 && args.threads <= 1024),
     ] {
         if !ok {
             eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
             return crate::exit::USAGE;
+        }
+    }
+    if let Some(k) = args
+        .max_mandatory
+        .filter(|k| !(1..=MAX_MANDATORY).contains(k))
+    {
+        eprintln!(
+            "copath: error: --max-mandatory {k} is out of range: 1..={MAX_MANDATORY} (the exact \
+             labels' table has 2^K·K entries per episode)"
+        );
+        return crate::exit::USAGE;
+    }
+    if args.data == DataArg::Paper {
+        for (name, given) in [
+            ("--max-mandatory", args.max_mandatory.is_some()),
+            ("--samples", args.samples.is_some()),
+        ] {
+            if given {
+                eprintln!(
+                    "copath: error: {name} applies to `--data balanced`; Algorithm 1's budget is --states"
+                );
+                return crate::exit::USAGE;
+            }
         }
     }
     // Checked before hours of training: the model must not replace its own input.
@@ -144,6 +193,39 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::exit::BAD_INPUT;
         }
     };
+    let data = match args.data {
+        DataArg::Paper => DataSource::Paper(DataConfig {
+            states: args.states,
+            time_limit: None,
+            progress: !args.quiet,
+        }),
+        DataArg::Balanced => {
+            let n = graph.node_count();
+            if n < 3 {
+                eprintln!(
+                    "copath: error: {}: balanced data needs a graph of at least 3 nodes, got {n}",
+                    args.graph.display()
+                );
+                return crate::exit::BAD_INPUT;
+            }
+            let asked = args.max_mandatory.unwrap_or(MAX_MANDATORY);
+            let k = asked.min(n - 2);
+            if k < asked {
+                eprintln!(
+                    "copath: note: --max-mandatory {asked} exceeds n - 2 = {} on this {n}-node graph; using {k}",
+                    n - 2
+                );
+            }
+            DataSource::Balanced(BalancedConfig {
+                samples: args.samples.unwrap_or(BalancedConfig::default().samples),
+                max_mandatory: k,
+                seed: args.seed,
+                time_limit: None,
+                progress: !args.quiet,
+                ..BalancedConfig::default()
+            })
+        }
+    };
     let config = TrainConfig {
         hyper: Hyper {
             hidden: args.hidden,
@@ -154,11 +236,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             masked_loss: args.masked_loss,
             ..Hyper::default()
         },
-        data: DataConfig {
-            states: args.states,
-            time_limit: None,
-            progress: !args.quiet,
-        },
+        data,
         epochs: args.epochs,
         time_limit: Some(args.time_limit),
         data_share: args.data_share,
@@ -197,6 +275,8 @@ pub fn run(args: &TrainArgs) -> u8 {
         "states_per_sec": report.data.states_per_sec(),
         "data_timed_out": report.data.timed_out,
         "samples_by_size": report.data.size_histogram(),
+        "data": report.data.kind.name(),
+        "max_mandatory": model.meta().training.max_mandatory,
         "train_samples": report.split.0,
         "val_samples": report.split.1,
         "epochs": report.epochs.last().map_or(0, |e| e.epoch),
