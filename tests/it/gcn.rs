@@ -1,11 +1,12 @@
-//! The GCN: Algorithm 1's samples against `dp`, the model file (save → load, another
+//! The GCN: Algorithm 1's and the balanced generator's samples against `dp`, the
+//! balanced data's sizes and determinism, the model file (save → load, another
 //! graph, damaged files), the `gcn` bounder's orders, and — with feature `gcn` —
 //! training through the CLI.
 
 use std::sync::Arc;
 
 use copath::models::bounder::{predict_feasible_order, predict_order};
-use copath::models::data::{DataConfig, generate};
+use copath::models::data::{BalancedConfig, DataConfig, balanced, generate};
 use copath::models::model::Scratch;
 use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
 use copath::{Graph, PluginOptions, Problem, Status};
@@ -23,32 +24,49 @@ fn optimum(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
     r.cost.unwrap()
 }
 
+/// [`optimum`], or infinity when no walk serves `m` (a directed graph).
+fn optimum_or_infinity(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
+    let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
+    let dp = registry()
+        .build_strategy("dp", &PluginOptions::new())
+        .unwrap();
+    let r = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
+    match r.status {
+        Status::Optimal => r.cost.unwrap(),
+        Status::Infeasible => f64::INFINITY,
+        other => panic!("dp: {other}"),
+    }
+}
+
 fn shortest(graph: &Graph, s: u32, t: u32) -> f64 {
     let mut dij = copath::Dijkstra::new(graph.node_count());
     dij.run(graph, s, &[]);
     dij.dist(t)
 }
 
+/// The AUGV graph, or when `directed` the AUGV graph with one direction of some edges
+/// dropped.
+fn augv_graph(n: usize, seed: u64, directed: bool) -> Graph {
+    if !directed {
+        return augv_like(n, seed);
+    }
+    let base = augv_like(n, seed);
+    let mut b = copath::GraphBuilder::new(n, true);
+    let mut rng = Rng::new(seed);
+    for u in 0..n as u32 {
+        for (v, c) in base.arcs(u) {
+            if u < v || rng.chance(0.7) {
+                b.add_edge(u as usize, v as usize, c).unwrap();
+            }
+        }
+    }
+    b.build()
+}
+
 #[test]
 fn algorithm_1_samples_are_optimal_by_dp() {
-    for (n, seed, directed_seed) in [(11usize, 3u64, false), (13, 8, true)] {
-        let g = if directed_seed {
-            // A directed graph: the AUGV graph with one direction of some edges dropped.
-            let base = augv_like(n, seed);
-            let mut b = copath::GraphBuilder::new(n, true);
-            let mut rng = Rng::new(seed);
-            for u in 0..n as u32 {
-                for (v, c) in base.arcs(u) {
-                    if u < v || rng.chance(0.7) {
-                        b.add_edge(u as usize, v as usize, c).unwrap();
-                    }
-                }
-            }
-            b.build()
-        } else {
-            augv_like(n, seed)
-        };
-        let g = Arc::new(g);
+    for (n, seed, directed) in [(11usize, 3u64, false), (13, 8, true)] {
+        let g = Arc::new(augv_graph(n, seed, directed));
         let data = generate(
             &g,
             &DataConfig {
@@ -75,6 +93,85 @@ fn algorithm_1_samples_are_optimal_by_dp() {
             assert!(close(via, opt), "{s:?}: via the label {via}, optimum {opt}");
         }
     }
+}
+
+/// Balanced samples against `dp`: the cost is the optimum, every tie starts an optimal
+/// order (`c(s, q) + opt(q, d, M ∖ q) = opt`), and no other node of `M` does.
+#[test]
+fn balanced_samples_are_optimal_by_dp_with_every_tie() {
+    for (n, seed, directed) in [(12usize, 5u64, false), (13, 8, true)] {
+        let g = Arc::new(augv_graph(n, seed, directed));
+        let data = balanced(
+            &g,
+            &BalancedConfig {
+                samples: 6000,
+                max_mandatory: 9,
+                per_episode: 500,
+                seed,
+                ..BalancedConfig::default()
+            },
+        )
+        .unwrap();
+        // A directed graph may leave some states unreachable; they are not sampled.
+        assert!(
+            data.samples.len() == 6000 || (directed && data.samples.len() > 3000),
+            "{} samples",
+            data.samples.len()
+        );
+        let mut rng = Rng::new(seed ^ 91);
+        let mut with_ties = 0;
+        for _ in 0..60 {
+            let s = data.samples[rng.below(data.samples.len())];
+            let (start, dest) = (u32::from(s.start), u32::from(s.dest));
+            let m = s.mandatory_nodes();
+            let opt = optimum(&g, start, dest, m.clone());
+            assert!(close(opt, s.cost), "{s:?}: dp says {opt}");
+            assert!(
+                s.ties & (1 << s.next) != 0 && s.ties & !s.mandatory == 0,
+                "{s:?}"
+            );
+            with_ties += usize::from(s.ties.count_ones() > 1);
+            for &q in &m {
+                let rest: Vec<u32> = m.iter().copied().filter(|&v| v != q).collect();
+                let via = shortest(&g, start, q) + optimum_or_infinity(&g, q, dest, rest);
+                if s.ties & (1 << q) != 0 {
+                    assert!(close(via, opt), "{s:?}: via tie {q} {via}, optimum {opt}");
+                } else {
+                    assert!(
+                        !close(via, opt) && via > opt,
+                        "{s:?}: {q} is optimal ({via}) but not a tie"
+                    );
+                }
+            }
+        }
+        // Ties are common on the closure (a shortest path through another mandatory
+        // node), so the check above has met some.
+        assert!(with_ties > 0, "no sample with several ties");
+    }
+}
+
+#[test]
+fn balanced_sizes_are_even_and_a_seed_fixes_the_data() {
+    let g = augv_like(16, 3);
+    let cfg = BalancedConfig {
+        samples: 42_000,
+        max_mandatory: 14,
+        per_episode: 1000,
+        seed: 4,
+        ..BalancedConfig::default()
+    };
+    let a = balanced(&g, &cfg).unwrap();
+    let h = a.size_histogram();
+    assert_eq!(h.len(), 15, "{h:?}");
+    assert_eq!(h[0], 0);
+    // 3 000 per size expected; the binomial's deviation is about 53.
+    for (k, &c) in h.iter().enumerate().skip(1) {
+        assert!((2700..3300).contains(&c), "|M| = {k}: {c} samples ({h:?})");
+    }
+    let b = balanced(&g, &cfg).unwrap();
+    assert_eq!(a.samples, b.samples);
+    let c = balanced(&g, &BalancedConfig { seed: 5, ..cfg }).unwrap();
+    assert_ne!(a.samples, c.samples);
 }
 
 fn problem_on(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> (copath::Instance, Problem) {
@@ -409,6 +506,127 @@ mod training {
                 copath::solve(&inst, bnb.as_ref(), Some(&bounder), crate::common::LIMITS).unwrap();
             assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
             assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
+        }
+    }
+
+    fn graph_file(dir: &std::path::Path, g: &Graph) -> std::path::PathBuf {
+        crate::common::write_json(
+            dir,
+            "g.json",
+            &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(g))
+                .unwrap(),
+        )
+    }
+
+    /// `--data balanced`: `--max-mandatory` is taken as n − 2 on a small graph (with a
+    /// note), every size is filled, the summary and the model file say which data.
+    #[test]
+    fn training_on_balanced_data_records_its_kind_and_sizes() {
+        let dir = tempdir();
+        let g = Arc::new(augv_like(10, 1));
+        let graph = graph_file(dir.path(), &g);
+        let out = dir.path().join("m.safetensors");
+        let run = copath([
+            "train",
+            "--graph",
+            graph.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--data",
+            "balanced",
+            "--samples",
+            "20000",
+            "--epochs",
+            "6",
+            "--time-limit",
+            "60",
+            "--seed",
+            "3",
+            "--quiet",
+        ]);
+        run.assert_code(exit::SOLVED)
+            .assert_no_panic()
+            .assert_stderr_has(&["--max-mandatory 20", "using 8"]);
+        let summary = run.report();
+        assert_eq!(summary["data"], "balanced");
+        assert_eq!(summary["max_mandatory"], 8);
+        assert_eq!(summary["samples"], 20_000);
+        let sizes: Vec<u64> = serde_json::from_value(summary["samples_by_size"].clone()).unwrap();
+        assert_eq!(sizes.len(), 9, "{sizes:?}");
+        assert!(sizes[1..].iter().all(|&c| c > 2000), "{sizes:?}");
+        let acc = summary["val_accuracy"].as_f64().unwrap();
+        let base = summary["baseline_accuracy"].as_f64().unwrap();
+        assert!(
+            acc > base + 0.2,
+            "validation accuracy {acc} vs uniform {base}"
+        );
+        let model = GcnModel::load(&out, &g).unwrap();
+        let t = &model.meta().training;
+        assert_eq!((t.data.as_str(), t.max_mandatory), ("balanced", 8));
+        assert_eq!(t.samples_by_size.iter().sum::<usize>(), 20_000);
+        assert_eq!(
+            t.samples_by_size
+                .iter()
+                .map(|&c| c as u64)
+                .collect::<Vec<_>>(),
+            sizes
+        );
+        // Its bound is valid.
+        let bounder = GcnBounder::new(ModelFile::read(&out).unwrap());
+        let bnb = registry()
+            .build_strategy("bnb", &PluginOptions::new())
+            .unwrap();
+        let mut rng = Rng::new(4);
+        for k in [3usize, 8] {
+            let (a, b) = (rng.below(10) as u32, rng.below(10) as u32);
+            let m = copath_generate::random_mandatory(&g, a, b, k, rng.next_u64());
+            let inst = copath::mandatory_instance("t", Arc::clone(&g), a, b, m.clone()).unwrap();
+            let r =
+                copath::solve(&inst, bnb.as_ref(), Some(&bounder), crate::common::LIMITS).unwrap();
+            assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
+            assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
+        }
+    }
+
+    #[test]
+    fn bad_data_options_are_refused() {
+        let dir = tempdir();
+        let g = augv_like(10, 1);
+        let graph = graph_file(dir.path(), &g);
+        let out = dir.path().join("m.safetensors");
+        let base = [
+            "train",
+            "--graph",
+            graph.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        for (extra, says) in [
+            (
+                &["--data", "balanced", "--max-mandatory", "21"][..],
+                &["--max-mandatory 21", "1..=20"][..],
+            ),
+            (
+                &["--data", "balanced", "--max-mandatory", "0"],
+                &["--max-mandatory 0"],
+            ),
+            (&["--data", "balanced", "--samples", "0"], &["--samples"]),
+            (
+                &["--max-mandatory", "5"],
+                &["--max-mandatory", "--data balanced"],
+            ),
+            (
+                &["--data", "paper", "--samples", "100"],
+                &["--samples", "--data balanced"],
+            ),
+            (&["--data", "exact"], &["exact", "paper", "balanced"]),
+        ] {
+            let args: Vec<&str> = base.iter().chain(extra).copied().collect();
+            copath(args)
+                .assert_code(exit::USAGE)
+                .assert_no_panic()
+                .assert_stderr_has(says);
+            assert!(!out.exists());
         }
     }
 
