@@ -1,5 +1,5 @@
-//! `copath train`: generates the paper's self-supervised data on a graph and trains
-//! the GCN for it (feature `gcn`).
+//! `copath train`: generates self-supervised data on a graph (the paper's Algorithm 1,
+//! or balanced samples with exact labels) and trains the GCN for it (feature `gcn`).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -16,6 +16,20 @@ pub enum ArchArg {
     Gnn,
 }
 
+/// The training data generator of `copath train --data`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DataArg {
+    /// The paper's Algorithm 1: states settled cheapest first (mostly small |M|).
+    Paper,
+    /// Every |M| in 1..=K equally often, each labelled with every optimal first node
+    /// by an exact Held–Karp table.
+    Balanced,
+}
+
+/// The largest `--max-mandatory`: the exact labels' table has 2^K · K entries.
+#[cfg_attr(not(feature = "gcn"), allow(dead_code))]
+const MAX_MANDATORY: usize = copath::models::label::MAX_POOL;
+
 /// Arguments of `copath train`.
 #[derive(clap::Args, Debug)]
 pub struct TrainArgs {
@@ -27,12 +41,6 @@ pub struct TrainArgs {
     /// The network: `gcn` (the paper's, one graph) or `gnn` (the general model).
     #[arg(long, value_enum, default_value_t = ArchArg::Gcn)]
     pub arch: ArchArg,
-    /// The largest |M| of the balanced data (`--arch gnn`: default 16, at most 20).
-    #[arg(long)]
-    pub max_mandatory: Option<usize>,
-    /// Samples of the balanced data (`--arch gnn`: default 400000).
-    #[arg(long)]
-    pub samples: Option<u64>,
     /// `--arch gnn`: also train on a directed copy of every undirected graph with this
     /// share of its streets made one-way (asymmetric closures, as on real maps); 0
     /// turns it off.
@@ -41,10 +49,22 @@ pub struct TrainArgs {
     /// Where to write the model (safetensors; written only when training succeeds).
     #[arg(long)]
     pub out: PathBuf,
-    /// Budget of settled planning states for the data generation (Algorithm 1), shared
-    /// equally by the destinations.
+    /// Training data: `paper` (Algorithm 1, budget `--states`) or `balanced` (every
+    /// |M| up to `--max-mandatory` equally often, budget `--samples`) [default: paper
+    /// for gcn; `--arch gnn` always trains on balanced data].
+    #[arg(long, value_enum)]
+    pub data: Option<DataArg>,
+    /// Budget of settled planning states for the data generation (`--data paper`),
+    /// shared equally by the destinations.
     #[arg(long, default_value_t = 1_000_000)]
     pub states: u64,
+    /// The largest |M| of `--data balanced` (at most 20; taken as n − 2 on graphs of
+    /// fewer than K + 2 nodes) [default: 20; `--arch gnn`: 18].
+    #[arg(long)]
+    pub max_mandatory: Option<usize>,
+    /// Samples of `--data balanced` [default: 1000000; `--arch gnn`: 400000].
+    #[arg(long)]
+    pub samples: Option<u64>,
     /// Maximum training epochs.
     #[arg(long, default_value_t = 200)]
     pub epochs: usize,
@@ -113,8 +133,8 @@ pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
 /// Runs `copath train`; returns the exit code.
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
-    use copath::models::train::{StopSignal, TrainConfig, train};
-    use copath::models::{DataConfig, Hyper};
+    use copath::models::train::{DataSource, StopSignal, TrainConfig, train};
+    use copath::models::{BalancedConfig, DataConfig, Hyper};
 
     if args.arch == ArchArg::Gnn {
         return super::train_gnn::run(args);
@@ -139,11 +159,36 @@ pub fn run(args: &TrainArgs) -> u8 {
         ("--layers", args.layers > 0),
         ("--epochs", args.epochs > 0),
         ("--states", args.states > 0),
+        ("--samples", args.samples.is_none_or(|s| s > 0)),
         ("--threads", args.threads > 0 && args.threads <= 1024),
     ] {
         if !ok {
             eprintln!("copath: error: {name} is out of range (see `copath train --help`)");
             return crate::exit::USAGE;
+        }
+    }
+    if let Some(k) = args
+        .max_mandatory
+        .filter(|k| !(1..=MAX_MANDATORY).contains(k))
+    {
+        eprintln!(
+            "copath: error: --max-mandatory {k} is out of range: 1..={MAX_MANDATORY} (the exact \
+             labels' table has 2^K·K entries per episode)"
+        );
+        return crate::exit::USAGE;
+    }
+    let data_kind = args.data.unwrap_or(DataArg::Paper);
+    if data_kind == DataArg::Paper {
+        for (name, given) in [
+            ("--max-mandatory", args.max_mandatory.is_some()),
+            ("--samples", args.samples.is_some()),
+        ] {
+            if given {
+                eprintln!(
+                    "copath: error: {name} applies to `--data balanced`; Algorithm 1's budget is --states"
+                );
+                return crate::exit::USAGE;
+            }
         }
     }
     // Checked before hours of training: the model must not replace its own input.
@@ -180,6 +225,39 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::exit::BAD_INPUT;
         }
     };
+    let data = match data_kind {
+        DataArg::Paper => DataSource::Paper(DataConfig {
+            states: args.states,
+            time_limit: None,
+            progress: !args.quiet,
+        }),
+        DataArg::Balanced => {
+            let n = graph.node_count();
+            if n < 3 {
+                eprintln!(
+                    "copath: error: {}: balanced data needs a graph of at least 3 nodes, got {n}",
+                    graph_path.display()
+                );
+                return crate::exit::BAD_INPUT;
+            }
+            let asked = args.max_mandatory.unwrap_or(MAX_MANDATORY);
+            let k = asked.min(n - 2);
+            if k < asked {
+                eprintln!(
+                    "copath: note: --max-mandatory {asked} exceeds n - 2 = {} on this {n}-node graph; using {k}",
+                    n - 2
+                );
+            }
+            DataSource::Balanced(BalancedConfig {
+                samples: args.samples.unwrap_or(BalancedConfig::default().samples),
+                max_mandatory: k,
+                seed: args.seed,
+                time_limit: None,
+                progress: !args.quiet,
+                ..BalancedConfig::default()
+            })
+        }
+    };
     let config = TrainConfig {
         hyper: Hyper {
             hidden: args.hidden.unwrap_or(100),
@@ -190,11 +268,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             masked_loss: args.masked_loss,
             ..Hyper::default()
         },
-        data: DataConfig {
-            states: args.states,
-            time_limit: None,
-            progress: !args.quiet,
-        },
+        data,
         epochs: args.epochs,
         time_limit: Some(args.time_limit),
         data_share: args.data_share,
@@ -233,6 +307,8 @@ pub fn run(args: &TrainArgs) -> u8 {
         "states_per_sec": report.data.states_per_sec(),
         "data_timed_out": report.data.timed_out,
         "samples_by_size": report.data.size_histogram(),
+        "data": report.data.kind.name(),
+        "max_mandatory": model.meta().training.max_mandatory,
         "train_samples": report.split.0,
         "val_samples": report.split.1,
         "epochs": report.epochs.last().map_or(0, |e| e.epoch),

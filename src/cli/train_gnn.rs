@@ -45,7 +45,14 @@ pub fn run(args: &TrainArgs) -> u8 {
     use copath::models::label::MAX_POOL;
     use copath::models::train::StopSignal;
 
-    let max_mandatory = args.max_mandatory.unwrap_or(16);
+    if args.data == Some(super::train::DataArg::Paper) {
+        eprintln!(
+            "copath: error: the general model trains on balanced data only (Algorithm 1 is \
+             defined on one graph's states); drop --data paper"
+        );
+        return crate::exit::USAGE;
+    }
+    let max_mandatory = args.max_mandatory.unwrap_or(18);
     let samples = args.samples.unwrap_or(400_000);
     let lr = args.lr.unwrap_or(1e-3);
     let hidden = args.hidden.unwrap_or(64);
