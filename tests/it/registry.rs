@@ -148,6 +148,7 @@ const OPTION_CONTRACT: &[(&str, &str, &[&str])] = &[
     ("bounder", "nearest", &[]),
     ("bounder", "local-search", &["kicks"]),
     ("bounder", "gcn", &["model"]),
+    ("bounder", "gnn", &["model", "beam"]),
 ];
 
 fn declared(kind: &str, name: &str) -> &'static [copath::OptionSpec] {
@@ -203,9 +204,22 @@ fn declared_defaults_are_the_defaults_the_plugins_use() {
         );
     }
     for b in r.bounders().filter(|b| b.name != "gcn") {
-        assert!(b.options.iter().all(|o| o.default.is_none()) || b.options.is_empty());
-        r.build_bounder(b.name, &copath::PluginOptions::new())
+        let mut all = copath::PluginOptions::new();
+        for o in b.options {
+            if let Some(d) = o.default {
+                all.set(o.name, d);
+            }
+        }
+        let implicit = r
+            .build_bounder(b.name, &copath::PluginOptions::new())
             .unwrap();
+        let explicit = r.build_bounder(b.name, &all).unwrap();
+        assert_eq!(
+            format!("{implicit:?}"),
+            format!("{explicit:?}"),
+            "bounder {}",
+            b.name
+        );
     }
 }
 

@@ -190,7 +190,8 @@ copath_framework::inventory::submit! {
             "beam",
             OptionType::Integer,
             "beam width: keep this many most probable partial orders, return the cheapest \
-             complete one (default 1: the greedy recursive prediction)",
-        ),
+             complete one (1: the greedy recursive prediction)",
+        )
+        .with_default("1"),
     ])
 }
