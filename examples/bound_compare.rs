@@ -13,6 +13,7 @@
 //!   --limit SECS        time limit of every solve (default 10)
 //!   --far               start/dest among the 20 % farthest pairs (the paper's protocol)
 //!   --beam W            also the general model with a beam of W partial orders
+//!   --opt-limit SECS    time limit of the optimum's solve (default: 6 × --limit)
 //! ```
 //! The optimum is `auto`'s; an instance it does not prove within the limit is skipped
 //! (and counted). A bnb run that hits the limit counts its nodes so far and is
@@ -50,6 +51,7 @@ fn main() -> anyhow::Result<()> {
     let mut sizes: Vec<usize> = (5..=12).chain([15, 20, 30]).collect();
     let (mut per, mut seed, mut limit, mut far) = (20usize, 1000u64, 10.0f64, false);
     let mut beam = 1usize;
+    let mut opt_limit: Option<f64> = None;
     let mut i = 1;
     while i < args.len() {
         let val = || args.get(i + 1).context("an option needs a value");
@@ -68,6 +70,7 @@ fn main() -> anyhow::Result<()> {
             }
             "--per" => per = val()?.parse()?,
             "--beam" => beam = val()?.parse()?,
+            "--opt-limit" => opt_limit = Some(val()?.parse()?),
             "--seed" => seed = val()?.parse()?,
             "--limit" => limit = val()?.parse()?,
             "--far" => {
@@ -132,6 +135,10 @@ fn main() -> anyhow::Result<()> {
         time: Some(Duration::from_secs_f64(limit)),
         ..Limits::NONE
     };
+    let opt_limits = Limits {
+        time: Some(Duration::from_secs_f64(opt_limit.unwrap_or(6.0 * limit))),
+        ..Limits::NONE
+    };
     let pairs = if far {
         far_pairs(&graph, 0.2)
     } else {
@@ -177,7 +184,7 @@ fn main() -> anyhow::Result<()> {
             let m = random_mandatory(&graph, s, d, k, seed * 7919 + (k * 1000 + i) as u64);
             let inst =
                 copath::mandatory_instance(format!("m{k}-{i}"), Arc::clone(&graph), s, d, m)?;
-            let opt = copath::solve(&inst, auto.as_ref(), None, limits.clone())?;
+            let opt = copath::solve(&inst, auto.as_ref(), None, opt_limits.clone())?;
             let Some(optimum) = opt.cost.filter(|_| opt.status == Status::Optimal) else {
                 skipped += 1;
                 continue;

@@ -129,7 +129,8 @@ def test_constraints_take_the_callers_ids():
 def test_plugins_lists_every_builtin():
     names = {(p["kind"], p["name"]) for p in copath.plugins()}
     for kind, name in [("strategy", "bnb"), ("strategy", "dp"), ("strategy", "astar-mst"), ("strategy", "milp"),
-                       ("bounder", "local-search"), ("bounder", "gcn"), ("constraint", "time-windows"),
+                       ("bounder", "local-search"), ("bounder", "gcn"), ("bounder", "gnn"),
+                       ("constraint", "time-windows"),
                        ("constraint", "precedence")]:
         assert (kind, name) in names
     bnb = next(p for p in copath.plugins() if p["name"] == "bnb")
@@ -137,3 +138,21 @@ def test_plugins_lists_every_builtin():
     assert copath.solve_instance({"graph": {"nodes": [{"id": 0}, {"id": 1}], "edges": [{"from": 0, "to": 1, "cost": 3}]},
                                   "start": 0, "dest": 1}, strategy="bnb", options={"lower-bound": "pi"},
                                  time_limit=5).cost == 3.0
+
+
+def test_the_general_model_bounds_a_networkx_graph_it_never_saw():
+    """The `gnn` bounder ships with the wheel and works on any graph: its bound is a
+    real order's cost, never below the proven optimum, and the beam option is read."""
+    g = nx.convert_node_labels_to_integers(nx.grid_2d_graph(9, 9), label_attribute="cell")
+    for u, v in g.edges:
+        g.edges[u, v]["weight"] = 1.0 + ((u * 7 + v * 3) % 5)
+    nodes = list(g.nodes)
+    mandatory = nodes[3:70:7]
+    plain = copath.solve(g, nodes[0], nodes[-1], mandatory, strategy="bnb", time_limit=20)
+    for options in ({}, {"beam": 4}):
+        r = copath.solve(g, nodes[0], nodes[-1], mandatory, strategy="bnb", bounder="gnn",
+                         options=options, time_limit=20)
+        assert r.status == "optimal" and r.cost == pytest.approx(plain.cost)
+        assert r.stats["upper_bound"] >= r.cost - 1e-9
+    with pytest.raises(copath.CopathError, match="beam"):
+        copath.solve(g, nodes[0], nodes[-1], mandatory, bounder="gnn", options={"beam": 0}, time_limit=5)
