@@ -239,7 +239,14 @@ fn gnn_orders_respect_precedence() {
             .unwrap();
         let problem = copath::Problem::new(&inst);
         let closure = copath::Closure::compute(&g, &problem.terminals());
-        let order = beam_order(&model, &problem, &closure, width).unwrap();
+        let order = beam_order(
+            &model,
+            &problem,
+            &closure,
+            width,
+            &copath::LimitClock::unlimited(),
+        )
+        .unwrap();
         let pos = |v: u32| {
             let t = 1 + problem.mandatory().iter().position(|&x| x == v).unwrap();
             order.iter().position(|&o| o == t).unwrap()
@@ -248,6 +255,29 @@ fn gnn_orders_respect_precedence() {
             assert!(pos(a) < pos(b), "{a} before {b} in {order:?}");
         }
     }
+}
+
+/// A large instance: the model's passes cost O(n² · hidden) each, and the bounder
+/// reads the solve's clock between steps, so a beam over 300 terminals (minutes of
+/// work) gives up at the limit instead of overrunning it.
+#[test]
+fn the_gnn_bound_stops_at_the_solve_time_limit() {
+    let g = Arc::new(road_like(4000, 31));
+    let m = random_mandatory(&g, 0, 3999, 300, 5);
+    let inst = copath::mandatory_instance("big", Arc::clone(&g), 0, 3999, m).unwrap();
+    let bnb = registry()
+        .build_strategy("bnb", &PluginOptions::new())
+        .unwrap();
+    let beam = GnnBounder::shipped().unwrap().with_beam(8);
+    let limits = copath::Limits {
+        time: Some(std::time::Duration::from_millis(800)),
+        ..copath::Limits::NONE
+    };
+    let t0 = std::time::Instant::now();
+    let r = copath::solve(&inst, bnb.as_ref(), Some(&beam), limits).unwrap();
+    // Generous: without the clock the beam alone takes minutes on this machine.
+    assert!(t0.elapsed().as_secs() < 30, "{:?}", t0.elapsed());
+    assert_ne!(r.status, Status::Optimal);
 }
 
 #[cfg(feature = "gcn")]
@@ -298,7 +328,11 @@ mod training {
         assert!(acc > base + 0.1, "validation {acc} vs uniform {base}");
         assert_eq!(summary["samples_by_size"].as_array().unwrap().len(), 7);
         let model = GnnModel::read(&out).unwrap();
-        assert_eq!(model.meta().training.graphs.len(), 2);
+        // The two graphs and, by default, a one-way copy of each.
+        let graphs = &model.meta().training.graphs;
+        assert_eq!(graphs.len(), 4);
+        assert_eq!(graphs.iter().filter(|g| g.directed).count(), 2);
+        assert!(graphs[2].name.contains("one-way"), "{graphs:?}");
         assert!(model.meta().graph_agnostic);
         // The gcn is for one graph: two are refused before any work.
         let mut two = args.clone();

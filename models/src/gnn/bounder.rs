@@ -12,8 +12,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use copath_framework::{
-    BounderRegistration, Closure, OptionSpec, OptionType, PluginOptions, Problem, Result,
-    SearchContext, Terminal, UpperBoundProvider,
+    BounderRegistration, Closure, LimitClock, OptionSpec, OptionType, PluginOptions, Problem,
+    Result, SearchContext, Terminal, UpperBoundProvider,
 };
 
 use super::{GnnModel, GnnScratch, features};
@@ -87,7 +87,7 @@ impl GnnBounder {
 /// indices (`1..=k`); `None` when precedence or a resource leaves a step without a
 /// candidate. Greedy: each step moves to the best-scored candidate.
 pub fn predict_order(model: &GnnModel, problem: &Problem, closure: &Closure) -> Option<Vec<usize>> {
-    beam_order(model, problem, closure, 1)
+    beam_order(model, problem, closure, 1, &LimitClock::unlimited())
 }
 
 /// The log-softmax of the model's scores over `candidates` in state `p`.
@@ -121,17 +121,23 @@ fn log_probs(
 /// Beam search over the model's predictions: the `width` most probable partial
 /// orders are kept at every step (by the sum of their log-probabilities), and of the
 /// complete ones the cheapest through the closure is returned. Width 1 is the greedy
-/// order of [`predict_order`].
+/// order of [`predict_order`]. `None` also when `clock`'s time runs out (read before
+/// every step: a pass costs O(n² · hidden) for n terminals, so a large instance
+/// must not overrun its solve's limit for a bound).
 pub fn beam_order(
     model: &GnnModel,
     problem: &Problem,
     closure: &Closure,
     width: usize,
+    clock: &LimitClock,
 ) -> Option<Vec<usize>> {
     let width = width.max(1);
     let mut scratch = GnnScratch::default();
     let mut beam: Vec<(f64, Partial)> = vec![(0.0, Partial::start(problem)?)];
     for _ in 0..problem.mandatory().len() {
+        if clock.time_up() {
+            return None;
+        }
         let mut next: Vec<(f64, usize, usize)> = Vec::new();
         for (i, (lp, p)) in beam.iter().enumerate() {
             let candidates = p.candidates(problem, Some(closure));
@@ -168,8 +174,10 @@ impl UpperBoundProvider for GnnBounder {
 
     fn propose(&self, ctx: &SearchContext<'_>) -> Result<Option<Vec<Terminal>>> {
         let closure = ctx.closure()?;
-        Ok(beam_order(&self.model, ctx.problem, closure, self.beam)
-            .map(|o| Terminal::from_indices(&o)))
+        Ok(
+            beam_order(&self.model, ctx.problem, closure, self.beam, ctx.clock)
+                .map(|o| Terminal::from_indices(&o)),
+        )
     }
 }
 
