@@ -143,10 +143,11 @@ def test_plugins_lists_every_builtin():
 def test_the_general_model_bounds_a_networkx_graph_it_never_saw():
     """The `gnn` bounder ships with the wheel and works on any graph: its bound is a
     real order's cost, never below the proven optimum, and the beam option is read."""
-    g = nx.convert_node_labels_to_integers(nx.grid_2d_graph(9, 9), label_attribute="cell")
-    for u, v in g.edges:
-        g.edges[u, v]["weight"] = 1.0 + ((u * 7 + v * 3) % 5)
-    nodes = list(g.nodes)
+    G = nx.convert_node_labels_to_integers(nx.grid_2d_graph(9, 9), label_attribute="cell")
+    for u, v in G.edges:
+        G.edges[u, v]["weight"] = 1.0 + ((u * 7 + v * 3) % 5)
+    g = copath.Graph.from_networkx(G)
+    nodes = list(G.nodes)
     mandatory = nodes[3:70:7]
     plain = copath.solve(g, nodes[0], nodes[-1], mandatory, strategy="bnb", time_limit=20)
     for options in ({}, {"beam": 4}):
