@@ -25,7 +25,7 @@
 //! aggregates them by mean and by max, and updates
 //! `h_v ← ReLU(W_s h_v + W_g [mean_u m_vu, max_u m_vu] + b_g) + h_v`; a terminal's
 //! score is `w_out · h_v + b_out`, a softmax over the candidates gives the prediction.
-//! Training (feature `gcn`, [`train`]) minimises −log of the probability mass on the
+//! Training (feature `gcn`, module `train`) minimises −log of the probability mass on the
 //! tied optimal first moves ([`crate::label`]).
 //!
 //! # File
