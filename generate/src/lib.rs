@@ -563,6 +563,47 @@ pub fn augv_like(n: usize, seed: u64) -> Graph {
     b.build()
 }
 
+/// A directed copy of the undirected `g` in which each street keeps only one of its
+/// two directions with probability `share` (which one drawn at random): asymmetric
+/// closures, as on real maps with one-way streets. Some node pairs may become
+/// unreachable from each other.
+///
+/// # Example
+/// ```
+/// use copath_generate::{one_way, road_like};
+/// let g = one_way(&road_like(50, 2), 0.2, 7);
+/// assert!(g.is_directed());
+/// ```
+pub fn one_way(g: &Graph, share: f64, seed: u64) -> Graph {
+    let mut rng = Rng::new(seed);
+    let n = g.node_count();
+    let mut b = GraphBuilder::new(n, true);
+    for u in 0..n as NodeId {
+        for (v, c) in g.arcs(u) {
+            if u >= v {
+                continue;
+            }
+            let (fwd, back) = if rng.chance(share) {
+                if rng.chance(0.5) {
+                    (true, false)
+                } else {
+                    (false, true)
+                }
+            } else {
+                (true, true)
+            };
+            // Arcs of a valid graph are valid again: the errors cannot occur.
+            if fwd {
+                let _ = b.add_edge(u as usize, v as usize, c);
+            }
+            if back {
+                let _ = b.add_edge(v as usize, u as usize, c);
+            }
+        }
+    }
+    b.build()
+}
+
 /// `k` distinct random nodes of `g`, none equal to `start` or `dest`, in draw order:
 /// a mandatory set for an instance on `g`.
 ///

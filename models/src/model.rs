@@ -854,8 +854,9 @@ fn axpy(out: &mut [f32], a: f32, x: &[f32]) {
     }
 }
 
+/// The dot product of two rows (shared by the models' forward passes).
 #[inline]
-fn dot(a: &[f32], b: &[f32]) -> f32 {
+pub(crate) fn dot(a: &[f32], b: &[f32]) -> f32 {
     // Eight independent sums, so the loop vectorises.
     let mut acc = [0f32; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));

@@ -130,10 +130,34 @@ pub fn read_training_graph(path: &Path) -> Result<Graph, Error> {
     }
 }
 
+/// A stop signal raised by the first SIGINT or SIGTERM during training (the run then
+/// stops at the next batch and writes its best checkpoint to `out`); before training
+/// (the data generation) there is nothing to keep, and the run exits at once.
+#[cfg(feature = "gcn")]
+pub fn stop_on_interrupt(out: &Path) -> copath::models::train::StopSignal {
+    let stop = copath::models::train::StopSignal::new();
+    let handler = stop.clone();
+    let out = out.display().to_string();
+    super::cleanup::on_first_interrupt(move || {
+        if handler.is_training() {
+            handler.request();
+            eprintln!(
+                "copath: interrupted; training stops after this batch and writes its best \
+                 checkpoint to {out} (interrupt again to quit without it)"
+            );
+            true
+        } else {
+            eprintln!("copath: interrupted before training began; no model written");
+            false
+        }
+    });
+    stop
+}
+
 /// Runs `copath train`; returns the exit code.
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
-    use copath::models::train::{DataSource, StopSignal, TrainConfig, train};
+    use copath::models::train::{DataSource, TrainConfig, train};
     use copath::models::{BalancedConfig, DataConfig, Hyper};
 
     if args.arch == ArchArg::Gnn {
@@ -200,24 +224,7 @@ pub fn run(args: &TrainArgs) -> u8 {
     // SIGINT or SIGTERM during training stops it at the next batch with the best
     // checkpoint, which is written as at the end; before training (the data
     // generation) there is nothing to keep, and the run exits at once.
-    let stop = StopSignal::new();
-    {
-        let stop = stop.clone();
-        let out = args.out.display().to_string();
-        super::cleanup::on_first_interrupt(move || {
-            if stop.is_training() {
-                stop.request();
-                eprintln!(
-                    "copath: interrupted; training stops after this batch and writes its best \
-                     checkpoint to {out} (interrupt again to quit without it)"
-                );
-                true
-            } else {
-                eprintln!("copath: interrupted before training began; no model written");
-                false
-            }
-        });
-    }
+    let stop = stop_on_interrupt(&args.out);
     let graph = match read_training_graph(graph_path) {
         Ok(g) => g,
         Err(e) => {

@@ -5,45 +5,12 @@ use std::path::PathBuf;
 
 use super::train::{TrainArgs, read_training_graph};
 
-/// A directed copy of the undirected `g` in which each street keeps only one of its
-/// two directions with probability `share` (the direction kept drawn at random).
-fn one_way(g: &copath::Graph, share: f64, seed: u64) -> copath::Graph {
-    let mut rng = copath::framework::rng::Rng::new(seed);
-    let n = g.node_count();
-    let mut b = copath::GraphBuilder::new(n, true);
-    for u in 0..n as copath::NodeId {
-        for (v, c) in g.arcs(u) {
-            if u >= v {
-                continue;
-            }
-            let (fwd, back) = if rng.chance(share) {
-                if rng.chance(0.5) {
-                    (true, false)
-                } else {
-                    (false, true)
-                }
-            } else {
-                (true, true)
-            };
-            // Arcs of a valid graph are valid again: the errors cannot occur.
-            if fwd {
-                let _ = b.add_edge(u as usize, v as usize, c);
-            }
-            if back {
-                let _ = b.add_edge(v as usize, u as usize, c);
-            }
-        }
-    }
-    b.build()
-}
-
 /// Runs `copath train --arch gnn`; returns the exit code.
 pub fn run(args: &TrainArgs) -> u8 {
     use copath::models::gnn::GnnHyper;
     use copath::models::gnn::data::GnnDataConfig;
     use copath::models::gnn::train::{GnnTrainConfig, train};
     use copath::models::label::MAX_POOL;
-    use copath::models::train::StopSignal;
 
     if args.data == Some(super::train::DataArg::Paper) {
         eprintln!(
@@ -86,24 +53,7 @@ pub fn run(args: &TrainArgs) -> u8 {
         eprintln!("copath: error: {e}");
         return crate::exit::BAD_INPUT;
     }
-    let stop = StopSignal::new();
-    {
-        let stop = stop.clone();
-        let out = args.out.display().to_string();
-        super::cleanup::on_first_interrupt(move || {
-            if stop.is_training() {
-                stop.request();
-                eprintln!(
-                    "copath: interrupted; training stops after this batch and writes its best \
-                     checkpoint to {out} (interrupt again to quit without it)"
-                );
-                true
-            } else {
-                eprintln!("copath: interrupted before training began; no model written");
-                false
-            }
-        });
-    }
+    let stop = super::train::stop_on_interrupt(&args.out);
     let mut graphs = Vec::with_capacity(args.graph.len());
     for path in &args.graph {
         match read_training_graph(path) {
@@ -132,7 +82,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             .filter(|(_, (g, _))| !g.is_directed())
             .map(|(i, (g, name))| {
                 (
-                    one_way(g, args.one_way, args.seed.wrapping_add(i as u64)),
+                    copath_generate::one_way(g, args.one_way, args.seed.wrapping_add(i as u64)),
                     format!("{name} (one-way {:.0} %)", 100.0 * args.one_way),
                 )
             })

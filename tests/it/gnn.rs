@@ -30,17 +30,7 @@ fn shortest(graph: &Graph, s: u32, t: u32) -> f64 {
 
 /// A directed road-like graph: some streets one-way.
 fn one_way(n: usize, seed: u64) -> Graph {
-    let base = road_like(n, seed);
-    let mut b = copath::GraphBuilder::new(n, true);
-    let mut rng = Rng::new(seed);
-    for u in 0..n as u32 {
-        for (v, c) in base.arcs(u) {
-            if u < v || rng.chance(0.8) {
-                b.add_edge(u as usize, v as usize, c).unwrap();
-            }
-        }
-    }
-    b.build()
+    copath_generate::one_way(&road_like(n, seed), 0.2, seed)
 }
 
 #[test]
@@ -128,8 +118,14 @@ fn gnn_bounds_are_never_below_the_optimum_on_unseen_graphs() {
         (Arc::new(geometric(500, 4, 79)), 12),
     ] {
         let n = g.node_count();
-        let (s, d) = (rng.below(n) as u32, rng.below(n) as u32);
-        let m = random_mandatory(&g, s, d, k, rng.next_u64());
+        let s = rng.below(n) as u32;
+        // On the one-way graph, only nodes on a round trip from s make a feasible
+        // instance.
+        let mut ok: Vec<u32> = (0..n as u32)
+            .filter(|&v| v != s && shortest(&g, s, v).is_finite() && shortest(&g, v, s).is_finite())
+            .collect();
+        rng.shuffle(&mut ok);
+        let (d, m) = (ok[0], ok[1..=k].to_vec());
         let inst = copath::mandatory_instance("t", Arc::clone(&g), s, d, m.clone()).unwrap();
         let opt = solve_dp(&g, s, d, m);
         for b in [&greedy, &beam] {
