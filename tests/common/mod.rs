@@ -456,3 +456,37 @@ pub fn registry() -> &'static copath::Registry {
     copath::link_plugins();
     copath::Registry::global().expect("the plugin registry builds")
 }
+
+/// The optimum of `s → m → d` on `graph` by `dp` (within [`LIMITS`]), or infinity when
+/// no walk serves `m` (a directed graph).
+pub fn dp_optimum_or_infinity(
+    graph: &std::sync::Arc<copath::Graph>,
+    s: u32,
+    d: u32,
+    m: Vec<u32>,
+) -> f64 {
+    let inst = copath::mandatory_instance("sample", std::sync::Arc::clone(graph), s, d, m).unwrap();
+    let dp = registry()
+        .build_strategy("dp", &copath::PluginOptions::new())
+        .unwrap();
+    let r = copath::solve(&inst, dp.as_ref(), None, LIMITS).unwrap();
+    match r.status {
+        copath::Status::Optimal => r.cost.unwrap(),
+        copath::Status::Infeasible => f64::INFINITY,
+        other => panic!("dp: {other}"),
+    }
+}
+
+/// [`dp_optimum_or_infinity`] of an instance that must be feasible.
+pub fn dp_optimum(graph: &std::sync::Arc<copath::Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
+    let c = dp_optimum_or_infinity(graph, s, d, m);
+    assert!(c.is_finite(), "dp: infeasible");
+    c
+}
+
+/// The shortest-path cost `s → t` on `graph` (infinity when unreachable).
+pub fn shortest(graph: &copath::Graph, s: u32, t: u32) -> f64 {
+    let mut dij = copath::Dijkstra::new(graph.node_count());
+    dij.run(graph, s, &[]);
+    dij.dist(t)
+}

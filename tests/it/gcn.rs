@@ -12,37 +12,10 @@ use copath::models::{GcnBounder, GcnModel, Hyper, ModelFile};
 use copath::{Graph, PluginOptions, Problem, Status};
 use copath_generate::{Rng, augv_like};
 
-use crate::common::{close, copath, exit, registry, tempdir, write};
-
-fn optimum(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
-    let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
-    let dp = registry()
-        .build_strategy("dp", &PluginOptions::new())
-        .unwrap();
-    let r = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
-    assert_eq!(r.status, Status::Optimal);
-    r.cost.unwrap()
-}
-
-/// [`optimum`], or infinity when no walk serves `m` (a directed graph).
-fn optimum_or_infinity(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
-    let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
-    let dp = registry()
-        .build_strategy("dp", &PluginOptions::new())
-        .unwrap();
-    let r = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
-    match r.status {
-        Status::Optimal => r.cost.unwrap(),
-        Status::Infeasible => f64::INFINITY,
-        other => panic!("dp: {other}"),
-    }
-}
-
-fn shortest(graph: &Graph, s: u32, t: u32) -> f64 {
-    let mut dij = copath::Dijkstra::new(graph.node_count());
-    dij.run(graph, s, &[]);
-    dij.dist(t)
-}
+use crate::common::{
+    close, copath, dp_optimum as optimum, dp_optimum_or_infinity as optimum_or_infinity, exit,
+    registry, shortest, tempdir, write,
+};
 
 /// The AUGV graph, or when `directed` the AUGV graph with one direction of some edges
 /// dropped.

@@ -10,23 +10,9 @@ use copath::models::gnn::{GnnBounder, GnnHyper, GnnModel};
 use copath::{Graph, PluginOptions, Status};
 use copath_generate::{Rng, geometric, random_mandatory, road_like};
 
-use crate::common::{close, copath, exit, registry, tempdir, write, write_json};
-
-fn solve_dp(graph: &Arc<Graph>, s: u32, d: u32, m: Vec<u32>) -> f64 {
-    let inst = copath::mandatory_instance("sample", Arc::clone(graph), s, d, m).unwrap();
-    let dp = registry()
-        .build_strategy("dp", &PluginOptions::new())
-        .unwrap();
-    let r = copath::solve(&inst, dp.as_ref(), None, crate::common::LIMITS).unwrap();
-    assert_eq!(r.status, Status::Optimal);
-    r.cost.unwrap()
-}
-
-fn shortest(graph: &Graph, s: u32, t: u32) -> f64 {
-    let mut dij = copath::Dijkstra::new(graph.node_count());
-    dij.run(graph, s, &[]);
-    dij.dist(t)
-}
+use crate::common::{
+    close, copath, dp_optimum as solve_dp, exit, registry, shortest, tempdir, write, write_json,
+};
 
 /// A directed road-like graph: some streets one-way.
 fn one_way(n: usize, seed: u64) -> Graph {
