@@ -269,8 +269,36 @@ fn fingerprint_hex(g: &Graph) -> String {
     format!("{:016x}", g.fingerprint())
 }
 
-fn model_error(path: &Path, message: impl Into<String>) -> Error {
+/// A model file's parse error, naming the file (shared by the models' readers).
+pub(crate) fn model_error(path: &Path, message: impl Into<String>) -> Error {
     Error::parse(path, message)
+}
+
+/// The `f32` tensor `name` of a model file, which must have `shape` (shared by the
+/// models' readers).
+pub(crate) fn f32_tensor(
+    tensors: &SafeTensors<'_>,
+    name: &str,
+    shape: &[usize],
+    path: &Path,
+) -> Result<Vec<f32>> {
+    let t = tensors
+        .tensor(name)
+        .map_err(|_| model_error(path, format!("tensor `{name}` is missing")))?;
+    if t.dtype() != Dtype::F32 || t.shape() != shape {
+        return Err(model_error(
+            path,
+            format!(
+                "tensor `{name}` is {:?} {:?}, expected F32 {shape:?}",
+                t.dtype(),
+                t.shape()
+            ),
+        ));
+    }
+    Ok(t.data()
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect())
 }
 
 impl GcnModel {
@@ -762,25 +790,7 @@ impl ModelFile {
         {
             return Err(model_error(path, "implausible model dimensions"));
         }
-        let fetch = |name: &str, shape: &[usize]| -> Result<Vec<f32>> {
-            let t = tensors
-                .tensor(name)
-                .map_err(|_| model_error(path, format!("tensor `{name}` is missing")))?;
-            if t.dtype() != Dtype::F32 || t.shape() != shape {
-                return Err(model_error(
-                    path,
-                    format!(
-                        "tensor `{name}` is {:?} {:?}, expected F32 {shape:?}",
-                        t.dtype(),
-                        t.shape()
-                    ),
-                ));
-            }
-            Ok(t.data()
-                .chunks_exact(4)
-                .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                .collect())
-        };
+        let fetch = |name: &str, shape: &[usize]| f32_tensor(&tensors, name, shape, path);
         let (n, h) = (meta.nodes, meta.hyper.hidden);
         let mut layers = Vec::with_capacity(meta.hyper.layers);
         let mut width = meta.channels.len();

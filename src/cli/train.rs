@@ -154,6 +154,24 @@ pub fn stop_on_interrupt(out: &Path) -> copath::models::train::StopSignal {
     stop
 }
 
+/// Writes a trained model's bytes to `out` atomically (never over one of `inputs`);
+/// the exit code on failure, with the message on stderr.
+#[cfg(feature = "gcn")]
+pub fn write_model(
+    out: &Path,
+    bytes: copath::Result<Vec<u8>>,
+    inputs: &[PathBuf],
+) -> Result<(), u8> {
+    let bytes = bytes.map_err(|e| {
+        eprintln!("copath: error: {e}");
+        crate::exit::INTERNAL
+    })?;
+    super::write_file(out, &bytes, inputs).map_err(|e| {
+        eprintln!("copath: error: {e}");
+        crate::exit::BAD_INPUT
+    })
+}
+
 /// Runs `copath train`; returns the exit code.
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
@@ -293,16 +311,8 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::error_code(&e);
         }
     };
-    let bytes = match model.to_bytes() {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return crate::exit::INTERNAL;
-        }
-    };
-    if let Err(e) = super::write_file(&args.out, &bytes, &inputs) {
-        eprintln!("copath: error: {e}");
-        return crate::exit::BAD_INPUT;
+    if let Err(code) = write_model(&args.out, model.to_bytes(), &inputs) {
+        return code;
     }
     let summary = serde_json::json!({
         "model": args.out.display().to_string(),

@@ -123,16 +123,8 @@ pub fn run(args: &TrainArgs) -> u8 {
             return crate::error_code(&e);
         }
     };
-    let bytes = match model.to_bytes() {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("copath: error: {e}");
-            return crate::exit::INTERNAL;
-        }
-    };
-    if let Err(e) = super::write_file(&args.out, &bytes, &inputs) {
-        eprintln!("copath: error: {e}");
-        return crate::exit::BAD_INPUT;
+    if let Err(code) = super::train::write_model(&args.out, model.to_bytes(), &inputs) {
+        return code;
     }
     let summary = serde_json::json!({
         "model": args.out.display().to_string(),

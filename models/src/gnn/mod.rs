@@ -48,7 +48,7 @@ use safetensors::tensor::TensorView;
 use safetensors::{Dtype, SafeTensors};
 use serde::{Deserialize, Serialize};
 
-use crate::model::dot;
+use crate::model::{dot, f32_tensor, model_error};
 
 pub use bounder::GnnBounder;
 
@@ -305,13 +305,6 @@ pub struct GnnScratch {
     agg: Vec<f32>,
 }
 
-fn model_error(path: &Path, message: impl Into<String>) -> Error {
-    Error::Parse {
-        path: path.to_path_buf(),
-        message: message.into(),
-    }
-}
-
 impl GnnModel {
     /// Names and shapes of the tensors of a model with `hyper`, in file order.
     pub fn tensor_specs(hyper: &GnnHyper) -> Vec<(String, Vec<usize>)> {
@@ -489,28 +482,10 @@ impl GnnModel {
         if h == 0 || h > 4096 || meta.hyper.layers == 0 || meta.hyper.layers > 64 {
             return Err(model_error(path, "implausible model dimensions"));
         }
-        let mut out = Vec::new();
-        for (name, shape) in GnnModel::tensor_specs(&meta.hyper) {
-            let t = tensors
-                .tensor(&name)
-                .map_err(|_| model_error(path, format!("tensor `{name}` is missing")))?;
-            if t.dtype() != Dtype::F32 || t.shape() != shape.as_slice() {
-                return Err(model_error(
-                    path,
-                    format!(
-                        "tensor `{name}` is {:?} {:?}, expected F32 {shape:?}",
-                        t.dtype(),
-                        t.shape()
-                    ),
-                ));
-            }
-            out.push(
-                t.data()
-                    .chunks_exact(4)
-                    .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-                    .collect(),
-            );
-        }
+        let out = GnnModel::tensor_specs(&meta.hyper)
+            .iter()
+            .map(|(name, shape)| f32_tensor(&tensors, name, shape, path))
+            .collect::<Result<Vec<_>>>()?;
         GnnModel::from_parts(meta, out).map_err(|e| e.in_file(path))
     }
 
