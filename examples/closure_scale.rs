@@ -228,8 +228,22 @@ fn main() -> anyhow::Result<()> {
                     .filter_map(|w| w.parse().ok())
                     .collect();
                 let differ = mine.iter().zip(&theirs).filter(|(a, b)| a != b).count();
+                // The largest difference relative to the cost (floating-point
+                // association differs between query methods).
+                let worst = mine
+                    .iter()
+                    .zip(&theirs)
+                    .map(|(&a, &b)| {
+                        let (a, b) = (f64::from_bits(a), f64::from_bits(b));
+                        if a == b {
+                            0.0
+                        } else {
+                            (a - b).abs() / a.abs().max(b.abs())
+                        }
+                    })
+                    .fold(0.0f64, f64::max);
                 println!(
-                    "check against {}: {} entries, {differ} differ{}",
+                    "check against {}: {} entries, {differ} differ (by at most {worst:.1e} of the cost){}",
                     PathBuf::from(&path).display(),
                     mine.len(),
                     if theirs.len() == mine.len() {

@@ -32,6 +32,7 @@ use crate::graph::{Graph, NodeId};
 use crate::limits::LimitClock;
 
 mod contract;
+mod halfway;
 
 /// The default core threshold of [`ContractionHierarchy::build`]: arcs per remaining
 /// node (see the module `contract`).
@@ -621,18 +622,34 @@ impl ContractionHierarchy {
     /// them. With a core, the backward searches stop where they enter it and the
     /// forward ones cross it by Dijkstra's algorithm: a shortest path climbs to the
     /// core, crosses it, and descends from its last core node, which the target's
-    /// backward search reached. `None` when `clock`'s time ran out.
+    /// backward search reached. A symmetric hierarchy's closure (the same sources and
+    /// targets) crosses the core only halfway from each end (module `halfway`).
+    /// `None` when `clock`'s time ran out.
     pub fn many_to_many(
         &self,
         sources: &[NodeId],
         targets: &[NodeId],
         clock: &LimitClock,
     ) -> Option<(Vec<f64>, Vec<NodeId>)> {
+        self.many_to_many_with(sources, targets, clock, 1.0)
+    }
+
+    /// [`ContractionHierarchy::many_to_many`] with the halfway crossings' radii
+    /// scaled by `radius_scale` (1 in use; tests shrink them to reach the check
+    /// that re-crosses the core).
+    fn many_to_many_with(
+        &self,
+        sources: &[NodeId],
+        targets: &[NodeId],
+        clock: &LimitClock,
+        radius_scale: f64,
+    ) -> Option<(Vec<f64>, Vec<NodeId>)> {
         let n = self.node_count();
         let nt = targets.len();
         let r =
             |v: &[NodeId]| -> Vec<NodeId> { v.iter().map(|&x| self.rank[x as usize]).collect() };
         let (sources, targets) = (&r(sources)[..], &r(targets)[..]);
+        let t00 = std::time::Instant::now();
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
             .map_init(
@@ -669,6 +686,22 @@ impl ContractionHierarchy {
             }
         }
         drop(fill);
+        if std::env::var("COPATH_HALF_DEBUG").is_ok() {
+            eprintln!(
+                "spaces and buckets: {:.3} s ({} entries)",
+                t00.elapsed().as_secs_f64(),
+                buckets.len()
+            );
+        }
+        if self.symmetric && sources == targets && self.core_size() > 0 {
+            let rows = self.closure_halfway(&spaces, (&first, &buckets), radius_scale, clock)?;
+            let (mut cost, mut meet) = (Vec::with_capacity(nt * nt), Vec::with_capacity(nt * nt));
+            for (c, m) in rows {
+                cost.extend(c);
+                meet.extend(m.into_iter().map(|x| self.node_of(x)));
+            }
+            return Some((cost, meet));
+        }
         // The cheapest way into the core from each target (its backward search's
         // least distance to a core node): a meet in the core at a node reached at `d`
         // costs at least `d` plus that.
@@ -786,10 +819,39 @@ impl ContractionHierarchy {
             self.rank[t as usize],
             self.rank[x as usize],
         );
+        if self.symmetric && x >= self.core_start {
+            // Met inside the core (`halfway`), maybe beyond t's way into it: the path
+            // s → x, then t → x reversed (every arc of a symmetric hierarchy has its
+            // reverse at equal cost).
+            let mut back = Vec::new();
+            self.append_climb(search, s, x, out);
+            self.append_climb(search, t, x, &mut back);
+            back.pop();
+            out.extend(back.into_iter().rev());
+            return;
+        }
+        self.append_climb(search, s, x, out);
+        // Downward arcs x → … → t: the backward search from t reaches x.
         let unlimited = LimitClock::unlimited();
-        // Upward arcs s → … → x, listed from x back to s (the search ends at x):
-        // within the core by the core search's predecessors, below it by the upward
-        // search's.
+        let _ = search.upward(&self.down, &self.up, t, self.core_start, false, &unlimited);
+        let mut bwd = Vec::new();
+        let mut u = x;
+        while u != t {
+            let (p, e) = search.pred[u as usize];
+            // Arc u → p, stored at p in `down`.
+            bwd.push((u, p, self.down.mid[e as usize]));
+            u = p;
+        }
+        for (a, b, mid) in bwd {
+            self.unpack_arc(a, b, mid, out);
+        }
+    }
+
+    /// Appends the original nodes of a shortest path from rank `s` up to rank `x`
+    /// (both included) by a forward search: within the core by the core search's
+    /// predecessors, below it by the upward search's.
+    fn append_climb(&self, search: &mut Search, s: NodeId, x: NodeId, out: &mut Vec<NodeId>) {
+        let unlimited = LimitClock::unlimited();
         let _ = search.forward(self, s, true, &unlimited, |u, _| u != x);
         let mut fwd = Vec::new();
         let mut u = x;
@@ -802,19 +864,8 @@ impl ContractionHierarchy {
             fwd.push((p, u, self.up.mid[e as usize]));
             u = p;
         }
-        fwd.reverse();
-        // Downward arcs x → … → t: the backward search from t reaches x.
-        let _ = search.upward(&self.down, &self.up, t, self.core_start, false, &unlimited);
-        let mut bwd = Vec::new();
-        let mut u = x;
-        while u != t {
-            let (p, e) = search.pred[u as usize];
-            // Arc u → p, stored at p in `down`.
-            bwd.push((u, p, self.down.mid[e as usize]));
-            u = p;
-        }
         out.push(self.node[s as usize]);
-        for (a, b, mid) in fwd.into_iter().chain(bwd) {
+        for (a, b, mid) in fwd.into_iter().rev() {
             self.unpack_arc(a, b, mid, out);
         }
     }
@@ -1085,6 +1136,60 @@ mod tests {
         }
     }
 
+    #[test]
+    fn halfway_crossings_check_their_radii() {
+        // Radii too small for the pairs they must cover: the check finds the pairs
+        // not proven and their terminals cross the whole core; at a fraction of the
+        // radii some pairs are proven by the meets and the rest re-crossed. Every
+        // entry must still be Dijkstra's (integer costs: exact whatever the order).
+        let (w, n) = (30, 900);
+        let mut b = crate::GraphBuilder::new(n, false);
+        for u in 0..n {
+            for v in [(u % w + 1 < w).then_some(u + 1), Some(u + w)]
+                .into_iter()
+                .flatten()
+            {
+                if v < n {
+                    // Integer costs 10..=29, so sums are exact in any order.
+                    b.add_edge(u, v, f64::from(10 + ((u * 7 + v * 13) % 20) as u32))
+                        .expect("valid");
+                }
+            }
+        }
+        let g = b.build();
+        let ch = ContractionHierarchy::build_with_core_degree(&g, 4.0);
+        assert!(
+            ch.symmetric && ch.core_size() > 100,
+            "core {}",
+            ch.core_size()
+        );
+        let terminals: Vec<NodeId> = (0..30).map(|k| (k * 131 + 7) % 900).collect();
+        let clock = LimitClock::unlimited();
+        let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+        let t = terminals.len();
+        for scale in [0.0, 0.3, 0.8, 0.9, 0.95, 1.0] {
+            let (cost, meet) = ch
+                .many_to_many_with(&terminals, &terminals, &clock, scale)
+                .expect("no limit");
+            for i in 0..t {
+                for j in (0..t).filter(|&j| j != i) {
+                    assert_eq!(cost[i * t + j], d.cost(i, j), "{i} -> {j} at scale {scale}");
+                    let mut p = Vec::new();
+                    ch.append_path(terminals[i], terminals[j], meet[i * t + j], &mut p);
+                    let walk: f64 = p
+                        .windows(2)
+                        .map(|w| g.arc_cost(w[0], w[1]).expect("a real arc"))
+                        .sum();
+                    assert_eq!(walk, d.cost(i, j), "walk {i} -> {j} at scale {scale}");
+                    assert_eq!(
+                        (p.first(), p.last()),
+                        (Some(&terminals[i]), Some(&terminals[j]))
+                    );
+                }
+            }
+        }
+    }
+
     use proptest::prelude::*;
 
     prop_compose! {
@@ -1107,7 +1212,7 @@ mod tests {
         #[test]
         fn hierarchy_closure_equals_dijkstra(
             g in random_graph(),
-            picks in proptest::collection::vec(0usize..1000, 2..8),
+            picks in proptest::collection::vec(0usize..1000, 2..14),
             core_degree in prop_oneof![Just(f64::INFINITY), 0.0f64..5.0],
         ) {
             let n = g.node_count();

@@ -1,0 +1,406 @@
+//! The closure of a symmetric hierarchy with a core: every terminal crosses the
+//! core only about halfway towards its farthest fellow terminal.
+//!
+//! Crossing the core is what a closure on a large hierarchy costs: by Dijkstra's
+//! algorithm, and a forward search that must meet every target crosses nearly all of
+//! the core (some target always lies near its far side). On a symmetric hierarchy
+//! the search from a terminal serves it as source and as target alike, so a pair
+//! can be met in the middle, as a bidirectional search meets: if terminal `i`'s core
+//! search has settled every core node closer than `r_i`, and `j`'s every one closer
+//! than `r_j`, then every pair whose best meet so far costs less than `r_i + r_j` is
+//! exact. (Along a shortest path `i → j` through the core, take the last node `p`
+//! with `d_i(p) < r_i`; `i` settled it and relaxed the arc to the next node `q`, so
+//! `i` labelled `q` at its distance, and `d_j(q) ≤ L − r_i < r_j`, so `j` settled
+//! `q`: the meet at `q` costs `L`. With no such `p`, or `p` the path's last core node,
+//! the meet is at the path's first or last core node, where the other terminal's
+//! upward search enters or leaves the core.) Meets are taken at every core node both
+//! searches labelled, settled or not.
+//!
+//! The radii come from three terminals whose searches cross the whole core (the
+//! landmarks: the first terminal, the one farthest from it, and the one between
+//! those two): their rows are exact, and `d(i, l) + d(l, j)` bounds every pair from
+//! above, so `r_i` just over half of `i`'s largest bound makes every pair's
+//! condition hold. The condition is checked, not assumed: a terminal with a pair
+//! that fails it (floating-point rounding could make one) crosses the whole core
+//! again and its row is taken from that search. On a grid the searches settle
+//! about half of the core each instead of all of it.
+
+use rayon::prelude::*;
+
+use super::{ContractionHierarchy, Core, CoreSearch};
+use crate::closure::{CLOCK_EVERY, NO_NODE};
+use crate::graph::NodeId;
+use crate::limits::LimitClock;
+
+/// A closure row under construction: the cost to every terminal and the rank of the
+/// node where that cost's paths meet.
+type Row = (Vec<f64>, Vec<NodeId>);
+
+/// Values grouped by core node: the group of core node `c` is `at[first[c]..first[c + 1]]`.
+struct Groups<T> {
+    first: Vec<usize>,
+    at: Vec<T>,
+}
+
+impl<T: Copy + Default> Groups<T> {
+    /// Groups `items` of (core node, value) over `size` core nodes.
+    fn new(size: usize, items: &[(u32, T)]) -> Groups<T> {
+        let mut first = vec![0usize; size + 1];
+        for &(c, _) in items {
+            first[c as usize + 1] += 1;
+        }
+        for c in 0..size {
+            first[c + 1] += first[c];
+        }
+        let mut fill = first.clone();
+        let mut at = vec![T::default(); items.len()];
+        for &(c, v) in items {
+            at[fill[c as usize]] = v;
+            fill[c as usize] += 1;
+        }
+        Groups { first, at }
+    }
+
+    fn of(&self, c: usize) -> &[T] {
+        &self.at[self.first[c]..self.first[c + 1]]
+    }
+}
+
+impl CoreSearch {
+    /// Dijkstra's algorithm on the core alone from `entries` (core node, distance),
+    /// until every node closer than `radius` is settled. Returns every node it
+    /// labelled with its label (settled nodes at their distance, the frontier at an
+    /// upper bound) and the least distance left unsettled (infinite when the search
+    /// ran out of nodes): every node closer than that is settled. `None` when the
+    /// clock stopped it.
+    fn across(
+        &mut self,
+        core: &Core,
+        entries: &[(u32, f64)],
+        radius: f64,
+        clock: &LimitClock,
+    ) -> Option<(Vec<(u32, f64)>, f64)> {
+        self.reset(false);
+        let mut labelled = Vec::new();
+        for &(c, d) in entries {
+            if d < self.dist[c as usize] {
+                if self.dist[c as usize].is_infinite() {
+                    labelled.push(c);
+                }
+                self.lower(c, d);
+            }
+        }
+        let mut pops = 0u32;
+        let reach = loop {
+            let Some(&(key, _)) = self.heap.first() else {
+                break f64::INFINITY;
+            };
+            if key > radius {
+                break key;
+            }
+            let (d, c) = self.pop()?;
+            pops = pops.wrapping_add(1);
+            if pops.is_multiple_of(CLOCK_EVERY) && clock.time_up() {
+                return None;
+            }
+            let (a, b) = (
+                core.first[c as usize] as usize,
+                core.first[c as usize + 1] as usize,
+            );
+            for &[v, lo, hi] in &core.arc[a..b] {
+                let dv = d + f64::from_bits(u64::from(lo) | u64::from(hi) << 32);
+                let old = self.dist[v as usize];
+                if dv < old {
+                    if old.is_infinite() {
+                        labelled.push(v);
+                    }
+                    self.lower(v, dv);
+                }
+            }
+        };
+        let labels = labelled
+            .into_iter()
+            .map(|c| (c, self.dist[c as usize]))
+            .collect();
+        Some((labels, reach))
+    }
+}
+
+impl ContractionHierarchy {
+    /// The closure of the terminals `terms` (ranks) on a symmetric hierarchy with a
+    /// core, as rows of costs and meeting nodes (ranks; the diagonal left to the
+    /// caller). `spaces` are the terminals' whole upward searches (stopping at the
+    /// core), `first`/`buckets` those spaces grouped by node as in
+    /// [`ContractionHierarchy::many_to_many`]. `None` when `clock`'s time ran out.
+    pub(super) fn closure_halfway(
+        &self,
+        spaces: &[Vec<(NodeId, f64)>],
+        (first, buckets): (&[u32], &[(u32, f64)]),
+        radius_scale: f64,
+        clock: &LimitClock,
+    ) -> Option<Vec<Row>> {
+        let t = spaces.len();
+        let t00 = std::time::Instant::now();
+        let core = &self.core;
+        let size = core.size();
+        let core_start = self.core_start;
+        // Meets below the core and at core nodes two upward searches both reach.
+        let mut rows: Vec<Row> = spaces
+            .par_iter()
+            .map(|sp| {
+                let mut row = (vec![f64::INFINITY; t], vec![NO_NODE; t]);
+                for &(x, d) in sp {
+                    let x_ = x as usize;
+                    for &(j, dj) in &buckets[first[x_] as usize..first[x_ + 1] as usize] {
+                        better(&mut row, j as usize, d + dj, x);
+                    }
+                }
+                row
+            })
+            .collect();
+        // Each terminal's ways into the core (core node, distance), and all of them
+        // grouped by core node as (terminal, distance).
+        let entries: Vec<Vec<(u32, f64)>> = spaces
+            .iter()
+            .map(|sp| {
+                sp.iter()
+                    .filter(|&&(x, _)| x >= core_start)
+                    .map(|&(x, d)| (core.local[(x - core_start) as usize], d))
+                    .collect()
+            })
+            .collect();
+        let mut by_core = Vec::new();
+        for (j, e) in entries.iter().enumerate() {
+            #[allow(clippy::cast_possible_truncation)]
+            by_core.extend(e.iter().map(|&(c, d)| (c, (j as u32, d))));
+        }
+        let exits = Groups::new(size, &by_core);
+        drop(by_core);
+        // A whole crossing from terminal i: its row exactly, from the distances to
+        // every terminal's ways out of the core.
+        let whole = |search: &mut CoreSearch, i: usize, row: &mut Row| -> Option<()> {
+            search.across(core, &entries[i], f64::INFINITY, clock)?;
+            for (c, &d) in search.dist.iter().enumerate() {
+                if d.is_finite() {
+                    for &(j, dj) in exits.of(c) {
+                        better(row, j as usize, d + dj, core.rank[c]);
+                    }
+                }
+            }
+            Some(())
+        };
+        if std::env::var("COPATH_HALF_DEBUG").is_ok() {
+            eprintln!(
+                "rows below core and exits: {:.3} s",
+                t00.elapsed().as_secs_f64()
+            );
+        }
+        let mut search = CoreSearch::new(core);
+        let mut landmarks: Vec<usize> = Vec::with_capacity(3);
+        // The terminal of least or largest finite key.
+        let pick = |key: &dyn Fn(usize) -> f64, largest: bool| -> Option<usize> {
+            (0..t).filter(|&j| key(j).is_finite()).max_by(|&a, &b| {
+                let o = key(a).total_cmp(&key(b));
+                if largest { o } else { o.reverse() }
+            })
+        };
+        if t > 0 {
+            landmarks.push(0);
+            whole(&mut search, 0, &mut rows[0])?;
+            let far = pick(&|j| rows[0].0[j], true).filter(|&b| b != 0);
+            if let Some(b) = far {
+                landmarks.push(b);
+                whole(&mut search, b, &mut rows[b])?;
+                let mid = pick(&|j| rows[0].0[j].max(rows[b].0[j]), false)
+                    .filter(|c| !landmarks.contains(c));
+                if let Some(c) = mid {
+                    landmarks.push(c);
+                    whole(&mut search, c, &mut rows[c])?;
+                }
+            }
+        }
+        let dbg = std::env::var("COPATH_HALF_DEBUG").is_ok();
+        let t0 = std::time::Instant::now();
+        if dbg {
+            eprintln!(
+                "landmarks {landmarks:?}: {:.3} s since start",
+                t00.elapsed().as_secs_f64()
+            );
+        }
+        let is_landmark = |i: usize| landmarks.contains(&i);
+        // Radii: any with r_i + r_j ≥ bound(i, j) for every pair will do. First half
+        // of each terminal's largest bound; then, largest first, each lowered to the
+        // least its pairs allow given the others' (the pairs stay covered, and a
+        // central terminal whose partners reach far need hardly search at all).
+        let bound = |i: usize, j: usize| {
+            landmarks
+                .iter()
+                .map(|&l| rows[l].0[i] + rows[l].0[j])
+                .fold(rows[i].0[j], f64::min)
+        };
+        let others: Vec<usize> = (0..t).filter(|&i| !is_landmark(i)).collect();
+        let bounds: Vec<f64> = others
+            .iter()
+            .flat_map(|&i| others.iter().map(move |&j| (i, j)))
+            .map(|(i, j)| if i == j { 0.0 } else { bound(i, j) })
+            .collect();
+        let m = others.len();
+        let mut r: Vec<f64> = (0..m)
+            .map(|a| {
+                bounds[a * m..(a + 1) * m]
+                    .iter()
+                    .fold(0.0f64, |x, &y| x.max(y))
+                    / 2.0
+            })
+            .collect();
+        let mut by_size: Vec<usize> = (0..m).collect();
+        by_size.sort_by(|&a, &b| r[b].total_cmp(&r[a]));
+        for &a in &by_size {
+            r[a] = (0..m)
+                .filter(|&b| b != a)
+                .map(|b| bounds[a * m + b] - r[b])
+                .fold(0.0f64, f64::max);
+        }
+        let mut radius = vec![f64::INFINITY; t];
+        for (a, &i) in others.iter().enumerate() {
+            radius[i] = r[a] * radius_scale;
+        }
+        let crossed: Vec<(Vec<(u32, f64)>, f64)> = (0..t)
+            .into_par_iter()
+            .map_init(
+                || CoreSearch::new(core),
+                |s, i| {
+                    if is_landmark(i) {
+                        Some((Vec::new(), f64::INFINITY))
+                    } else {
+                        s.across(core, &entries[i], radius[i], clock)
+                    }
+                },
+            )
+            .collect::<Option<_>>()?;
+        if dbg {
+            let tot: usize = crossed.iter().map(|c| c.0.len()).sum();
+            eprintln!(
+                "crossed: {:.3} s, labels {tot} ({:.2} of core per search)",
+                t0.elapsed().as_secs_f64(),
+                tot as f64 / (t as f64 * size as f64)
+            );
+        }
+        // Settled core nodes (closer than the search's reach), grouped by node as
+        // (terminal, distance).
+        let mut settled = Vec::new();
+        for (i, (l, reach)) in crossed.iter().enumerate() {
+            #[allow(clippy::cast_possible_truncation)]
+            settled.extend(
+                l.iter()
+                    .filter(|&&(_, d)| d < *reach)
+                    .map(|&(c, d)| (c, (i as u32, d))),
+            );
+        }
+        let settled = Groups::new(size, &settled);
+        // Meets in the core, each pair {i, j} once, from its lower-numbered terminal
+        // i: at i's frontier (labelled, not settled) where j settled, and where i
+        // settled one of j's ways out of the core — the two places the argument
+        // above needs.
+        rows.par_iter_mut()
+            .enumerate()
+            .filter(|(i, _)| !is_landmark(*i))
+            .for_each(|(i, row)| {
+                let (labels, reach) = &crossed[i];
+                for &(c, d) in labels {
+                    let x = core.rank[c as usize];
+                    let other = if d < *reach {
+                        exits.of(c as usize)
+                    } else {
+                        settled.of(c as usize)
+                    };
+                    for &(j, dj) in other {
+                        if j as usize > i {
+                            better(row, j as usize, d + dj, x);
+                        }
+                    }
+                }
+            });
+        for i in 0..t {
+            for j in i + 1..t {
+                if !is_landmark(i) && !is_landmark(j) {
+                    let (c, m) = (rows[i].0[j], rows[i].1[j]);
+                    better(&mut rows[j], i, c, m);
+                }
+            }
+        }
+        if dbg {
+            eprintln!("meets: {:.3} s", t0.elapsed().as_secs_f64());
+        }
+        // The check; a terminal with a pair it does not prove crosses the whole core.
+        // A search that ran out of nodes labelled every core node it can reach, so
+        // its pairs are exact whatever the other's radius.
+        let reach = |i: usize| crossed[i].1;
+        let proven = |i: usize, j: usize| {
+            rows[i].0[j] < reach(i) + reach(j) || reach(i).is_infinite() || reach(j).is_infinite()
+        };
+        let mut failing: Vec<(usize, usize)> = (0..t)
+            .flat_map(|i| (i + 1..t).map(move |j| (i, j)))
+            .filter(|&(i, j)| !proven(i, j))
+            .collect();
+        // Re-cross a few terminals that cover every failing pair: greedily, the one
+        // in most of the pairs left.
+        let mut unproven = Vec::new();
+        while !failing.is_empty() {
+            let mut count = vec![0usize; t];
+            for &(i, j) in &failing {
+                count[i] += 1;
+                count[j] += 1;
+            }
+            let pick = (0..t).max_by_key(|&i| count[i]).unwrap_or(0);
+            unproven.push(pick);
+            failing.retain(|&(i, j)| i != pick && j != pick);
+        }
+        if dbg {
+            let settled_n: usize = crossed
+                .iter()
+                .map(|(l, r)| l.iter().filter(|x| x.1 < *r).count())
+                .sum();
+            let mut ratio = 0.0;
+            let mut cnt = 0.0;
+            for i in (0..t).filter(|&i| !is_landmark(i)) {
+                let lmax = (0..t)
+                    .filter(|&j| j != i && !is_landmark(j))
+                    .map(|j| rows[i].0[j])
+                    .fold(0.0f64, f64::max);
+                ratio += 2.0 * radius[i] / lmax;
+                cnt += 1.0;
+                if i < 6 {
+                    eprintln!("  {i}: radius {} lmax {lmax}", radius[i]);
+                }
+            }
+            eprintln!(
+                "unproven {}, settled {:.2} of core per search, bound/needed radius {:.3}",
+                unproven.len(),
+                settled_n as f64 / (t as f64 * size as f64),
+                ratio / cnt
+            );
+        }
+        for &i in &unproven {
+            whole(&mut search, i, &mut rows[i])?;
+        }
+        // Exact rows (landmarks, the re-crossed) give their columns too.
+        for i in landmarks.iter().chain(&unproven).copied() {
+            for j in 0..t {
+                let (c, m) = (rows[i].0[j], rows[i].1[j]);
+                rows[j].0[i] = c;
+                rows[j].1[i] = m;
+            }
+        }
+        Some(rows)
+    }
+}
+
+/// Lowers `row`'s cost to terminal `j` to `c`, met at `x`, when `c` is cheaper.
+#[inline]
+fn better(row: &mut Row, j: usize, c: f64, x: NodeId) {
+    if c < row.0[j] {
+        row.0[j] = c;
+        row.1[j] = x;
+    }
+}
