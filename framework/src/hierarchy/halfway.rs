@@ -68,35 +68,31 @@ impl<T: Copy + Default> Groups<T> {
 
 impl CoreSearch {
     /// Dijkstra's algorithm on the core alone from `entries` (core node, distance),
-    /// until every node closer than `radius` is settled. Returns every node it
-    /// labelled with its label (settled nodes at their distance, the frontier at an
-    /// upper bound) and the least distance left unsettled (infinite when the search
-    /// ran out of nodes): every node closer than that is settled. `None` when the
-    /// clock stopped it.
+    /// until every node closer than `radius` is settled. Returns the least distance
+    /// left unsettled (infinite when the search ran out of nodes): every node closer
+    /// than that is settled, and a label in `dist` below it is a settled node's
+    /// distance. The heap then holds the frontier (labelled, not settled, at an upper
+    /// bound). `None` when the clock stopped it.
     fn across(
         &mut self,
         core: &Core,
         entries: &[(u32, f64)],
         radius: f64,
         clock: &LimitClock,
-    ) -> Option<(Vec<(u32, f64)>, f64)> {
+    ) -> Option<f64> {
         self.reset(false);
-        let mut labelled = Vec::new();
         for &(c, d) in entries {
             if d < self.dist[c as usize] {
-                if self.dist[c as usize].is_infinite() {
-                    labelled.push(c);
-                }
                 self.lower(c, d);
             }
         }
         let mut pops = 0u32;
-        let reach = loop {
+        loop {
             let Some(&(key, _)) = self.heap.first() else {
-                break f64::INFINITY;
+                return Some(f64::INFINITY);
             };
             if key > radius {
-                break key;
+                return Some(key);
             }
             let (d, c) = self.pop()?;
             pops = pops.wrapping_add(1);
@@ -109,20 +105,11 @@ impl CoreSearch {
             );
             for &[v, lo, hi] in &core.arc[a..b] {
                 let dv = d + f64::from_bits(u64::from(lo) | u64::from(hi) << 32);
-                let old = self.dist[v as usize];
-                if dv < old {
-                    if old.is_infinite() {
-                        labelled.push(v);
-                    }
+                if dv < self.dist[v as usize] {
                     self.lower(v, dv);
                 }
             }
-        };
-        let labels = labelled
-            .into_iter()
-            .map(|c| (c, self.dist[c as usize]))
-            .collect();
-        Some((labels, reach))
+        }
     }
 }
 
@@ -265,58 +252,60 @@ impl ContractionHierarchy {
         for (a, &i) in others.iter().enumerate() {
             radius[i] = r[a] * radius_scale;
         }
-        let crossed: Vec<(Vec<(u32, f64)>, f64)> = (0..t)
+        // Each other terminal's crossing: its labels (a dense row over the core),
+        // its frontier and its reach.
+        let crossed: Vec<Crossing> = (0..t)
             .into_par_iter()
             .map_init(
                 || CoreSearch::new(core),
                 |s, i| {
                     if is_landmark(i) {
-                        Some((Vec::new(), f64::INFINITY))
-                    } else {
-                        s.across(core, &entries[i], radius[i], clock)
+                        return Some(Crossing {
+                            dist: Vec::new(),
+                            frontier: Vec::new(),
+                            reach: f64::INFINITY,
+                        });
                     }
+                    let reach = s.across(core, &entries[i], radius[i], clock)?;
+                    Some(Crossing {
+                        frontier: s.heap.iter().map(|&(d, c)| (c, d)).collect(),
+                        dist: std::mem::replace(&mut s.dist, vec![f64::INFINITY; size]),
+                        reach,
+                    })
                 },
             )
             .collect::<Option<_>>()?;
         if dbg {
-            let tot: usize = crossed.iter().map(|c| c.0.len()).sum();
+            let tot: usize = crossed
+                .iter()
+                .map(|c| c.dist.iter().filter(|&&d| d < c.reach).count())
+                .sum();
             eprintln!(
-                "crossed: {:.3} s, labels {tot} ({:.2} of core per search)",
+                "crossed: {:.3} s, settled {:.2} of core per search",
                 t0.elapsed().as_secs_f64(),
                 tot as f64 / (t as f64 * size as f64)
             );
         }
-        // Settled core nodes (closer than the search's reach), grouped by node as
-        // (terminal, distance).
-        let mut settled = Vec::new();
-        for (i, (l, reach)) in crossed.iter().enumerate() {
-            #[allow(clippy::cast_possible_truncation)]
-            settled.extend(
-                l.iter()
-                    .filter(|&&(_, d)| d < *reach)
-                    .map(|&(c, d)| (c, (i as u32, d))),
-            );
-        }
-        let settled = Groups::new(size, &settled);
-        // Meets in the core, each pair {i, j} once, from its lower-numbered terminal
-        // i: at i's frontier (labelled, not settled) where j settled, and where i
-        // settled one of j's ways out of the core — the two places the argument
-        // above needs.
+        // Meets in the core, each pair {i, j} once, for its lower-numbered terminal
+        // i, at the two places the argument above needs: i's frontier where j
+        // settled, and j's ways out of the core where i settled.
         rows.par_iter_mut()
             .enumerate()
             .filter(|(i, _)| !is_landmark(*i))
             .for_each(|(i, row)| {
-                let (labels, reach) = &crossed[i];
-                for &(c, d) in labels {
-                    let x = core.rank[c as usize];
-                    let other = if d < *reach {
-                        exits.of(c as usize)
-                    } else {
-                        settled.of(c as usize)
-                    };
-                    for &(j, dj) in other {
-                        if j as usize > i {
-                            better(row, j as usize, d + dj, x);
+                let mine = &crossed[i];
+                for j in (i + 1..t).filter(|&j| !is_landmark(j)) {
+                    let theirs = &crossed[j];
+                    for &(c, d) in &mine.frontier {
+                        let dj = theirs.dist[c as usize];
+                        if dj < theirs.reach {
+                            better(row, j, d + dj, core.rank[c as usize]);
+                        }
+                    }
+                    for &(c, dj) in &entries[j] {
+                        let d = mine.dist[c as usize];
+                        if d < mine.reach {
+                            better(row, j, d + dj, core.rank[c as usize]);
                         }
                     }
                 }
@@ -335,7 +324,7 @@ impl ContractionHierarchy {
         // The check; a terminal with a pair it does not prove crosses the whole core.
         // A search that ran out of nodes labelled every core node it can reach, so
         // its pairs are exact whatever the other's radius.
-        let reach = |i: usize| crossed[i].1;
+        let reach = |i: usize| crossed[i].reach;
         let proven = |i: usize, j: usize| {
             rows[i].0[j] < reach(i) + reach(j) || reach(i).is_infinite() || reach(j).is_infinite()
         };
@@ -359,7 +348,7 @@ impl ContractionHierarchy {
         if dbg {
             let settled_n: usize = crossed
                 .iter()
-                .map(|(l, r)| l.iter().filter(|x| x.1 < *r).count())
+                .map(|c| c.dist.iter().filter(|&&d| d < c.reach).count())
                 .sum();
             let mut ratio = 0.0;
             let mut cnt = 0.0;
@@ -394,6 +383,14 @@ impl ContractionHierarchy {
         }
         Some(rows)
     }
+}
+
+/// What a terminal's core search left: its labels as a dense row over the core, the
+/// frontier (core node, label), and its reach (every core node closer is settled).
+struct Crossing {
+    dist: Vec<f64>,
+    frontier: Vec<(u32, f64)>,
+    reach: f64,
 }
 
 /// Lowers `row`'s cost to terminal `j` to `c`, met at `x`, when `c` is cheaper.
