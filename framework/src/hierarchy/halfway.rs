@@ -127,7 +127,6 @@ impl ContractionHierarchy {
         clock: &LimitClock,
     ) -> Option<Vec<Row>> {
         let t = spaces.len();
-        let t00 = std::time::Instant::now();
         let core = &self.core;
         let size = core.size();
         let core_start = self.core_start;
@@ -176,12 +175,6 @@ impl ContractionHierarchy {
             }
             Some(())
         };
-        if std::env::var("COPATH_HALF_DEBUG").is_ok() {
-            eprintln!(
-                "rows below core and exits: {:.3} s",
-                t00.elapsed().as_secs_f64()
-            );
-        }
         let mut search = CoreSearch::new(core);
         let mut landmarks: Vec<usize> = Vec::with_capacity(3);
         // The terminal of least or largest finite key.
@@ -205,14 +198,6 @@ impl ContractionHierarchy {
                     whole(&mut search, c, &mut rows[c])?;
                 }
             }
-        }
-        let dbg = std::env::var("COPATH_HALF_DEBUG").is_ok();
-        let t0 = std::time::Instant::now();
-        if dbg {
-            eprintln!(
-                "landmarks {landmarks:?}: {:.3} s since start",
-                t00.elapsed().as_secs_f64()
-            );
         }
         let is_landmark = |i: usize| landmarks.contains(&i);
         // Radii: any with r_i + r_j ≥ bound(i, j) for every pair will do. First half
@@ -275,17 +260,6 @@ impl ContractionHierarchy {
                 },
             )
             .collect::<Option<_>>()?;
-        if dbg {
-            let tot: usize = crossed
-                .iter()
-                .map(|c| c.dist.iter().filter(|&&d| d < c.reach).count())
-                .sum();
-            eprintln!(
-                "crossed: {:.3} s, settled {:.2} of core per search",
-                t0.elapsed().as_secs_f64(),
-                tot as f64 / (t as f64 * size as f64)
-            );
-        }
         // Meets in the core, each pair {i, j} once, for its lower-numbered terminal
         // i, at the two places the argument above needs: i's frontier where j
         // settled, and j's ways out of the core where i settled.
@@ -318,9 +292,6 @@ impl ContractionHierarchy {
                 }
             }
         }
-        if dbg {
-            eprintln!("meets: {:.3} s", t0.elapsed().as_secs_f64());
-        }
         // The check; a terminal with a pair it does not prove crosses the whole core.
         // A search that ran out of nodes labelled every core node it can reach, so
         // its pairs are exact whatever the other's radius.
@@ -344,31 +315,6 @@ impl ContractionHierarchy {
             let pick = (0..t).max_by_key(|&i| count[i]).unwrap_or(0);
             unproven.push(pick);
             failing.retain(|&(i, j)| i != pick && j != pick);
-        }
-        if dbg {
-            let settled_n: usize = crossed
-                .iter()
-                .map(|c| c.dist.iter().filter(|&&d| d < c.reach).count())
-                .sum();
-            let mut ratio = 0.0;
-            let mut cnt = 0.0;
-            for i in (0..t).filter(|&i| !is_landmark(i)) {
-                let lmax = (0..t)
-                    .filter(|&j| j != i && !is_landmark(j))
-                    .map(|j| rows[i].0[j])
-                    .fold(0.0f64, f64::max);
-                ratio += 2.0 * radius[i] / lmax;
-                cnt += 1.0;
-                if i < 6 {
-                    eprintln!("  {i}: radius {} lmax {lmax}", radius[i]);
-                }
-            }
-            eprintln!(
-                "unproven {}, settled {:.2} of core per search, bound/needed radius {:.3}",
-                unproven.len(),
-                settled_n as f64 / (t as f64 * size as f64),
-                ratio / cnt
-            );
         }
         for &i in &unproven {
             whole(&mut search, i, &mut rows[i])?;

@@ -649,7 +649,6 @@ impl ContractionHierarchy {
         let r =
             |v: &[NodeId]| -> Vec<NodeId> { v.iter().map(|&x| self.rank[x as usize]).collect() };
         let (sources, targets) = (&r(sources)[..], &r(targets)[..]);
-        let t00 = std::time::Instant::now();
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
             .map_init(
@@ -686,13 +685,6 @@ impl ContractionHierarchy {
             }
         }
         drop(fill);
-        if std::env::var("COPATH_HALF_DEBUG").is_ok() {
-            eprintln!(
-                "spaces and buckets: {:.3} s ({} entries)",
-                t00.elapsed().as_secs_f64(),
-                buckets.len()
-            );
-        }
         if self.symmetric && sources == targets && self.core_size() > 0 {
             let rows = self.closure_halfway(&spaces, (&first, &buckets), radius_scale, clock)?;
             let (mut cost, mut meet) = (Vec::with_capacity(nt * nt), Vec::with_capacity(nt * nt));
