@@ -58,10 +58,10 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
-use std::sync::Mutex;
 
 use rayon::prelude::*;
 
+use super::pool::Pool;
 use crate::closure::NO_NODE;
 use crate::graph::{Graph, NodeId};
 
@@ -291,51 +291,6 @@ impl Witness {
     }
 }
 
-/// Witness buffers shared by the rayon workers: a job leases one and gives it back
-/// when done, so at most one set of graph-sized arrays exists per thread, however
-/// often rayon splits the work.
-struct Pool {
-    n: usize,
-    free: Mutex<Vec<Witness>>,
-}
-
-struct Lease<'a> {
-    pool: &'a Pool,
-    w: Option<Witness>,
-}
-
-impl Pool {
-    fn lease(&self) -> Lease<'_> {
-        let w = self
-            .free
-            .lock()
-            .ok()
-            .and_then(|mut f| f.pop())
-            .unwrap_or_else(|| Witness::new(self.n));
-        Lease {
-            pool: self,
-            w: Some(w),
-        }
-    }
-}
-
-impl Lease<'_> {
-    fn get(&mut self) -> &mut Witness {
-        match &mut self.w {
-            Some(w) => w,
-            None => unreachable!("a lease holds its buffers until dropped"),
-        }
-    }
-}
-
-impl Drop for Lease<'_> {
-    fn drop(&mut self) {
-        if let (Some(w), Ok(mut f)) = (self.w.take(), self.pool.free.lock()) {
-            f.push(w);
-        }
-    }
-}
-
 /// The shortcut terms of `v`'s priority in the remaining graph: the edge quotient
 /// and the hop quotient.
 #[allow(clippy::cast_precision_loss)]
@@ -381,7 +336,7 @@ pub(super) fn contract(g: &Graph, core_degree: f64) -> Contracted {
 /// The contraction in progress.
 struct State {
     rem: Remaining,
-    pool: Pool,
+    pool: Pool<'static, Witness>,
     /// Nodes of the round being contracted.
     busy: Vec<bool>,
     rank: Vec<u32>,
@@ -436,10 +391,7 @@ impl State {
             #[allow(clippy::cast_possible_truncation)]
             core_start: n as u32,
             rem,
-            pool: Pool {
-                n,
-                free: Mutex::new(Vec::new()),
-            },
+            pool: Pool::new(move || Witness::new(n)),
             busy: vec![false; n],
             rank: vec![u32::MAX; n],
             next_rank: 0,
@@ -463,7 +415,7 @@ impl State {
                 || pool.lease(),
                 |w, &v| {
                     let mut s = Vec::new();
-                    w.get().shortcuts(rem, v, busy, CONTRACT, &mut s);
+                    w.shortcuts(rem, v, busy, CONTRACT, &mut s);
                     s
                 },
             )
@@ -567,7 +519,7 @@ impl State {
                     || (pool.lease(), Vec::new()),
                     |(w, s), &x| {
                         if dirty[x as usize] {
-                            quotients(rem, w.get(), busy, x, s)
+                            quotients(rem, w, busy, x, s)
                         } else {
                             quot[x as usize]
                         }

@@ -26,6 +26,7 @@ use std::path::Path;
 
 use rayon::prelude::*;
 
+use self::pool::Pool;
 use crate::closure::{CLOCK_EVERY, NO_NODE};
 use crate::error::{Error, Result};
 use crate::graph::{Graph, NodeId};
@@ -33,6 +34,7 @@ use crate::limits::LimitClock;
 
 mod contract;
 mod halfway;
+mod pool;
 
 /// The default core threshold of [`ContractionHierarchy::build`]: arcs per remaining
 /// node (see the module `contract`).
@@ -649,12 +651,14 @@ impl ContractionHierarchy {
         let r =
             |v: &[NodeId]| -> Vec<NodeId> { v.iter().map(|&x| self.rank[x as usize]).collect() };
         let (sources, targets) = (&r(sources)[..], &r(targets)[..]);
+        let below = Pool::new(move || Search::new(n, &Core::default()));
         let spaces: Vec<Vec<(NodeId, f64)>> = targets
             .par_iter()
-            .map_init(
-                || Search::new(n, &Core::default()),
-                |s, &t| s.upward(&self.down, &self.up, t, self.core_start, false, clock),
-            )
+            .map(|&t| {
+                below
+                    .lease()
+                    .upward(&self.down, &self.up, t, self.core_start, false, clock)
+            })
             .collect::<Option<_>>()?;
         // On a symmetric hierarchy (an undirected graph's, as a rule) a node's forward
         // search space is its backward one: the closure needs t searches, not 2t.
@@ -718,44 +722,41 @@ impl ContractionHierarchy {
                 }
             }
         };
+        let across = Pool::new(|| Search::new(n, &self.core));
         let rows: Vec<(Vec<f64>, Vec<NodeId>)> = sources
             .par_iter()
             .enumerate()
-            .map_init(
-                || None,
-                |s, (i, &src)| {
-                    let mut cost = vec![f64::INFINITY; nt];
-                    let mut meet = vec![NO_NODE; nt];
-                    if reuse {
-                        for &(x, d) in &forward[i] {
-                            scan(x, d, &mut cost, &mut meet);
-                        }
-                        return Some((cost, meet));
+            .map(|(i, &src)| {
+                let mut cost = vec![f64::INFINITY; nt];
+                let mut meet = vec![NO_NODE; nt];
+                if reuse {
+                    for &(x, d) in &forward[i] {
+                        scan(x, d, &mut cost, &mut meet);
                     }
-                    // Nodes are visited by distance, those below the core first: once
-                    // every target is met at most as dearly as the node at hand, no
-                    // later meet can be cheaper (this ends most searches through a
-                    // core early); in the core, as dearly as the node at hand plus the
-                    // target's way into the core.
-                    let mut visits = 0u32;
-                    s.get_or_insert_with(|| Search::new(n, &self.core))
-                        .forward(self, src, false, clock, |x, d| {
-                            visits = visits.wrapping_add(1);
-                            if visits.is_multiple_of(64)
-                                && if x >= core_start {
-                                    cost.iter().zip(&into_core).all(|(&c, &l)| c <= d + l)
-                                } else {
-                                    cost.iter().all(|&c| c <= d)
-                                }
-                            {
-                                return false;
-                            }
-                            scan(x, d, &mut cost, &mut meet);
-                            true
-                        })?;
-                    Some((cost, meet))
-                },
-            )
+                    return Some((cost, meet));
+                }
+                // Nodes are visited by distance, those below the core first: once
+                // every target is met at most as dearly as the node at hand, no
+                // later meet can be cheaper (this ends most searches through a
+                // core early); in the core, as dearly as the node at hand plus the
+                // target's way into the core.
+                let mut visits = 0u32;
+                across.lease().forward(self, src, false, clock, |x, d| {
+                    visits = visits.wrapping_add(1);
+                    if visits.is_multiple_of(64)
+                        && if x >= core_start {
+                            cost.iter().zip(&into_core).all(|(&c, &l)| c <= d + l)
+                        } else {
+                            cost.iter().all(|&c| c <= d)
+                        }
+                    {
+                        return false;
+                    }
+                    scan(x, d, &mut cost, &mut meet);
+                    true
+                })?;
+                Some((cost, meet))
+            })
             .collect::<Option<_>>()?;
         let mut cost = Vec::with_capacity(sources.len() * nt);
         let mut meet = Vec::with_capacity(sources.len() * nt);
@@ -783,15 +784,13 @@ impl ContractionHierarchy {
     /// set of search buffers per thread (a buffer is as large as the graph).
     pub fn leg_paths(&self, legs: &[(NodeId, NodeId, NodeId)]) -> Vec<Vec<NodeId>> {
         let n = self.node_count();
+        let pool = Pool::new(|| Search::new(n, &self.core));
         legs.par_iter()
-            .map_init(
-                || Search::new(n, &self.core),
-                |search, &(s, t, x)| {
-                    let mut out = Vec::new();
-                    self.append_path_with(search, s, t, x, &mut out);
-                    out
-                },
-            )
+            .map(|&(s, t, x)| {
+                let mut out = Vec::new();
+                self.append_path_with(&mut pool.lease(), s, t, x, &mut out);
+                out
+            })
             .collect()
     }
 
