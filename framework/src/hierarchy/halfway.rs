@@ -19,11 +19,13 @@
 //! The radii come from three terminals whose searches cross the whole core (the
 //! landmarks: the first terminal, the one farthest from it, and the one between
 //! those two): their rows are exact, and `d(i, l) + d(l, j)` bounds every pair from
-//! above, so `r_i` just over half of `i`'s largest bound makes every pair's
-//! condition hold. The condition is checked, not assumed: a terminal with a pair
+//! above, so radii with `r_i + r_j` at least each pair's bound make every pair's
+//! condition hold (half of each terminal's largest bound, then each lowered as far
+//! as its pairs allow). The condition is checked, not assumed: a terminal with a pair
 //! that fails it (floating-point rounding could make one) crosses the whole core
-//! again and its row is taken from that search. On a grid the searches settle
-//! about half of the core each instead of all of it.
+//! again and its row is taken from that search. On the 10⁶-node grid the searches
+//! settle about a third of the core each instead of nearly all of it (the project's
+//! `docs/hierarchy.md`).
 
 use rayon::prelude::*;
 
