@@ -139,6 +139,17 @@ fn main() -> anyhow::Result<()> {
         "road" => generate::road_like(n, 1),
         _ => generate::grid(n, 1),
     };
+    // ONE_WAY=SHARE: a directed copy with that share of the streets one-way (either
+    // way, seed 5), for the directed hierarchy's closure.
+    let one_way: Option<f64> = std::env::var("ONE_WAY").ok().and_then(|s| s.parse().ok());
+    let g = match one_way {
+        Some(share) => generate::one_way(&g, share, 5),
+        None => g,
+    };
+    let kind = match one_way {
+        Some(share) => format!("{kind}_oneway{share}"),
+        None => kind.to_string(),
+    };
     println!(
         "graph {kind}: {} nodes, {} arcs, generated in {:.2} s",
         g.node_count(),
