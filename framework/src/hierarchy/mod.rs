@@ -86,16 +86,11 @@ struct Core {
     up_arc: Vec<u32>,
     rank: Vec<NodeId>,
     local: Vec<u32>,
-    /// The same arcs reversed (each as (tail, cost bits) at its head), for backward
-    /// searches across the core; empty on a symmetric hierarchy, whose arcs are their
-    /// own reverses.
-    rfirst: Vec<u32>,
-    rarc: Vec<[u32; 3]>,
 }
 
 impl Core {
     #[allow(clippy::cast_possible_truncation)]
-    fn new(up: &Arcs, core_start: u32, symmetric: bool) -> Core {
+    fn new(up: &Arcs, core_start: u32) -> Core {
         let n = up.first.len() - 1;
         let size = n - core_start as usize;
         let old = |c: usize| up.range(core_start + c as u32);
@@ -127,8 +122,6 @@ impl Core {
             up_arc: Vec::new(),
             rank: order.iter().map(|&c| core_start + c).collect(),
             local,
-            rfirst: Vec::new(),
-            rarc: Vec::new(),
         };
         core.first.push(0);
         for &c in &order {
@@ -143,35 +136,7 @@ impl Core {
             }
             core.first.push(core.arc.len() as u32);
         }
-        if !symmetric {
-            let mut count = vec![0u32; size + 1];
-            for a in &core.arc {
-                count[a[0] as usize + 1] += 1;
-            }
-            for c in 0..size {
-                count[c + 1] += count[c];
-            }
-            let mut fill = count.clone();
-            core.rarc = vec![[0; 3]; core.arc.len()];
-            for c in 0..size {
-                for a in &core.arc[core.first[c] as usize..core.first[c + 1] as usize] {
-                    let k = &mut fill[a[0] as usize];
-                    core.rarc[*k as usize] = [c as u32, a[1], a[2]];
-                    *k += 1;
-                }
-            }
-            core.rfirst = count;
-        }
         core
-    }
-
-    /// The core's arcs in CSR form, forward or reversed.
-    fn arcs(&self, forward: bool) -> (&[u32], &[[u32; 3]]) {
-        if forward || self.rfirst.is_empty() {
-            (&self.first, &self.arc)
-        } else {
-            (&self.rfirst, &self.rarc)
-        }
     }
 
     fn size(&self) -> usize {
@@ -611,7 +576,7 @@ impl ContractionHierarchy {
             rank,
             node,
             symmetric: up == down,
-            core: Core::new(&up, core_start, up == down),
+            core: Core::new(&up, core_start),
             up,
             down,
             core_start,
@@ -659,8 +624,8 @@ impl ContractionHierarchy {
     /// them. With a core, the backward searches stop where they enter it and the
     /// forward ones cross it by Dijkstra's algorithm: a shortest path climbs to the
     /// core, crosses it, and descends from its last core node, which the target's
-    /// backward search reached. A closure (the same sources and targets) crosses the
-    /// core only about halfway from each end instead (module `halfway`).
+    /// backward search reached. A symmetric hierarchy's closure (the same sources and
+    /// targets) crosses the core only halfway from each end (module `halfway`).
     /// `None` when `clock`'s time ran out.
     pub fn many_to_many(
         &self,
@@ -724,22 +689,8 @@ impl ContractionHierarchy {
             }
         }
         drop(fill);
-        if sources == targets && self.core_size() > 0 {
-            let forward: Vec<Vec<(NodeId, f64)>> = if self.symmetric {
-                Vec::new()
-            } else {
-                sources
-                    .par_iter()
-                    .map(|&s| {
-                        below
-                            .lease()
-                            .upward(&self.up, &self.down, s, self.core_start, false, clock)
-                    })
-                    .collect::<Option<_>>()?
-            };
-            let forward = if self.symmetric { &spaces } else { &forward };
-            let rows =
-                self.closure_halfway((forward, &spaces), (&first, &buckets), radius_scale, clock)?;
+        if self.symmetric && sources == targets && self.core_size() > 0 {
+            let rows = self.closure_halfway(&spaces, (&first, &buckets), radius_scale, clock)?;
             let (mut cost, mut meet) = (Vec::with_capacity(nt * nt), Vec::with_capacity(nt * nt));
             for (c, m) in rows {
                 cost.extend(c);
@@ -870,34 +821,9 @@ impl ContractionHierarchy {
             out.extend(back.into_iter().rev());
             return;
         }
-        let unlimited = LimitClock::unlimited();
-        let x = if x >= self.core_start {
-            // Met inside the core (`halfway`), maybe beyond t's way into it: a meet in
-            // t's backward search space instead, by a one-to-one query (the forward
-            // search from s until no meet can be cheaper).
-            let back: std::collections::HashMap<NodeId, f64> = search
-                .upward(&self.down, &self.up, t, self.core_start, false, &unlimited)
-                .unwrap_or_default()
-                .into_iter()
-                .collect();
-            let mut best = (f64::INFINITY, x);
-            let _ = search.forward(self, s, false, &unlimited, |u, d| {
-                if d > best.0 {
-                    return false;
-                }
-                if let Some(&dt) = back.get(&u)
-                    && d + dt < best.0
-                {
-                    best = (d + dt, u);
-                }
-                true
-            });
-            best.1
-        } else {
-            x
-        };
         self.append_climb(search, s, x, out);
         // Downward arcs x → … → t: the backward search from t reaches x.
+        let unlimited = LimitClock::unlimited();
         let _ = search.upward(&self.down, &self.up, t, self.core_start, false, &unlimited);
         let mut bwd = Vec::new();
         let mut u = x;
@@ -1071,7 +997,7 @@ impl ContractionHierarchy {
             node: inverse(&rank),
             rank,
             symmetric: up == down,
-            core: Core::new(&up, core_start, up == down),
+            core: Core::new(&up, core_start),
             up,
             down,
             core_start,
@@ -1204,58 +1130,52 @@ mod tests {
     #[test]
     fn halfway_crossings_check_their_radii() {
         // Radii too small for the pairs they must cover: the check finds the pairs
-        // not proven and searches covering them cross the whole core; at a fraction
-        // of the radii some pairs are proven by the meets and the rest re-crossed.
-        // Every entry must still be Dijkstra's (integer costs: exact whatever the
-        // order), on an undirected grid and on one with one-way streets.
-        for directed in [false, true] {
-            let (w, n) = (30, 900);
-            let mut b = crate::GraphBuilder::new(n, directed);
-            for u in 0..n {
-                for v in [(u % w + 1 < w).then_some(u + 1), Some(u + w)]
-                    .into_iter()
-                    .flatten()
-                {
-                    if v < n {
-                        // Integer costs 10..=29, so sums are exact in any order; on the
-                        // directed grid each way of a street costs its own.
-                        let cost =
-                            |a: usize, b: usize| f64::from(10 + ((a * 7 + b * 13) % 20) as u32);
-                        b.add_edge(u, v, cost(u, v)).expect("valid");
-                        if directed {
-                            b.add_edge(v, u, cost(v, u)).expect("valid");
-                        }
-                    }
+        // not proven and their terminals cross the whole core; at a fraction of the
+        // radii some pairs are proven by the meets and the rest re-crossed. Every
+        // entry must still be Dijkstra's (integer costs: exact whatever the order).
+        let (w, n) = (30, 900);
+        let mut b = crate::GraphBuilder::new(n, false);
+        for u in 0..n {
+            for v in [(u % w + 1 < w).then_some(u + 1), Some(u + w)]
+                .into_iter()
+                .flatten()
+            {
+                if v < n {
+                    // Integer costs 10..=29, so sums are exact in any order.
+                    b.add_edge(u, v, f64::from(10 + ((u * 7 + v * 13) % 20) as u32))
+                        .expect("valid");
                 }
             }
-            let g = b.build();
-            let ch = ContractionHierarchy::build_with_core_degree(&g, 4.0);
-            assert_eq!(ch.symmetric, !directed);
-            assert!(ch.core_size() > 100, "core {}", ch.core_size());
-            let terminals: Vec<NodeId> = (0..30).map(|k| (k * 131 + 7) % 900).collect();
-            let clock = LimitClock::unlimited();
-            let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
-            let t = terminals.len();
-            for scale in [0.0, 0.3, 0.8, 0.9, 0.95, 1.0] {
-                let (cost, meet) = ch
-                    .many_to_many_with(&terminals, &terminals, &clock, scale)
-                    .expect("no limit");
-                for i in 0..t {
-                    for j in (0..t).filter(|&j| j != i) {
-                        let at = format!("{i} -> {j} at scale {scale}, directed {directed}");
-                        assert_eq!(cost[i * t + j], d.cost(i, j), "{at}");
-                        let mut p = Vec::new();
-                        ch.append_path(terminals[i], terminals[j], meet[i * t + j], &mut p);
-                        let walk: f64 = p
-                            .windows(2)
-                            .map(|w| g.arc_cost(w[0], w[1]).expect("a real arc"))
-                            .sum();
-                        assert_eq!(walk, d.cost(i, j), "walk {at}");
-                        assert_eq!(
-                            (p.first(), p.last()),
-                            (Some(&terminals[i]), Some(&terminals[j]))
-                        );
-                    }
+        }
+        let g = b.build();
+        let ch = ContractionHierarchy::build_with_core_degree(&g, 4.0);
+        assert!(
+            ch.symmetric && ch.core_size() > 100,
+            "core {}",
+            ch.core_size()
+        );
+        let terminals: Vec<NodeId> = (0..30).map(|k| (k * 131 + 7) % 900).collect();
+        let clock = LimitClock::unlimited();
+        let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+        let t = terminals.len();
+        for scale in [0.0, 0.3, 0.8, 0.9, 0.95, 1.0] {
+            let (cost, meet) = ch
+                .many_to_many_with(&terminals, &terminals, &clock, scale)
+                .expect("no limit");
+            for i in 0..t {
+                for j in (0..t).filter(|&j| j != i) {
+                    assert_eq!(cost[i * t + j], d.cost(i, j), "{i} -> {j} at scale {scale}");
+                    let mut p = Vec::new();
+                    ch.append_path(terminals[i], terminals[j], meet[i * t + j], &mut p);
+                    let walk: f64 = p
+                        .windows(2)
+                        .map(|w| g.arc_cost(w[0], w[1]).expect("a real arc"))
+                        .sum();
+                    assert_eq!(walk, d.cost(i, j), "walk {i} -> {j} at scale {scale}");
+                    assert_eq!(
+                        (p.first(), p.last()),
+                        (Some(&terminals[i]), Some(&terminals[j]))
+                    );
                 }
             }
         }
