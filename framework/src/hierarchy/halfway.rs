@@ -26,6 +26,10 @@
 //! again and its row is taken from that search. On the 10⁶-node grid the searches
 //! settle about a third of the core each instead of nearly all of it (the project's
 //! `docs/hierarchy.md`).
+//!
+//! Memory: each terminal's labels are kept as a dense row over the core until the
+//! meets are taken, 8 bytes a core node (40 MB for 102 terminals on the 10⁶-node
+//! grid's core of 49 853 nodes, 48 MB on the 10⁷-node road-like graph's).
 
 use rayon::prelude::*;
 
