@@ -11,10 +11,12 @@
 //! exact. (Along a shortest path `i → j` through the core, take the last node `p`
 //! with `d_i(p) < r_i`; `i` settled it and relaxed the arc to the next node `q`, so
 //! `i` labelled `q` at its distance, and `d_j(q) ≤ L − r_i < r_j`, so `j` settled
-//! `q`: the meet at `q` costs `L`. With no such `p`, or `p` the path's last core node,
-//! the meet is at the path's first or last core node, where the other terminal's
-//! upward search enters or leaves the core.) Meets are taken at every core node both
-//! searches labelled, settled or not.
+//! `q`: the meet at `q` costs `L`. With no such `p`, `q` is the path's first core
+//! node, where `i`'s upward search enters the core: `i` labelled it there, and it stays
+//! in `i`'s heap unsettled. With `p` the path's last core node, `j`'s upward search
+//! leaves the core at `p`.) So meets are taken at `i`'s frontier (labelled, not
+//! settled) where `j` settled, and at `j`'s ways out of the core where `i` settled;
+//! one of the two orders of each pair suffices.
 //!
 //! The radii come from three terminals whose searches cross the whole core (the
 //! landmarks: the first terminal, the one farthest from it, and the one between
@@ -197,8 +199,16 @@ impl ContractionHierarchy {
             if let Some(b) = far {
                 landmarks.push(b);
                 whole(&mut search, b, &mut rows[b])?;
-                let mid = pick(&|j| rows[0].0[j].max(rows[b].0[j]), false)
-                    .filter(|c| !landmarks.contains(c));
+                let mid = pick(
+                    &|j| {
+                        if landmarks.contains(&j) {
+                            f64::INFINITY
+                        } else {
+                            rows[0].0[j].max(rows[b].0[j])
+                        }
+                    },
+                    false,
+                );
                 if let Some(c) = mid {
                     landmarks.push(c);
                     whole(&mut search, c, &mut rows[c])?;
@@ -206,6 +216,13 @@ impl ContractionHierarchy {
             }
         }
         let is_landmark = |i: usize| landmarks.contains(&i);
+        // Terminals a landmark's exact row shows apart (one reached, the other not):
+        // their pair is exactly unreachable, and it must not make the radii infinite.
+        let reached: Vec<Vec<bool>> = landmarks
+            .iter()
+            .map(|&l| rows[l].0.iter().map(|c| c.is_finite()).collect())
+            .collect();
+        let apart = |i: usize, j: usize| reached.iter().any(|r| r[i] != r[j]);
         // Radii: any with r_i + r_j ≥ bound(i, j) for every pair will do. First half
         // of each terminal's largest bound; then, largest first, each lowered to the
         // least its pairs allow given the others' (the pairs stay covered, and a
@@ -220,7 +237,13 @@ impl ContractionHierarchy {
         let bounds: Vec<f64> = others
             .iter()
             .flat_map(|&i| others.iter().map(move |&j| (i, j)))
-            .map(|(i, j)| if i == j { 0.0 } else { bound(i, j) })
+            .map(|(i, j)| {
+                if i == j || apart(i, j) {
+                    0.0
+                } else {
+                    bound(i, j)
+                }
+            })
             .collect();
         let m = others.len();
         let mut r: Vec<f64> = (0..m)
@@ -241,7 +264,11 @@ impl ContractionHierarchy {
         }
         let mut radius = vec![f64::INFINITY; t];
         for (a, &i) in others.iter().enumerate() {
-            radius[i] = r[a] * radius_scale;
+            radius[i] = if r[a].is_finite() {
+                r[a] * radius_scale
+            } else {
+                f64::INFINITY
+            };
         }
         // Each other terminal's crossing: its labels (a dense row over the core),
         // its frontier and its reach.
@@ -272,7 +299,10 @@ impl ContractionHierarchy {
         rows.par_iter_mut()
             .enumerate()
             .filter(|(i, _)| !is_landmark(*i))
-            .for_each(|(i, row)| {
+            .try_for_each(|(i, row)| {
+                if clock.time_up() {
+                    return None;
+                }
                 let mine = &crossed[i];
                 for j in (i + 1..t).filter(|&j| !is_landmark(j)) {
                     let theirs = &crossed[j];
@@ -289,12 +319,15 @@ impl ContractionHierarchy {
                         }
                     }
                 }
-            });
+                Some(())
+            })?;
+        // rows[i][j] started from rows[j][i] (the meets below the core are the same
+        // both ways) and can only have fallen: it is the pair's value both ways.
         for i in 0..t {
             for j in i + 1..t {
                 if !is_landmark(i) && !is_landmark(j) {
-                    let (c, m) = (rows[i].0[j], rows[i].1[j]);
-                    better(&mut rows[j], i, c, m);
+                    rows[j].0[i] = rows[i].0[j];
+                    rows[j].1[i] = rows[i].1[j];
                 }
             }
         }
@@ -303,7 +336,10 @@ impl ContractionHierarchy {
         // its pairs are exact whatever the other's radius.
         let reach = |i: usize| crossed[i].reach;
         let proven = |i: usize, j: usize| {
-            rows[i].0[j] < reach(i) + reach(j) || reach(i).is_infinite() || reach(j).is_infinite()
+            rows[i].0[j] < reach(i) + reach(j)
+                || reach(i).is_infinite()
+                || reach(j).is_infinite()
+                || apart(i, j)
         };
         let mut failing: Vec<(usize, usize)> = (0..t)
             .flat_map(|i| (i + 1..t).map(move |j| (i, j)))

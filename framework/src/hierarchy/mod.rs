@@ -1133,8 +1133,13 @@ mod tests {
         // not proven and their terminals cross the whole core; at a fraction of the
         // radii some pairs are proven by the meets and the rest re-crossed. Every
         // entry must still be Dijkstra's (integer costs: exact whatever the order).
+        // Two terminals lie on an island of four nodes, apart from the grid: their
+        // pairs with the grid's terminals are exactly unreachable.
         let (w, n) = (30, 900);
-        let mut b = crate::GraphBuilder::new(n, false);
+        let mut b = crate::GraphBuilder::new(n + 4, false);
+        for u in n..n + 3 {
+            b.add_edge(u, u + 1, 10.0).expect("valid");
+        }
         for u in 0..n {
             for v in [(u % w + 1 < w).then_some(u + 1), Some(u + w)]
                 .into_iter()
@@ -1154,9 +1159,12 @@ mod tests {
             "core {}",
             ch.core_size()
         );
-        let terminals: Vec<NodeId> = (0..30).map(|k| (k * 131 + 7) % 900).collect();
+        let mut terminals: Vec<NodeId> = (0..30).map(|k| (k * 131 + 7) % 900).collect();
+        terminals[5] = 901;
+        terminals[17] = 903;
         let clock = LimitClock::unlimited();
         let d = Closure::with_dijkstra(&g, &terminals, &clock).expect("no limit");
+        assert!(d.cost(5, 17).is_finite() && d.cost(0, 5).is_infinite());
         let t = terminals.len();
         for scale in [0.0, 0.3, 0.8, 0.9, 0.95, 1.0] {
             let (cost, meet) = ch
@@ -1165,6 +1173,10 @@ mod tests {
             for i in 0..t {
                 for j in (0..t).filter(|&j| j != i) {
                     assert_eq!(cost[i * t + j], d.cost(i, j), "{i} -> {j} at scale {scale}");
+                    if d.cost(i, j).is_infinite() {
+                        assert_eq!(meet[i * t + j], NO_NODE);
+                        continue;
+                    }
                     let mut p = Vec::new();
                     ch.append_path(terminals[i], terminals[j], meet[i * t + j], &mut p);
                     let walk: f64 = p
