@@ -31,7 +31,8 @@
 //!
 //! Memory: each terminal's labels are kept as a dense row over the core until the
 //! meets are taken, 8 bytes a core node (40 MB for 102 terminals on the 10⁶-node
-//! grid's core of 49 853 nodes, 48 MB on the 10⁷-node road-like graph's).
+//! grid's core of 49 853 nodes, 48 MB on the 10⁷-node road-like graph's); beyond
+//! 2 GiB of rows (`HALFWAY_MAX_CELLS`) a closure takes the whole crossings instead.
 
 use rayon::prelude::*;
 

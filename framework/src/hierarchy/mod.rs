@@ -40,6 +40,12 @@ mod pool;
 /// node (see the module `contract`).
 pub const CORE_DEGREE: f64 = 40.0;
 
+/// The most terminals × core nodes for which a closure crosses the core halfway
+/// (module `halfway`, which keeps a dense row over the core per terminal, 8 bytes a
+/// cell): 2 GiB of rows. Beyond, each source crosses the core whole, as on a
+/// directed hierarchy, in memory of the core's size per thread.
+const HALFWAY_MAX_CELLS: usize = 1 << 28;
+
 /// File magic and version of the cache format.
 const MAGIC: &[u8; 8] = b"COPATHCH";
 const VERSION: u32 = 3;
@@ -689,7 +695,11 @@ impl ContractionHierarchy {
             }
         }
         drop(fill);
-        if self.symmetric && sources == targets && self.core_size() > 0 {
+        if self.symmetric
+            && sources == targets
+            && self.core_size() > 0
+            && sources.len().saturating_mul(self.core_size()) <= HALFWAY_MAX_CELLS
+        {
             let rows = self.closure_halfway(&spaces, (&first, &buckets), radius_scale, clock)?;
             let (mut cost, mut meet) = (Vec::with_capacity(nt * nt), Vec::with_capacity(nt * nt));
             for (c, m) in rows {
