@@ -173,6 +173,20 @@ pub fn write_model(
 }
 
 /// Runs `copath train`; returns the exit code.
+/// Prints a training's summary line on stdout and gives the exit code: an
+/// interrupted run (its best checkpoint written) exits as a shell reports a run
+/// stopped by SIGINT.
+#[cfg(feature = "gcn")]
+pub fn finish(summary: &serde_json::Value, interrupted: bool) -> u8 {
+    if !crate::emit(&summary.to_string()) {
+        crate::exit::INTERNAL
+    } else if interrupted {
+        u8::try_from(super::cleanup::INTERRUPTED).unwrap_or(crate::exit::INTERNAL)
+    } else {
+        crate::exit::SOLVED
+    }
+}
+
 #[cfg(feature = "gcn")]
 pub fn run(args: &TrainArgs) -> u8 {
     use copath::models::train::{DataSource, TrainConfig, train};
@@ -346,14 +360,7 @@ pub fn run(args: &TrainArgs) -> u8 {
             args.out.display()
         );
     }
-    if !crate::emit(&summary.to_string()) {
-        crate::exit::INTERNAL
-    } else if report.interrupted {
-        // As a shell reports a run stopped by SIGINT; the model is written.
-        u8::try_from(super::cleanup::INTERRUPTED).unwrap_or(crate::exit::INTERNAL)
-    } else {
-        crate::exit::SOLVED
-    }
+    finish(&summary, report.interrupted)
 }
 
 /// Runs `copath train`; without the `gcn` feature there is no libtorch to train with.

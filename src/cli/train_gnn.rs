@@ -157,11 +157,5 @@ pub fn run(args: &TrainArgs) -> u8 {
             args.out.display()
         );
     }
-    if !crate::emit(&summary.to_string()) {
-        crate::exit::INTERNAL
-    } else if report.interrupted {
-        u8::try_from(super::cleanup::INTERRUPTED).unwrap_or(crate::exit::INTERNAL)
-    } else {
-        crate::exit::SOLVED
-    }
+    super::train::finish(&summary, report.interrupted)
 }

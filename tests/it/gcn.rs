@@ -378,16 +378,21 @@ fn cli_refuses_missing_damaged_and_foreign_models() {
     assert!(r["stats"]["upper_bound"].as_f64().unwrap() + 1e-9 >= r["cost"].as_f64().unwrap());
 }
 
+/// `g` written as `g.json` in `dir`.
+fn graph_file(dir: &std::path::Path, g: &Graph) -> std::path::PathBuf {
+    crate::common::write_json(
+        dir,
+        "g.json",
+        &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(g)).unwrap(),
+    )
+}
+
 #[cfg(not(feature = "gcn"))]
 #[test]
 fn train_without_the_feature_says_how_to_get_it() {
     let dir = tempdir();
     let g = augv_like(8, 1);
-    let graph = crate::common::write_json(
-        dir.path(),
-        "g.json",
-        &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g)).unwrap(),
-    );
+    let graph = graph_file(dir.path(), &g);
     let out = dir.path().join("m.safetensors");
     copath([
         "train",
@@ -418,12 +423,7 @@ mod training {
     fn training_a_small_graph_beats_the_uniform_guess_and_bounds_validly() {
         let dir = tempdir();
         let g = Arc::new(augv_like(10, 1));
-        let graph = crate::common::write_json(
-            dir.path(),
-            "g.json",
-            &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g))
-                .unwrap(),
-        );
+        let graph = graph_file(dir.path(), &g);
         let out = dir.path().join("m.safetensors");
         let run = copath([
             "train",
@@ -480,15 +480,6 @@ mod training {
             assert!(r.stats.upper_bound.unwrap() + 1e-9 >= r.cost.unwrap());
             assert!(close(r.cost.unwrap(), optimum(&g, a, b, m)));
         }
-    }
-
-    fn graph_file(dir: &std::path::Path, g: &Graph) -> std::path::PathBuf {
-        crate::common::write_json(
-            dir,
-            "g.json",
-            &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(g))
-                .unwrap(),
-        )
     }
 
     /// `--data balanced`: `--max-mandatory` is taken as n − 2 on a small graph (with a
@@ -611,12 +602,7 @@ mod training {
         for signal in ["INT", "TERM"] {
             let dir = tempdir();
             let g = Arc::new(augv_like(10, 1));
-            let graph = crate::common::write_json(
-                dir.path(),
-                "g.json",
-                &serde_json::to_value(copath::framework::formats::json::JsonGraph::from_graph(&g))
-                    .unwrap(),
-            );
+            let graph = graph_file(dir.path(), &g);
             let out = dir.path().join("m.safetensors");
             // Far more epochs than the test waits for; the time limit is the safety net.
             let mut child = std::process::Command::new(crate::common::copath_bin())
